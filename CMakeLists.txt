@@ -1,0 +1,67 @@
+cmake_minimum_required(VERSION 3.25)
+project(snapmc VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Extended ('-','=','+') isosurface lookup tables for convex cells and the SnapMC quality mesher")
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(SNAPMC_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(SNAPMC_BUILD_BENCH "Build the benchmarks" ON)
+option(SNAPMC_WERROR "Treat warnings as errors" OFF)
+
+include(GNUInstallDirs)
+include(cmake/SnapmcWarnings.cmake)
+
+find_package(CGAL 5.4 REQUIRED)
+find_package(Boost 1.74 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(TBB REQUIRED)
+find_package(ZLIB REQUIRED)
+find_package(CLI11 CONFIG QUIET)
+find_package(Threads REQUIRED)
+
+# Plain data types (cells::Cell, tablegen::IsoTable, Volume, SurfaceMesh, UnstructuredGrid):
+# header-only, so formats/ can read and write them without linking any algorithm.
+add_library(snapmc_types INTERFACE)
+add_library(snapmc::types ALIAS snapmc_types)
+set_target_properties(snapmc_types PROPERTIES EXPORT_NAME types)
+target_include_directories(snapmc_types INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cells/include>
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/tablegen/include>
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/mesher/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_features(snapmc_types INTERFACE cxx_std_20)
+install(TARGETS snapmc_types EXPORT snapmcTargets)
+
+add_subdirectory(hull)
+add_subdirectory(cells)
+add_subdirectory(tablegen)
+add_subdirectory(formats)
+add_subdirectory(mesher)
+add_subdirectory(quality)
+add_subdirectory(cli)
+
+if(SNAPMC_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+if(SNAPMC_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+
+# ---- installable package: find_package(snapmc) gives snapmc::cells, snapmc::tablegen, ...
+include(CMakePackageConfigHelpers)
+install(EXPORT snapmcTargets NAMESPACE snapmc:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/snapmc)
+configure_package_config_file(cmake/snapmcConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/snapmcConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/snapmc)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/snapmcConfigVersion.cmake
+  COMPATIBILITY SameMajorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/snapmcConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/snapmcConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/snapmc)

@@ -1,0 +1,2 @@
+snapmc_add_module(cells)
+target_link_libraries(snapmc_cells PUBLIC snapmc_hull)

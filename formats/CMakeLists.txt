@@ -1,0 +1,2 @@
+snapmc_add_module(formats)
+target_link_libraries(snapmc_formats PUBLIC snapmc_types fmt::fmt PRIVATE ZLIB::ZLIB)

@@ -1,0 +1,2 @@
+snapmc_add_module(mesher)
+target_link_libraries(snapmc_mesher PUBLIC snapmc_types PRIVATE TBB::tbb)

@@ -1,0 +1,2 @@
+snapmc_add_module(quality)
+target_link_libraries(snapmc_quality PUBLIC snapmc_types PRIVATE CGAL::CGAL TBB::tbb)
