@@ -22,7 +22,7 @@ find_package(Boost 1.74 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(TBB REQUIRED)
 find_package(ZLIB REQUIRED)
-find_package(CLI11 CONFIG QUIET)
+find_package(CLI11 CONFIG REQUIRED)
 find_package(Threads REQUIRED)
 
 # Plain data types (cells::Cell, tablegen::IsoTable, Volume, SurfaceMesh, UnstructuredGrid):

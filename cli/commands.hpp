@@ -1,0 +1,16 @@
+#pragma once
+// Each subcommand registers itself on the application; main() only wires them.
+#include <CLI/CLI.hpp>
+
+namespace snapmc::cli {
+
+/// `snapmc table gen|info|verify`
+void add_table_commands(CLI::App& app);
+/// `snapmc mesh`
+void add_mesh_command(CLI::App& app);
+/// `snapmc info`
+void add_info_command(CLI::App& app);
+/// `snapmc quality`, `snapmc repair`
+void add_quality_commands(CLI::App& app);
+
+}  // namespace snapmc::cli
