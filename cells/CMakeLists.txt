@@ -1,2 +1,4 @@
 snapmc_add_module(cells)
-target_link_libraries(snapmc_cells PUBLIC snapmc_hull)
+if(TARGET snapmc_cells)
+  target_link_libraries(snapmc_cells PUBLIC snapmc_hull PRIVATE fmt::fmt)
+endif()

@@ -1,2 +1,4 @@
 snapmc_add_module(hull)
-target_link_libraries(snapmc_hull PUBLIC CGAL::CGAL)
+if(TARGET snapmc_hull)
+  target_link_libraries(snapmc_hull PUBLIC CGAL::CGAL)
+endif()

@@ -1,2 +1,4 @@
 snapmc_add_module(mesher)
-target_link_libraries(snapmc_mesher PUBLIC snapmc_types PRIVATE TBB::tbb)
+if(TARGET snapmc_mesher)
+  target_link_libraries(snapmc_mesher PUBLIC snapmc_types PRIVATE TBB::tbb)
+endif()

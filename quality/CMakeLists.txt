@@ -1,2 +1,4 @@
 snapmc_add_module(quality)
-target_link_libraries(snapmc_quality PUBLIC snapmc_types PRIVATE CGAL::CGAL TBB::tbb)
+if(TARGET snapmc_quality)
+  target_link_libraries(snapmc_quality PUBLIC snapmc_types PRIVATE CGAL::CGAL TBB::tbb)
+endif()
