@@ -1,4 +1,10 @@
-snapmc_add_module(mesher)
-if(TARGET snapmc_mesher)
-  target_link_libraries(snapmc_mesher PUBLIC snapmc_types PRIVATE TBB::tbb)
-endif()
+# The catalogue tables are generated at build time by the generator itself and compiled in.
+set(_builtin ${CMAKE_CURRENT_BINARY_DIR}/builtin_tables_data.cpp)
+add_custom_command(OUTPUT ${_builtin}
+  COMMAND snapmc_emit_builtin_tables ${_builtin}
+  DEPENDS snapmc_emit_builtin_tables
+  COMMENT "Generating the compiled-in isosurface tables"
+  VERBATIM)
+snapmc_add_module(mesher ${_builtin})
+target_include_directories(snapmc_mesher PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(snapmc_mesher PUBLIC snapmc_types PRIVATE TBB::tbb)
