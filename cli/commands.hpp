@@ -4,6 +4,11 @@
 
 namespace snapmc::cli {
 
+/// Thrown by a subcommand that has already printed its outcome and wants this exit status.
+struct ExitStatus {
+  int code;
+};
+
 /// `snapmc table gen|info|verify`
 void add_table_commands(CLI::App& app);
 /// `snapmc mesh`

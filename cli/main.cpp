@@ -19,6 +19,8 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
+  } catch (const snapmc::cli::ExitStatus& s) {
+    return s.code;
   } catch (const std::exception& e) {
     // Every library error (bad file, bad argument) arrives here as one line.
     std::fflush(stdout);

@@ -1,0 +1,131 @@
+// `snapmc info FILE`: what a file holds (volume, unstructured mesh, surface mesh or table).
+#include "commands.hpp"
+
+#include <snapmc/cells/vtk_order.hpp>
+#include <snapmc/formats/surface_io.hpp>
+#include <snapmc/formats/unstructured_io.hpp>
+#include <snapmc/formats/volume_io.hpp>
+#include <snapmc/formats/xit.hpp>
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <memory>
+#include <variant>
+
+namespace snapmc::cli {
+
+namespace {
+
+std::string lower_ext(const std::filesystem::path& p) {
+  std::string e = p.extension().string();
+  std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return e;
+}
+
+// A legacy .vtk file holds either STRUCTURED_POINTS (a volume) or UNSTRUCTURED_GRID.
+bool vtk_is_unstructured(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::string line;
+  for (int i = 0; i < 8 && std::getline(in, line); ++i)
+    if (line.find("UNSTRUCTURED_GRID") != std::string::npos) return true;
+  return false;
+}
+
+const char* vtk_type_name(int t) {
+  switch (t) {
+    case cells::kVtkVertex: return "vertex";
+    case cells::kVtkPolyVertex: return "poly-vertex";
+    case cells::kVtkLine: return "line";
+    case cells::kVtkPolyLine: return "poly-line";
+    case cells::kVtkTriangle: return "triangle";
+    case cells::kVtkTriangleStrip: return "triangle strip";
+    case cells::kVtkPolygon: return "polygon";
+    case cells::kVtkPixel: return "pixel";
+    case cells::kVtkQuad: return "quad";
+    case cells::kVtkTetra: return "tetra";
+    case cells::kVtkVoxel: return "voxel";
+    case cells::kVtkHexahedron: return "hexahedron";
+    case cells::kVtkWedge: return "wedge";
+    case cells::kVtkPyramid: return "pyramid";
+    case cells::kVtkPentagonalPrism: return "pentagonal prism";
+    case cells::kVtkHexagonalPrism: return "hexagonal prism";
+    case cells::kVtkPolyhedron: return "polyhedron";
+    default: return "other";
+  }
+}
+
+void info_volume(const Volume& v) {
+  fmt::print("kind:       regular volume\n");
+  fmt::print("dims:       {} x {} x {} ({} points)\n", v.dims[0], v.dims[1], v.dims[2], v.num_points());
+  fmt::print("type:       {}\n", scalar_type_name(v.type()));
+  fmt::print("spacing:    {} {} {}\n", v.spacing[0], v.spacing[1], v.spacing[2]);
+  fmt::print("origin:     {} {} {}\n", v.origin[0], v.origin[1], v.origin[2]);
+  std::visit(
+      [](const auto& vals) {
+        double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+        std::size_t nonfinite = 0;
+        for (auto x : vals) {
+          const double d = static_cast<double>(x);
+          if (!std::isfinite(d)) {
+            ++nonfinite;
+            continue;
+          }
+          lo = std::min(lo, d);
+          hi = std::max(hi, d);
+        }
+        fmt::print("range:      [{}, {}]{}\n", lo, hi, nonfinite ? fmt::format(" ({} non-finite values)", nonfinite) : "");
+      },
+      v.values);
+  if (!v.field_name.empty()) fmt::print("field:      {}\n", v.field_name);
+}
+
+void info_unstructured(const UnstructuredGrid& g) {
+  fmt::print("kind:       unstructured mesh\n");
+  fmt::print("points:     {}\n", g.num_points());
+  fmt::print("cells:      {}\n", g.num_cells());
+  std::map<int, std::size_t> by_type;
+  for (auto t : g.cell_types) ++by_type[t];
+  for (auto [t, c] : by_type) fmt::print("  {:>10} {} (VTK {})\n", c, vtk_type_name(t), t);
+  for (const auto& f : g.point_fields) {
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (std::size_t i = 0; i < f.values.size(); i += static_cast<std::size_t>(f.components)) {
+      if (!std::isfinite(f.values[i])) continue;
+      lo = std::min(lo, f.values[i]);
+      hi = std::max(hi, f.values[i]);
+    }
+    fmt::print("point field: {} ({} component{}), first component in [{}, {}]\n", f.name, f.components,
+               f.components == 1 ? "" : "s", lo, hi);
+  }
+  for (const auto& a : g.other_arrays) fmt::print("other array: {}\n", a);
+}
+
+}  // namespace
+
+void add_info_command(CLI::App& app) {
+  auto file = std::make_shared<std::string>();
+  auto* cmd = app.add_subcommand("info", "Print what a file holds: a volume, an unstructured mesh, a surface or a table");
+  cmd->add_option("FILE", *file, "Input file")->required()->check(CLI::ExistingFile);
+  cmd->callback([file] {
+    const std::filesystem::path p(*file);
+    const std::string e = lower_ext(p);
+    fmt::print("file:       {}\n", p.string());
+    if (e == ".xit") {
+      const auto t = formats::read_xit(p);
+      fmt::print("kind:       lookup table of a {} ({} entries, {} triangles)\n", t.cell.name, t.num_entries(), t.triangles.size());
+    } else if (e == ".vtu" || e == ".msh" || (e == ".vtk" && vtk_is_unstructured(p))) {
+      info_unstructured(formats::read_unstructured(p));
+    } else if (e == ".ply" || e == ".off" || e == ".obj" || e == ".stl" || e == ".vtp") {
+      const auto m = formats::read_surface(p);
+      fmt::print("kind:       surface mesh\npoints:     {}\ntriangles:  {}\n", m.num_points(), m.num_triangles());
+    } else {
+      info_volume(formats::read_volume(p));
+    }
+  });
+}
+
+}  // namespace snapmc::cli
