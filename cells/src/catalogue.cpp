@@ -36,7 +36,7 @@ std::vector<IPoint> reference_points(CellKind kind) {
       return p;
     }
     case CellKind::Tetrahedron: return {{0, 0, 0}, {2, 0, 0}, {0, 2, 0}, {0, 0, 2}};
-    case CellKind::Pyramid: return {{0, 0, 0}, {2, 0, 0}, {2, 2, 0}, {0, 2, 0}, {1, 1, 2}};
+    case CellKind::Pyramid: return {{0, 0, 0}, {4, 0, 0}, {4, 4, 0}, {0, 4, 0}, {2, 2, 4}};  // all even, as IJK
     case CellKind::Bipyramid: return {{0, 0, 0}, {6, 0, 0}, {0, 6, 0}, {2, 2, 4}, {2, 2, -4}};
     case CellKind::Wedge: return prism({{0, 0}, {2, 0}, {0, 2}}, 2);
     case CellKind::Octahedron: return {{2, 0, 0}, {0, 2, 0}, {-2, 0, 0}, {0, -2, 0}, {0, 0, 2}, {0, 0, -2}};

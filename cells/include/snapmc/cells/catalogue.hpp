@@ -5,7 +5,7 @@
 /// Reference vertex orders and (doubled) coordinates:
 ///  - cube:        vertex i at 2*((i&1), (i>>1)&1, (i>>2)&1)  (bit order, = VTK_VOXEL)
 ///  - tetrahedron: (0,0,0) (2,0,0) (0,2,0) (0,0,2)
-///  - pyramid:     base (0,0,0) (2,0,0) (2,2,0) (0,2,0), apex (1,1,2)
+///  - pyramid:     base (0,0,0) (4,0,0) (4,4,0) (0,4,0), apex (2,2,4)
 ///  - bipyramid:   equator (0,0,0) (6,0,0) (0,6,0), apexes (2,2,4) (2,2,-4)
 ///  - wedge:       (0,0,0) (2,0,0) (0,2,0) under (0,0,2) (2,0,2) (0,2,2)
 ///  - octahedron:  (2,0,0) (0,2,0) (-2,0,0) (0,-2,0) (0,0,2) (0,0,-2)

@@ -13,7 +13,8 @@
 
 namespace snapmc::cells {
 
-/// Exact point with (doubled) integer coordinates. |coordinate| < 2^50 so that doubles hold it
+/// Exact point with (doubled) integer coordinates: every catalogue cell has even coordinates, as
+/// in the IJK tools, so edge midpoints are integers. |coordinate| < 2^50 so that doubles hold it
 /// exactly and every orientation predicate evaluated on it is exact.
 using IPoint = std::array<std::int64_t, 3>;
 
