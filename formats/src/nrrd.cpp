@@ -1,0 +1,504 @@
+// NRRD volumes (teem's format): attached .nrrd and detached .nhdr headers; raw, gzip, ascii and
+// hex encodings; one data file, a LIST of them, or a numbered file pattern.
+
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <cstring>
+#include <fmt/format.h>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+#include <zlib.h>
+
+#include <snapmc/formats/volume_io.hpp>
+
+#include "detail/vtk_xml.hpp"
+
+namespace snapmc::formats {
+
+namespace {
+
+enum class Encoding { Raw, Gzip, Ascii, Hex };
+
+std::string trim(std::string_view s) {
+  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.front()))) s.remove_prefix(1);
+  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.remove_suffix(1);
+  return std::string(s);
+}
+
+std::vector<std::string> split_ws(std::string_view s) {
+  std::vector<std::string> out;
+  std::istringstream in{std::string(s)};
+  std::string t;
+  while (in >> t) out.push_back(t);
+  return out;
+}
+
+struct Header {
+  std::string file;  // for messages
+  std::map<std::string, std::string> fields;
+  std::vector<std::string> list_files;  // "data file: LIST" names
+  std::streamoff data_offset = -1;       // attached data start
+};
+
+[[noreturn]] void fail(const Header& h, std::string_view field, const std::string& what) {
+  throw FormatError(fmt::format("{}: NRRD field '{}': {}", h.file, field, what));
+}
+
+std::int64_t parse_int(const Header& h, std::string_view field, const std::string& tok) {
+  std::int64_t v = 0;
+  const auto r = std::from_chars(tok.data(), tok.data() + tok.size(), v);
+  if (r.ec != std::errc() || r.ptr != tok.data() + tok.size()) fail(h, field, fmt::format("'{}' is not an integer", tok));
+  return v;
+}
+
+double parse_double(const Header& h, std::string_view field, std::string tok) {
+  std::string low = tok;
+  for (char& c : low) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (low == "nan") return std::numeric_limits<double>::quiet_NaN();
+  char* end = nullptr;
+  const double v = std::strtod(tok.c_str(), &end);
+  if (tok.empty() || end != tok.c_str() + tok.size()) fail(h, field, fmt::format("'{}' is not a number", tok));
+  return v;
+}
+
+// "(1,0,0) none (0,2.5,0)" -> per-axis vectors (empty for none).
+std::vector<std::vector<double>> parse_vectors(const Header& h, std::string_view field, const std::string& value) {
+  std::vector<std::vector<double>> out;
+  std::size_t p = 0;
+  while (true) {
+    while (p < value.size() && std::isspace(static_cast<unsigned char>(value[p]))) ++p;
+    if (p >= value.size()) break;
+    if (value.compare(p, 4, "none") == 0) {
+      out.emplace_back();
+      p += 4;
+      continue;
+    }
+    if (value[p] != '(') fail(h, field, fmt::format("expected '(' or 'none' in \"{}\"", value));
+    const std::size_t q = value.find(')', p);
+    if (q == std::string::npos) fail(h, field, fmt::format("missing ')' in \"{}\"", value));
+    std::vector<double> v;
+    std::string inner = value.substr(p + 1, q - p - 1);
+    std::size_t s = 0;
+    while (true) {
+      const std::size_t c = inner.find(',', s);
+      v.push_back(parse_double(h, field, trim(inner.substr(s, c == std::string::npos ? std::string::npos : c - s))));
+      if (c == std::string::npos) break;
+      s = c + 1;
+    }
+    out.push_back(std::move(v));
+    p = q + 1;
+  }
+  return out;
+}
+
+Header read_header(const std::filesystem::path& path) {
+  Header h;
+  h.file = path.string();
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw FormatError(fmt::format("{}: cannot open file", h.file));
+  char magic[8] = {};
+  in.read(magic, 8);
+  if (in.gcount() != 8 || std::memcmp(magic, "NRRD000", 7) != 0 || magic[7] < '1' || magic[7] > '9')
+    throw FormatError(fmt::format("{}: not a NRRD file (expected magic NRRD000X on the first line)", h.file));
+  std::string line;
+  std::getline(in, line);  // rest of the magic line
+  bool in_list = false;
+  bool blank = false;
+  std::size_t line_no = 1;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty()) {
+      blank = true;
+      break;
+    }
+    if (line.size() > 1 << 20) throw FormatError(fmt::format("{}: line {}: header line too long", h.file, line_no));
+    if (in_list) {  // a LIST ends the header; each line names one data file
+      h.list_files.push_back(trim(line));
+      continue;
+    }
+    if (line[0] == '#') continue;
+    if (line.find(":=") != std::string::npos) continue;  // key/value pairs carry no geometry
+    const std::size_t colon = line.find(": ");
+    if (colon == std::string::npos)
+      throw FormatError(fmt::format("{}: line {}: expected 'field: value', found \"{}\"", h.file, line_no, line));
+    std::string key = line.substr(0, colon);
+    for (char& c : key) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    // Teem accepts the old run-together spellings too.
+    if (key == "datafile") key = "data file";
+    else if (key == "byteskip") key = "byte skip";
+    else if (key == "lineskip") key = "line skip";
+    else if (key == "axismins") key = "axis mins";
+    else if (key == "spacedirections") key = "space directions";
+    else if (key == "spaceorigin") key = "space origin";
+    const std::string value = trim(line.substr(colon + 2));
+    if (h.fields.count(key)) throw FormatError(fmt::format("{}: line {}: field '{}' appears twice", h.file, line_no, key));
+    h.fields[key] = value;
+    if (key == "data file") {
+      const auto toks = split_ws(value);
+      if (!toks.empty() && toks[0] == "LIST") in_list = true;
+    }
+  }
+  if (blank) h.data_offset = in.tellg();
+  return h;
+}
+
+// Data files named by "data file: fmt min max step [subdim]" (fmt has one %d-like conversion).
+std::vector<std::string> pattern_files(const Header& h, const std::vector<std::string>& toks) {
+  const std::string& pat = toks[0];
+  const std::size_t pc = pat.find('%');
+  std::size_t q = pc + 1;
+  bool zero = false;
+  if (q < pat.size() && pat[q] == '0') zero = true;
+  std::size_t width = 0;
+  while (q < pat.size() && std::isdigit(static_cast<unsigned char>(pat[q]))) width = width * 10 + static_cast<std::size_t>(pat[q++] - '0');
+  if (q >= pat.size() || (pat[q] != 'd' && pat[q] != 'i' && pat[q] != 'u') ||
+      pat.find('%', q + 1) != std::string::npos)
+    fail(h, "data file", fmt::format("pattern '{}' must contain exactly one %d conversion", pat));
+  const std::int64_t lo = parse_int(h, "data file", toks[1]);
+  const std::int64_t hi = parse_int(h, "data file", toks[2]);
+  const std::int64_t step = parse_int(h, "data file", toks[3]);
+  if (step == 0 || (hi - lo) / step < 0 || (hi - lo) / step > 1000000)
+    fail(h, "data file", fmt::format("bad range {} {} {}", lo, hi, step));
+  std::vector<std::string> out;
+  for (std::int64_t i = lo; step > 0 ? i <= hi : i >= hi; i += step) {
+    std::string num = std::to_string(i < 0 ? -i : i);
+    if (num.size() + (i < 0 ? 1 : 0) < width) num.insert(0, width - num.size() - (i < 0 ? 1 : 0), zero ? '0' : ' ');
+    if (i < 0) num.insert(zero ? 0 : num.find_first_not_of(' '), 1, '-');
+    out.push_back(pat.substr(0, pc) + num + pat.substr(q + 1));
+  }
+  return out;
+}
+
+// Reads `want` decoded bytes (after `byte_skip` decoded bytes) of one data stream into `dst`.
+void decode_stream(const Header& h, const std::string& dfile, std::ifstream& in, std::streamoff start,
+                   std::int64_t line_skip, std::int64_t byte_skip, Encoding enc, ScalarType type, std::uint8_t* dst,
+                   std::size_t want, ScalarArray* ascii_dst, std::size_t ascii_offset, std::size_t ascii_count) {
+  in.clear();
+  in.seekg(0, std::ios::end);
+  const std::streamoff fsize = in.tellg();
+  in.seekg(start);
+  for (std::int64_t l = 0; l < line_skip; ++l) {
+    in.ignore(std::numeric_limits<std::streamsize>::max(), '\n');
+    if (!in) fail(h, "line skip", fmt::format("{}: file ends before skipping {} lines", dfile, line_skip));
+  }
+  const std::streamoff pos = in.tellg();
+  if (enc == Encoding::Raw) {
+    std::streamoff begin = pos;
+    if (byte_skip == -1) {
+      begin = fsize - static_cast<std::streamoff>(want);
+      if (begin < pos)
+        fail(h, "sizes", fmt::format("{}: data truncated: {} bytes needed, the file holds {}", dfile, want, fsize - pos));
+    } else {
+      begin = pos + byte_skip;
+    }
+    const std::streamoff avail = fsize - begin;
+    if (avail != static_cast<std::streamoff>(want))
+      fail(h, "sizes", fmt::format("{}: expected {} bytes of {} data (sizes x type size) after {} skipped bytes, the "
+                                   "file has {} ({})",
+                                   dfile, want, scalar_type_name(type), begin, avail < 0 ? 0 : avail,
+                                   avail < static_cast<std::streamoff>(want) ? "truncated" : "too large; check byte skip"));
+    in.seekg(begin);
+    in.read(reinterpret_cast<char*>(dst), static_cast<std::streamsize>(want));
+    if (in.gcount() != static_cast<std::streamsize>(want)) fail(h, "data file", fmt::format("{}: read error", dfile));
+    return;
+  }
+  std::string rest(static_cast<std::size_t>(fsize - pos), '\0');
+  in.read(rest.data(), static_cast<std::streamsize>(rest.size()));
+  if (enc == Encoding::Gzip) {
+    if (byte_skip < 0) fail(h, "byte skip", "-1 is only allowed with raw encoding");
+    z_stream zs{};
+    if (inflateInit2(&zs, 15 + 32) != Z_OK) fail(h, "encoding", "zlib initialisation failed");
+    zs.next_in = reinterpret_cast<Bytef*>(rest.data());
+    zs.avail_in = static_cast<uInt>(rest.size());  // NRRD files here are < 4 GiB compressed
+    std::vector<std::uint8_t> skipbuf(static_cast<std::size_t>(std::min<std::int64_t>(byte_skip, 1 << 16)));
+    std::int64_t to_skip = byte_skip;
+    std::size_t done = 0;
+    std::uint8_t probe[64];
+    bool ended = false;
+    while (true) {
+      std::uint8_t* out;
+      std::size_t room;
+      if (to_skip > 0) {
+        out = skipbuf.data();
+        room = static_cast<std::size_t>(std::min<std::int64_t>(to_skip, static_cast<std::int64_t>(skipbuf.size())));
+      } else if (done < want) {
+        out = dst + done;
+        room = std::min<std::size_t>(want - done, 1u << 30);
+      } else {
+        out = probe;  // anything beyond `want` is an error
+        room = sizeof probe;
+      }
+      zs.next_out = out;
+      zs.avail_out = static_cast<uInt>(room);
+      int rc = inflate(&zs, Z_NO_FLUSH);
+      const std::size_t got = room - zs.avail_out;
+      if (to_skip > 0) to_skip -= static_cast<std::int64_t>(got);
+      else if (out != probe) done += got;
+      else if (got > 0) {
+        inflateEnd(&zs);
+        fail(h, "sizes", fmt::format("{}: gzip data holds more than the {} bytes the header's sizes need", dfile, want));
+      }
+      if (rc == Z_STREAM_END) {
+        // Concatenated gzip members continue the stream.
+        if (zs.avail_in > 0 && inflateReset(&zs) == Z_OK) continue;
+        ended = true;
+        break;
+      }
+      if (rc == Z_BUF_ERROR && zs.avail_in == 0) break;
+      if (rc != Z_OK) {
+        const std::string msg = zs.msg ? zs.msg : zError(rc);
+        inflateEnd(&zs);
+        fail(h, "encoding", fmt::format("{}: corrupt gzip data: {}", dfile, msg));
+      }
+    }
+    inflateEnd(&zs);
+    if (done < want || to_skip > 0)
+      fail(h, "sizes", fmt::format("{}: gzip data {}: {} of {} bytes decoded", dfile, ended ? "too short" : "truncated",
+                                   done, want));
+    return;
+  }
+  if (enc == Encoding::Hex) {
+    std::size_t done = 0;
+    int nib = -1;
+    for (char c : rest) {
+      if (std::isspace(static_cast<unsigned char>(c))) continue;
+      int v;
+      if (c >= '0' && c <= '9') v = c - '0';
+      else if (c >= 'a' && c <= 'f') v = c - 'a' + 10;
+      else if (c >= 'A' && c <= 'F') v = c - 'A' + 10;
+      else fail(h, "encoding", fmt::format("{}: '{}' is not a hex digit", dfile, c));
+      if (nib < 0) {
+        nib = v;
+        continue;
+      }
+      if (done >= want) fail(h, "sizes", fmt::format("{}: more hex data than the {} bytes expected", dfile, want));
+      dst[done++] = static_cast<std::uint8_t>(nib * 16 + v);
+      nib = -1;
+    }
+    if (done < want) fail(h, "sizes", fmt::format("{}: hex data truncated: {} of {} bytes", dfile, done, want));
+    return;
+  }
+  // ascii: parse into a temporary of the right type, then copy into place.
+  ScalarArray tmp = detail::make_scalar_array(type, ascii_count);
+  bool extra = false;
+  const std::int64_t bad = detail::parse_ascii_values(rest, tmp, extra);
+  if (bad >= 0)
+    fail(h, "encoding", fmt::format("{}: ascii value {} is missing or not a {} number", dfile, bad, scalar_type_name(type)));
+  if (extra) fail(h, "sizes", fmt::format("{}: more ascii values than the {} expected", dfile, ascii_count));
+  std::memcpy(detail::scalar_bytes(*ascii_dst) + ascii_offset, detail::scalar_bytes(tmp), detail::scalar_byte_size(tmp));
+}
+
+template <class T>
+void flip_axis(std::vector<T>& v, const std::array<std::int64_t, 3>& d, int axis) {
+  const std::int64_t stride = axis == 0 ? 1 : axis == 1 ? d[0] : d[0] * d[1];
+  const std::int64_t n = d[static_cast<std::size_t>(axis)];
+  for (std::int64_t k = 0; k < d[2]; ++k)
+    for (std::int64_t j = 0; j < d[1]; ++j)
+      for (std::int64_t i = 0; i < d[0]; ++i) {
+        const std::int64_t c = axis == 0 ? i : axis == 1 ? j : k;
+        if (2 * c >= n - 1) continue;
+        const std::int64_t a = i + d[0] * (j + d[1] * k);
+        std::swap(v[static_cast<std::size_t>(a)], v[static_cast<std::size_t>(a + (n - 1 - 2 * c) * stride)]);
+      }
+}
+
+}  // namespace
+
+Volume read_nrrd(const std::filesystem::path& path) {
+  const Header h = read_header(path);
+  auto get = [&](const char* k) -> const std::string* {
+    const auto it = h.fields.find(k);
+    return it == h.fields.end() ? nullptr : &it->second;
+  };
+  auto need = [&](const char* k) -> const std::string& {
+    const std::string* v = get(k);
+    if (!v) throw FormatError(fmt::format("{}: NRRD field '{}' is missing", h.file, k));
+    return *v;
+  };
+
+  const std::string& tname = need("type");
+  const auto type = parse_scalar_type(tname);
+  if (!type) fail(h, "type", fmt::format("'{}' is not a supported scalar type", tname));
+  const std::int64_t dim = parse_int(h, "dimension", need("dimension"));
+  if (dim != 3 && dim != 4) fail(h, "dimension", fmt::format("{}: only 3-D volumes (or 4-D with a first axis of size 1) are supported", dim));
+  const auto size_toks = split_ws(need("sizes"));
+  if (static_cast<std::int64_t>(size_toks.size()) != dim)
+    fail(h, "sizes", fmt::format("{} values for dimension {}", size_toks.size(), dim));
+  const std::size_t first = dim == 4 ? 1 : 0;  // the spatial axes start here
+  if (dim == 4 && parse_int(h, "sizes", size_toks[0]) != 1)
+    fail(h, "sizes", fmt::format("4-D data with {} values per sample; only a first axis of size 1 is supported", size_toks[0]));
+
+  Volume vol;
+  std::int64_t n = 1;
+  for (std::size_t a = 0; a < 3; ++a) {
+    const std::int64_t s = parse_int(h, "sizes", size_toks[first + a]);
+    if (s <= 0) fail(h, "sizes", fmt::format("size {} on axis {} must be positive", s, a));
+    vol.dims[a] = s;
+    if (__builtin_mul_overflow(n, s, &n)) fail(h, "sizes", "the product of the sizes overflows");
+  }
+  const std::int64_t tsize = scalar_type_size(*type);
+  std::int64_t nbytes = 0;
+  if (__builtin_mul_overflow(n, tsize, &nbytes) || nbytes > (std::int64_t{1} << 42))
+    fail(h, "sizes", "the data would be larger than 4 TiB");
+
+  Encoding enc = Encoding::Raw;
+  {
+    const std::string& e = need("encoding");
+    if (e == "raw") enc = Encoding::Raw;
+    else if (e == "gzip" || e == "gz") enc = Encoding::Gzip;
+    else if (e == "ascii" || e == "text" || e == "txt") enc = Encoding::Ascii;
+    else if (e == "hex") enc = Encoding::Hex;
+    else fail(h, "encoding", fmt::format("'{}' is not supported (raw, gzip, ascii, hex)", e));
+  }
+  bool big = false;
+  if (const std::string* e = get("endian")) {
+    if (*e == "big") big = true;
+    else if (*e != "little") fail(h, "endian", fmt::format("'{}': expected little or big", *e));
+  }
+  // A missing endian field on multi-byte data is an error for teem; we read it as little-endian,
+  // the order of every machine that writes such files today.
+
+  // Geometry: space directions win over spacings; space origin over axis mins.
+  std::array<bool, 3> flip{false, false, false};
+  if (const std::string* sd = get("space directions")) {
+    const auto vecs = parse_vectors(h, "space directions", *sd);
+    if (static_cast<std::int64_t>(vecs.size()) != dim)
+      fail(h, "space directions", fmt::format("{} entries for dimension {}", vecs.size(), dim));
+    if (dim == 4 && !vecs[0].empty()) fail(h, "space directions", "the non-spatial first axis must be 'none'");
+    for (std::size_t a = 0; a < 3; ++a) {
+      const auto& v = vecs[first + a];
+      if (v.size() != 3) fail(h, "space directions", fmt::format("axis {} needs a 3-vector, found {} components", a, v.size()));
+      for (std::size_t c = 0; c < 3; ++c)
+        if (c != a && v[c] != 0.0)
+          fail(h, "space directions",
+               fmt::format("\"{}\" is not axis-aligned (axis {} has a component along world axis {}); only diagonal "
+                           "directions are supported", *sd, a, c));
+      if (!(v[a] != 0.0) || !std::isfinite(v[a])) fail(h, "space directions", fmt::format("axis {} has zero or non-finite length", a));
+      vol.spacing[a] = std::abs(v[a]);
+      flip[a] = v[a] < 0;
+    }
+  } else if (const std::string* sp = get("spacings")) {
+    const auto toks = split_ws(*sp);
+    if (static_cast<std::int64_t>(toks.size()) != dim) fail(h, "spacings", fmt::format("{} values for dimension {}", toks.size(), dim));
+    for (std::size_t a = 0; a < 3; ++a) {
+      const double s = parse_double(h, "spacings", toks[first + a]);
+      if (std::isnan(s)) continue;  // unknown spacing: keep 1
+      if (!(s > 0) || !std::isfinite(s)) fail(h, "spacings", fmt::format("spacing {} on axis {} must be positive", s, a));
+      vol.spacing[a] = s;
+    }
+  }
+  if (const std::string* so = get("space origin")) {
+    const auto v = parse_vectors(h, "space origin", *so);
+    if (v.size() != 1 || v[0].size() != 3) fail(h, "space origin", fmt::format("expected one 3-vector, found \"{}\"", *so));
+    vol.origin = {v[0][0], v[0][1], v[0][2]};
+  } else if (const std::string* am = get("axis mins")) {
+    const auto toks = split_ws(*am);
+    if (static_cast<std::int64_t>(toks.size()) == dim)
+      for (std::size_t a = 0; a < 3; ++a) {
+        const double m = parse_double(h, "axis mins", toks[first + a]);
+        if (std::isfinite(m)) vol.origin[a] = m;
+      }
+  }
+
+  std::int64_t line_skip = 0, byte_skip = 0;
+  if (const std::string* s = get("line skip")) {
+    line_skip = parse_int(h, "line skip", *s);
+    if (line_skip < 0) fail(h, "line skip", "must not be negative");
+  }
+  if (const std::string* s = get("byte skip")) {
+    byte_skip = parse_int(h, "byte skip", *s);
+    if (byte_skip < -1) fail(h, "byte skip", "must be -1 or non-negative");
+    if (byte_skip == -1 && enc != Encoding::Raw) fail(h, "byte skip", "-1 is only allowed with raw encoding");
+  }
+
+  // Data files.
+  std::vector<std::filesystem::path> files;
+  std::int64_t subdim = dim - 1;
+  const std::filesystem::path dir = path.parent_path();
+  if (const std::string* df = get("data file")) {
+    const auto toks = split_ws(*df);
+    if (toks.empty()) fail(h, "data file", "empty");
+    if (toks[0] == "LIST") {
+      if (toks.size() > 1) subdim = parse_int(h, "data file", toks[1]);
+      for (const auto& name : h.list_files) files.push_back(dir / name);
+    } else if (toks.size() >= 4 && toks[0].find('%') != std::string::npos) {
+      if (toks.size() > 4) subdim = parse_int(h, "data file", toks[4]);
+      for (const auto& name : pattern_files(h, toks)) files.push_back(dir / name);
+    } else {
+      const std::filesystem::path p = trim(*df);
+      files.push_back(p.is_absolute() ? p : dir / p);
+      subdim = dim;
+    }
+  } else {
+    if (h.data_offset < 0)
+      throw FormatError(fmt::format("{}: NRRD header has neither a 'data file' field nor attached data after a blank line",
+                                    h.file));
+  }
+  if (files.empty() && get("data file")) fail(h, "data file", "lists no files");
+  if (subdim < 1 || subdim > dim) fail(h, "data file", fmt::format("sub-dimension {} is out of range 1..{}", subdim, dim));
+  // Each file holds the product of the first `subdim` axes' sizes.
+  std::int64_t per_file = n;
+  if (!files.empty()) {
+    per_file = 1;
+    for (std::int64_t a = 0; a < subdim; ++a) per_file *= parse_int(h, "sizes", size_toks[static_cast<std::size_t>(a)]);
+    if (per_file * static_cast<std::int64_t>(files.size()) != n)
+      fail(h, "data file", fmt::format("{} files of {} values each do not make the {} values of the sizes", files.size(),
+                                       per_file, n));
+  }
+
+  // Refuse sizes the data cannot hold before allocating for them (a wrong header must not ask for
+  // terabytes). The exact checks come while decoding.
+  {
+    std::uintmax_t avail = 0;
+    std::error_code ec;
+    if (files.empty()) {
+      const auto s = std::filesystem::file_size(path, ec);
+      if (!ec) avail = s - std::min<std::uintmax_t>(s, static_cast<std::uintmax_t>(h.data_offset));
+    } else {
+      for (const auto& fp : files) {
+        const auto s = std::filesystem::file_size(fp, ec);
+        if (ec) fail(h, "data file", fmt::format("cannot open data file {}", fp.string()));
+        avail += s;
+      }
+    }
+    const double limit = enc == Encoding::Gzip ? 1100.0 * static_cast<double>(avail) + 65536.0
+                         : enc == Encoding::Raw ? static_cast<double>(avail)
+                                                : static_cast<double>(avail) / 2.0 * static_cast<double>(tsize) + 16;
+    if (static_cast<double>(nbytes) > limit)
+      fail(h, "sizes", fmt::format("{} values of {} ({} bytes) cannot fit in {} bytes of {} data: truncated?", n,
+                                   scalar_type_name(*type), nbytes, avail, enc == Encoding::Gzip ? "gzip" : "file"));
+  }
+  vol.values = detail::make_scalar_array(*type, static_cast<std::size_t>(n));
+  std::uint8_t* dst = detail::scalar_bytes(vol.values);
+  const std::size_t file_bytes = static_cast<std::size_t>(per_file * tsize);
+  if (files.empty()) {
+    std::ifstream in(path, std::ios::binary);
+    decode_stream(h, h.file, in, h.data_offset, line_skip, byte_skip, enc, *type, dst, file_bytes, &vol.values, 0,
+                  static_cast<std::size_t>(per_file));
+  } else {
+    for (std::size_t i = 0; i < files.size(); ++i) {
+      std::ifstream in(files[i], std::ios::binary);
+      if (!in) fail(h, "data file", fmt::format("cannot open data file {}", files[i].string()));
+      decode_stream(h, files[i].string(), in, 0, line_skip, byte_skip, enc, *type, dst + i * file_bytes, file_bytes,
+                    &vol.values, i * file_bytes, static_cast<std::size_t>(per_file));
+    }
+  }
+  if (enc != Encoding::Ascii) detail::to_native(vol.values, big);
+  for (int a = 0; a < 3; ++a)
+    if (flip[static_cast<std::size_t>(a)]) {
+      // A negative direction walks the axis backwards: store it forwards from the far end.
+      vol.origin[static_cast<std::size_t>(a)] -= static_cast<double>(vol.dims[static_cast<std::size_t>(a)] - 1) *
+                                                 vol.spacing[static_cast<std::size_t>(a)];
+      std::visit([&](auto& v) { flip_axis(v, vol.dims, a); }, vol.values);
+    }
+  if (const std::string* c = get("content")) vol.field_name = *c;
+  return vol;
+}
+
+}  // namespace snapmc::formats

@@ -1,0 +1,61 @@
+// read_volume (by extension) and the scalar type names shared by every volume format.
+
+#include <cctype>
+#include <fmt/format.h>
+#include <string>
+
+#include <snapmc/formats/volume_io.hpp>
+
+namespace snapmc::formats {
+
+std::optional<ScalarType> parse_scalar_type(std::string_view name) {
+  // Lower case, single spaces, no "_t" suffix: "unsigned  Char", "uint8_t" -> "unsigned char", "uint8".
+  std::string s;
+  for (char c : name) {
+    const char l = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    if (std::isspace(static_cast<unsigned char>(l))) {
+      if (!s.empty() && s.back() != ' ') s += ' ';
+    } else {
+      s += l;
+    }
+  }
+  while (!s.empty() && s.back() == ' ') s.pop_back();
+  if (s.size() > 2 && s.ends_with("_t")) s.resize(s.size() - 2);
+  struct Name {
+    std::string_view n;
+    ScalarType t;
+  };
+  static constexpr Name names[] = {
+      {"int8", ScalarType::Int8}, {"signed char", ScalarType::Int8},
+      {"uint8", ScalarType::UInt8}, {"uchar", ScalarType::UInt8}, {"unsigned char", ScalarType::UInt8},
+      {"int16", ScalarType::Int16}, {"short", ScalarType::Int16}, {"short int", ScalarType::Int16},
+      {"signed short", ScalarType::Int16}, {"signed short int", ScalarType::Int16},
+      {"uint16", ScalarType::UInt16}, {"ushort", ScalarType::UInt16}, {"unsigned short", ScalarType::UInt16},
+      {"unsigned short int", ScalarType::UInt16},
+      {"int32", ScalarType::Int32}, {"int", ScalarType::Int32}, {"signed int", ScalarType::Int32},
+      {"uint32", ScalarType::UInt32}, {"uint", ScalarType::UInt32}, {"unsigned int", ScalarType::UInt32},
+      {"int64", ScalarType::Int64}, {"longlong", ScalarType::Int64}, {"long long", ScalarType::Int64},
+      {"long long int", ScalarType::Int64}, {"signed long long", ScalarType::Int64},
+      {"signed long long int", ScalarType::Int64},
+      {"uint64", ScalarType::UInt64}, {"ulonglong", ScalarType::UInt64}, {"unsigned long long", ScalarType::UInt64},
+      {"unsigned long long int", ScalarType::UInt64},
+      {"float32", ScalarType::Float32}, {"float", ScalarType::Float32},
+      {"float64", ScalarType::Float64}, {"double", ScalarType::Float64},
+  };
+  for (const auto& n : names)
+    if (n.n == s) return n.t;
+  return std::nullopt;
+}
+
+Volume read_volume(const std::filesystem::path& path, const RawOptions& raw, const std::string& field) {
+  std::string ext = path.extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (ext == ".raw") return read_raw(path, raw);
+  if (ext == ".nrrd" || ext == ".nhdr") return read_nrrd(path);
+  if (ext == ".vtk") return read_vtk_structured_points(path, field);
+  if (ext == ".vti") return read_vti(path, field);
+  throw FormatError(fmt::format("{}: unknown volume extension '{}' (supported: .raw .nrrd .nhdr .vtk .vti)",
+                                path.string(), ext));
+}
+
+}  // namespace snapmc::formats

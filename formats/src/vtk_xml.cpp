@@ -1,0 +1,440 @@
+// VTK XML ImageData (.vti) and UnstructuredGrid (.vtu) readers.
+
+#include <cmath>
+#include <fmt/format.h>
+#include <limits>
+#include <string>
+
+#include <snapmc/cells/vtk_order.hpp>
+#include <snapmc/formats/unstructured_io.hpp>
+#include <snapmc/formats/volume_io.hpp>
+
+#include "detail/vtk_xml.hpp"
+
+namespace snapmc::formats {
+
+using detail::XmlNode;
+
+namespace {
+
+std::string array_names(const XmlNode& parent) {
+  std::string s;
+  for (const auto& [k, v] : parent) {
+    if (k != "DataArray") continue;
+    if (!s.empty()) s += ", ";
+    s += '\'';
+    s += detail::attribute(v, "Name").value_or("");
+    s += '\'';
+  }
+  return s.empty() ? "none" : s;
+}
+
+std::array<std::int64_t, 6> extent_attribute(const detail::VtkXmlFile& f, const XmlNode& node, const char* name,
+                                             const std::string& where) {
+  const auto v = detail::number_list_attribute(f, node, name, 6, where);
+  std::array<std::int64_t, 6> e{};
+  for (int i = 0; i < 6; ++i) {
+    if (v[static_cast<std::size_t>(i)] != std::floor(v[static_cast<std::size_t>(i)]) ||
+        std::abs(v[static_cast<std::size_t>(i)]) > 1e15)
+      throw FormatError(fmt::format("{}: {}: {} must hold integers", f.file, where, name));
+    e[static_cast<std::size_t>(i)] = static_cast<std::int64_t>(v[static_cast<std::size_t>(i)]);
+  }
+  for (int a = 0; a < 3; ++a)
+    if (e[static_cast<std::size_t>(2 * a + 1)] < e[static_cast<std::size_t>(2 * a)])
+      throw FormatError(fmt::format("{}: {}: {} has an empty range on axis {}", f.file, where, name, a));
+  return e;
+}
+
+// The point array a volume reads: by name, else the Scalars attribute, else the first 1-component.
+const XmlNode* choose_scalar_array(const detail::VtkXmlFile& f, const XmlNode& pd, const std::string& field,
+                                   const std::string& where) {
+  if (!field.empty()) {
+    const XmlNode* a = detail::find_data_array(pd, field);
+    if (!a)
+      throw FormatError(fmt::format("{}: {} PointData: no DataArray named '{}' (arrays: {})", f.file, where, field,
+                                    array_names(pd)));
+    return a;
+  }
+  if (const auto s = detail::attribute(pd, "Scalars"); s && !s->empty())
+    if (const XmlNode* a = detail::find_data_array(pd, *s)) return a;
+  for (const auto& [k, v] : pd)
+    if (k == "DataArray" && detail::attribute(v, "NumberOfComponents").value_or("1") == "1") return &v;
+  throw FormatError(fmt::format("{}: {} PointData: no scalar (1-component) DataArray (arrays: {})", f.file, where,
+                                array_names(pd)));
+}
+
+}  // namespace
+
+Volume read_vti(const std::filesystem::path& path, const std::string& field) {
+  const detail::VtkXmlFile f = detail::load_vtk_xml(path, "ImageData");
+  const XmlNode* img = detail::child(f.root, "ImageData");
+  if (!img) throw FormatError(fmt::format("{}: no <ImageData> element", f.file));
+  const auto whole = extent_attribute(f, *img, "WholeExtent", "ImageData");
+  std::array<double, 3> origin{0, 0, 0}, spacing{1, 1, 1};
+  if (detail::attribute(*img, "Origin")) {
+    const auto o = detail::number_list_attribute(f, *img, "Origin", 3, "ImageData");
+    origin = {o[0], o[1], o[2]};
+  }
+  if (detail::attribute(*img, "Spacing")) {
+    const auto s = detail::number_list_attribute(f, *img, "Spacing", 3, "ImageData");
+    spacing = {s[0], s[1], s[2]};
+  }
+  for (int a = 0; a < 3; ++a)
+    if (!(spacing[static_cast<std::size_t>(a)] > 0) || !std::isfinite(spacing[static_cast<std::size_t>(a)]))
+      throw FormatError(fmt::format("{}: ImageData: Spacing must be positive, found {} on axis {}", f.file,
+                                    spacing[static_cast<std::size_t>(a)], a));
+  if (detail::attribute(*img, "Direction")) {
+    const auto d = detail::number_list_attribute(f, *img, "Direction", 9, "ImageData");
+    for (int i = 0; i < 9; ++i)
+      if (std::abs(d[static_cast<std::size_t>(i)] - (i % 4 == 0 ? 1.0 : 0.0)) > 1e-12)
+        throw FormatError(fmt::format(
+            "{}: ImageData: Direction=\"{}\" is not the identity; rotated or flipped image axes are not supported",
+            f.file, detail::attribute(*img, "Direction").value_or("")));
+  }
+
+  Volume vol;
+  std::uint64_t total = 1;
+  for (int a = 0; a < 3; ++a) {
+    const std::int64_t n = whole[static_cast<std::size_t>(2 * a + 1)] - whole[static_cast<std::size_t>(2 * a)] + 1;
+    vol.dims[static_cast<std::size_t>(a)] = n;
+    if (static_cast<std::uint64_t>(n) > (std::uint64_t{1} << 40) / total)
+      throw FormatError(fmt::format("{}: ImageData: WholeExtent gives too many points", f.file));
+    total *= static_cast<std::uint64_t>(n);
+    vol.spacing[static_cast<std::size_t>(a)] = spacing[static_cast<std::size_t>(a)];
+    // VTK's Origin is the position of index 0, which need not be inside the extent.
+    vol.origin[static_cast<std::size_t>(a)] = origin[static_cast<std::size_t>(a)] +
+                                              static_cast<double>(whole[static_cast<std::size_t>(2 * a)]) *
+                                                  spacing[static_cast<std::size_t>(a)];
+  }
+
+  const auto pieces = detail::children(*img, "Piece");
+  if (pieces.empty()) throw FormatError(fmt::format("{}: ImageData has no <Piece>", f.file));
+  std::uint64_t covered = 0;
+  bool have_values = false;
+  ScalarType vtype = ScalarType::UInt8;
+  for (std::size_t p = 0; p < pieces.size(); ++p) {
+    const std::string where = fmt::format("Piece {}", p);
+    const auto ext = detail::attribute(*pieces[p], "Extent") ? extent_attribute(f, *pieces[p], "Extent", where) : whole;
+    for (int a = 0; a < 3; ++a)
+      if (ext[static_cast<std::size_t>(2 * a)] < whole[static_cast<std::size_t>(2 * a)] ||
+          ext[static_cast<std::size_t>(2 * a + 1)] > whole[static_cast<std::size_t>(2 * a + 1)])
+        throw FormatError(fmt::format("{}: {}: Extent lies outside WholeExtent", f.file, where));
+    const std::int64_t px = ext[1] - ext[0] + 1, py = ext[3] - ext[2] + 1, pz = ext[5] - ext[4] + 1;
+    const XmlNode* pd = detail::child(*pieces[p], "PointData");
+    if (!pd) throw FormatError(fmt::format("{}: {}: no <PointData> (a volume needs point values)", f.file, where));
+    const XmlNode* arr = choose_scalar_array(f, *pd, field, where);
+    detail::DataArray da = detail::decode_data_array(f, *arr, px * py * pz, where + " PointData");
+    if (da.components != 1)
+      throw FormatError(fmt::format("{}: {} PointData DataArray '{}' has {} components; a volume needs a scalar", f.file,
+                                    where, da.name, da.components));
+    if (!have_values) {
+      vol.field_name = da.name;
+      vtype = static_cast<ScalarType>(da.values.index());
+    } else if (static_cast<ScalarType>(da.values.index()) != vtype) {
+      throw FormatError(fmt::format("{}: {} DataArray '{}' has another type than in piece 0", f.file, where, da.name));
+    }
+    if (pieces.size() == 1 && ext == whole) {
+      vol.values = std::move(da.values);
+      have_values = true;
+      covered = total;
+      break;
+    }
+    if (!have_values) vol.values = detail::make_scalar_array(vtype, static_cast<std::size_t>(total));
+    have_values = true;
+    // Copy the piece's rows into the whole grid (pieces share their boundary points).
+    std::visit(
+        [&](auto& dst) {
+          const auto& src = std::get<std::decay_t<decltype(dst)>>(da.values);
+          for (std::int64_t k = 0; k < pz; ++k)
+            for (std::int64_t j = 0; j < py; ++j) {
+              const std::int64_t gi = (ext[0] - whole[0]) +
+                                      vol.dims[0] * ((ext[2] - whole[2] + j) + vol.dims[1] * (ext[4] - whole[4] + k));
+              std::copy_n(src.begin() + (j + py * k) * px, px, dst.begin() + gi);
+            }
+        },
+        vol.values);
+    covered += static_cast<std::uint64_t>(px * py * pz);
+  }
+  if (covered < total)
+    throw FormatError(fmt::format("{}: the pieces do not cover the WholeExtent ({} of {} points)", f.file, covered, total));
+  return vol;
+}
+
+// ---------------------------------------------------------------------------------------------
+
+namespace {
+
+// Corner count of each 3-D type after conversion, and the linear type it becomes.
+struct CellMap {
+  int min_points;   // points the VTK cell must list (-1: variable)
+  std::uint8_t to;  // type stored
+  int keep;         // leading points kept (-1: all)
+};
+
+CellMap cell_map(int t) {
+  using namespace cells;
+  switch (t) {
+    case kVtkVertex: return {1, kVtkVertex, -1};
+    case kVtkLine: return {2, kVtkLine, -1};
+    case kVtkTriangle: return {3, kVtkTriangle, -1};
+    case kVtkPixel: case kVtkQuad: return {4, static_cast<std::uint8_t>(t), -1};
+    case kVtkTetra: return {4, kVtkTetra, -1};
+    case kVtkVoxel: return {8, kVtkHexahedron, -1};  // bit order already
+    case kVtkHexahedron: return {8, kVtkHexahedron, -1};
+    case kVtkWedge: return {6, kVtkWedge, -1};
+    case kVtkPyramid: return {5, kVtkPyramid, -1};
+    case kVtkPentagonalPrism: return {10, kVtkPentagonalPrism, -1};
+    case kVtkHexagonalPrism: return {12, kVtkHexagonalPrism, -1};
+    case kVtkQuadraticTetra: return {10, kVtkTetra, 4};
+    case kVtkQuadraticHexahedron: return {20, kVtkHexahedron, 8};
+    case kVtkTriquadraticHexahedron: return {27, kVtkHexahedron, 8};
+    case kVtkBiquadraticQuadraticHexahedron: return {24, kVtkHexahedron, 8};
+    case kVtkQuadraticWedge: return {15, kVtkWedge, 6};
+    case kVtkQuadraticLinearWedge: return {12, kVtkWedge, 6};
+    case kVtkBiquadraticQuadraticWedge: return {18, kVtkWedge, 6};
+    case kVtkQuadraticPyramid: return {13, kVtkPyramid, 5};
+    case 37: return {19, kVtkPyramid, 5};  // VTK_TRIQUADRATIC_PYRAMID
+    // Lagrange and Bezier cells list their corners first, in the linear cell's order.
+    case 71: case 78: return {4, kVtkTetra, 4};
+    case 72: case 79: return {8, kVtkHexahedron, 8};
+    case 73: case 80: return {6, kVtkWedge, 6};
+    case 74: case 81: return {5, kVtkPyramid, 5};
+    case kVtkQuadraticEdge: return {3, static_cast<std::uint8_t>(t), -1};
+    case kVtkQuadraticTriangle: return {6, static_cast<std::uint8_t>(t), -1};
+    case kVtkQuadraticQuad: return {8, static_cast<std::uint8_t>(t), -1};
+    case kVtkBiquadraticQuad: return {9, static_cast<std::uint8_t>(t), -1};
+    case kVtkPolyhedron: return {4, kVtkPolyhedron, -1};
+    default: return {-1, static_cast<std::uint8_t>(t), -1};  // kept as is (the mesher skips it)
+  }
+}
+
+bool is_vtk_hex_order(int t) { return t == cells::kVtkHexahedron || t == 25 || t == 29 || t == 33 || t == 72 || t == 79; }
+
+std::vector<std::int64_t> int_array(const detail::VtkXmlFile& f, const XmlNode& cellsnode, const char* name,
+                                    std::int64_t expected, const std::string& where, bool required = true) {
+  const XmlNode* a = detail::find_data_array(cellsnode, name);
+  if (!a) {
+    if (!required) return {};
+    throw FormatError(fmt::format("{}: {} Cells: DataArray '{}' is missing", f.file, where, name));
+  }
+  detail::DataArray da = detail::decode_data_array(f, *a, expected, where + " Cells");
+  return detail::to_int64s(da.values, fmt::format("{}: {} Cells DataArray '{}'", f.file, where, name));
+}
+
+// VTK >= 9.4 stores polyhedra as faces shared by index (face_connectivity + face_offsets, and per
+// cell polyhedron_to_faces + polyhedron_offsets). Rebuild the classic per-cell face stream
+// ('faces' with end offsets 'faceoffsets', -1 for other cells), which the reader then validates.
+void polyhedra_to_face_stream(const detail::VtkXmlFile& f, const XmlNode& cn, const std::string& where,
+                              const std::vector<std::int64_t>& types, std::vector<std::int64_t>& faces,
+                              std::vector<std::int64_t>& faceoffs) {
+  auto p2f = int_array(f, cn, "polyhedron_to_faces", -1, where);
+  auto poffs = int_array(f, cn, "polyhedron_offsets", -1, where);
+  auto fconn = int_array(f, cn, "face_connectivity", -1, where);
+  auto foffs = int_array(f, cn, "face_offsets", -1, where);
+  const std::size_t nc = types.size();
+  if (poffs.size() == nc + 1 && poffs[0] == 0) poffs.erase(poffs.begin());
+  if (!foffs.empty() && foffs[0] == 0) foffs.erase(foffs.begin());  // a face is never empty
+  if (poffs.size() != nc)
+    throw FormatError(fmt::format("{}: {} Cells DataArray 'polyhedron_offsets': {} entries, expected NumberOfCells={}",
+                                  f.file, where, poffs.size(), nc));
+  faceoffs.assign(nc, -1);
+  std::int64_t pb = 0;
+  for (std::size_t c = 0; c < nc; ++c) {
+    const std::int64_t pe = poffs[c];
+    if (pe < pb || pe > static_cast<std::int64_t>(p2f.size()))
+      throw FormatError(fmt::format("{}: {} Cells DataArray 'polyhedron_offsets': entry {} = {} is decreasing or beyond "
+                                    "'polyhedron_to_faces'", f.file, where, c, pe));
+    if (types[c] == cells::kVtkPolyhedron) {
+      faces.push_back(pe - pb);
+      for (std::int64_t q = pb; q < pe; ++q) {
+        const std::int64_t fid = p2f[static_cast<std::size_t>(q)];
+        if (fid < 0 || fid >= static_cast<std::int64_t>(foffs.size()))
+          throw FormatError(fmt::format("{}: {} Cells DataArray 'polyhedron_to_faces': face id {} of cell {} is out of "
+                                        "range [0, {})", f.file, where, fid, c, foffs.size()));
+        const std::int64_t fb = fid == 0 ? 0 : foffs[static_cast<std::size_t>(fid - 1)];
+        const std::int64_t fe = foffs[static_cast<std::size_t>(fid)];
+        if (fb < 0 || fe < fb || fe > static_cast<std::int64_t>(fconn.size()))
+          throw FormatError(fmt::format("{}: {} Cells DataArray 'face_offsets': face {} spans [{}, {}) outside "
+                                        "'face_connectivity' ({} ids)", f.file, where, fid, fb, fe, fconn.size()));
+        faces.push_back(fe - fb);
+        faces.insert(faces.end(), fconn.begin() + fb, fconn.begin() + fe);
+      }
+      faceoffs[c] = static_cast<std::int64_t>(faces.size());
+    }
+    pb = pe;
+  }
+}
+
+}  // namespace
+
+UnstructuredGrid read_vtu(const std::filesystem::path& path) {
+  const detail::VtkXmlFile f = detail::load_vtk_xml(path, "UnstructuredGrid");
+  const XmlNode* ugn = detail::child(f.root, "UnstructuredGrid");
+  if (!ugn) throw FormatError(fmt::format("{}: no <UnstructuredGrid> element", f.file));
+  const auto pieces = detail::children(*ugn, "Piece");
+  if (pieces.empty()) throw FormatError(fmt::format("{}: UnstructuredGrid has no <Piece>", f.file));
+
+  UnstructuredGrid g;
+  g.offsets.push_back(0);
+  bool has_poly = false;
+  for (std::size_t p = 0; p < pieces.size(); ++p) {
+    const XmlNode& piece = *pieces[p];
+    const std::string where = fmt::format("Piece {}", p);
+    const std::int64_t np = detail::int_attribute(f, piece, "NumberOfPoints", where);
+    const std::int64_t nc = detail::int_attribute(f, piece, "NumberOfCells", where);
+    if (np < 0 || nc < 0)
+      throw FormatError(fmt::format("{}: {}: NumberOfPoints/NumberOfCells must not be negative", f.file, where));
+    const auto base = static_cast<std::int64_t>(g.points.size());
+
+    // Points
+    const XmlNode* pts = detail::child(piece, "Points");
+    const XmlNode* parr = pts ? detail::child(*pts, "DataArray") : nullptr;
+    if (np > 0 && !parr) throw FormatError(fmt::format("{}: {}: <Points> DataArray is missing", f.file, where));
+    if (parr) {
+      detail::DataArray da = detail::decode_data_array(f, *parr, np, where + " Points");
+      if (da.components != 3)
+        throw FormatError(fmt::format("{}: {} Points DataArray '{}': NumberOfComponents={}, expected 3", f.file, where,
+                                      da.name, da.components));
+      const std::vector<double> xyz = detail::to_doubles(da.values);
+      g.points.reserve(g.points.size() + static_cast<std::size_t>(np));
+      for (std::size_t i = 0; i + 2 < xyz.size(); i += 3) g.points.push_back({xyz[i], xyz[i + 1], xyz[i + 2]});
+    }
+
+    // Cells
+    const XmlNode* cn = detail::child(piece, "Cells");
+    if (nc > 0 && !cn) throw FormatError(fmt::format("{}: {}: <Cells> is missing", f.file, where));
+    if (cn) {
+      const auto types = int_array(f, *cn, "types", nc, where);
+      auto offs = int_array(f, *cn, "offsets", -1, where);
+      const auto conn = int_array(f, *cn, "connectivity", -1, where);
+      // VTK XML stores end offsets; accept also a leading 0 (ncells+1 entries).
+      if (offs.size() == static_cast<std::size_t>(nc) + 1 && !offs.empty() && offs[0] == 0) offs.erase(offs.begin());
+      if (offs.size() != static_cast<std::size_t>(nc))
+        throw FormatError(fmt::format("{}: {} Cells DataArray 'offsets': {} entries, expected NumberOfCells={}", f.file,
+                                      where, offs.size(), nc));
+      auto faces = int_array(f, *cn, "faces", -1, where, false);
+      auto faceoffs = int_array(f, *cn, "faceoffsets", -1, where, false);
+      if (faces.empty() && detail::find_data_array(*cn, "polyhedron_offsets"))
+        polyhedra_to_face_stream(f, *cn, where, types, faces, faceoffs);
+      if (!faceoffs.empty() && faceoffs.size() != static_cast<std::size_t>(nc))
+        throw FormatError(fmt::format("{}: {} Cells DataArray 'faceoffsets': {} entries, expected NumberOfCells={}",
+                                      f.file, where, faceoffs.size(), nc));
+      std::int64_t begin = 0;
+      std::int64_t face_pos = 0;  // start of the next polyhedron's face stream
+      for (std::size_t c = 0; c < static_cast<std::size_t>(nc); ++c) {
+        const std::int64_t end = offs[c];
+        if (end < begin || end > static_cast<std::int64_t>(conn.size()))
+          throw FormatError(fmt::format(
+              "{}: {} Cells DataArray 'offsets': entry {} = {} is {} (previous {}, connectivity has {} ids)", f.file,
+              where, c, end, end < begin ? "decreasing" : "beyond the connectivity", begin, conn.size()));
+        const std::int64_t t = types[c];
+        if (t < 0 || t > 255)
+          throw FormatError(fmt::format("{}: {} Cells DataArray 'types': entry {} = {} is not a VTK cell type", f.file,
+                                        where, c, t));
+        const std::int64_t npts = end - begin;
+        const CellMap m = cell_map(static_cast<int>(t));
+        const bool variable = t == cells::kVtkPolyVertex || t == cells::kVtkPolyLine || t == cells::kVtkTriangleStrip ||
+                              t == cells::kVtkPolygon || t == cells::kVtkPolyhedron || (t >= 68 && t <= 81);
+        if (m.min_points >= 0 && (variable ? npts < m.min_points : npts != m.min_points))
+          throw FormatError(fmt::format("{}: {} Cells: cell {} of VTK type {} has {} points, expected {}{}", f.file, where,
+                                        c, t, npts, variable ? "at least " : "", m.min_points));
+        for (std::int64_t q = begin; q < end; ++q)
+          if (conn[static_cast<std::size_t>(q)] < 0 || conn[static_cast<std::size_t>(q)] >= np)
+            throw FormatError(fmt::format(
+                "{}: {} Cells DataArray 'connectivity': id {} of cell {} is out of range [0, NumberOfPoints={})", f.file,
+                where, conn[static_cast<std::size_t>(q)], c, np));
+        const std::int64_t keep = m.keep >= 0 ? m.keep : npts;
+        const std::size_t gc = g.cell_types.size();
+        if (is_vtk_hex_order(static_cast<int>(t))) {
+          for (int i = 0; i < 8; ++i)
+            g.connectivity.push_back(base + conn[static_cast<std::size_t>(begin + cells::kHexFromVtk[static_cast<std::size_t>(i)])]);
+        } else {
+          for (std::int64_t q = begin; q < begin + keep; ++q) g.connectivity.push_back(base + conn[static_cast<std::size_t>(q)]);
+        }
+        g.cell_types.push_back(m.to);
+        g.offsets.push_back(static_cast<std::int64_t>(g.connectivity.size()));
+
+        if (t == cells::kVtkPolyhedron) {
+          if (faces.empty() || faceoffs.empty())
+            throw FormatError(fmt::format(
+                "{}: {} Cells: cell {} is a polyhedron but DataArray 'faces' or 'faceoffsets' is missing", f.file, where, c));
+          if (!has_poly) {
+            g.face_offsets.assign(gc, -1);
+            has_poly = true;
+          }
+          const std::int64_t fend = faceoffs[c];
+          const std::string fw = fmt::format("{}: {} Cells DataArray 'faces': polyhedron cell {}", f.file, where, c);
+          if (fend <= face_pos || fend > static_cast<std::int64_t>(faces.size()))
+            throw FormatError(fmt::format("{}: {} Cells DataArray 'faceoffsets': entry {} = {} is out of order or beyond "
+                                          "'faces' ({} entries)", f.file, where, c, fend, faces.size()));
+          g.face_offsets.push_back(static_cast<std::int64_t>(g.faces.size()));
+          std::int64_t q = face_pos;
+          const std::int64_t nf = faces[static_cast<std::size_t>(q++)];
+          if (nf < 4) throw FormatError(fmt::format("{}: {} faces, expected at least 4", fw, nf));
+          g.faces.push_back(nf);
+          for (std::int64_t k = 0; k < nf; ++k) {
+            if (q >= fend) throw FormatError(fmt::format("{}: face stream ends inside face {}", fw, k));
+            const std::int64_t fn = faces[static_cast<std::size_t>(q++)];
+            if (fn < 3 || q + fn > fend)
+              throw FormatError(fmt::format("{}: face {} has {} points (at least 3, within the stream)", fw, k, fn));
+            g.faces.push_back(fn);
+            for (std::int64_t i = 0; i < fn; ++i) {
+              const std::int64_t id = faces[static_cast<std::size_t>(q++)];
+              if (id < 0 || id >= np)
+                throw FormatError(fmt::format("{}: face {}: point id {} is out of range [0, {})", fw, k, id, np));
+              g.faces.push_back(base + id);
+            }
+          }
+          if (q != fend)
+            throw FormatError(fmt::format("{}: face stream has {} entries, 'faceoffsets' says {}", fw, q - face_pos,
+                                          fend - face_pos));
+          face_pos = fend;
+        } else if (has_poly) {
+          g.face_offsets.push_back(-1);
+        }
+        begin = end;
+      }
+      if (begin != static_cast<std::int64_t>(conn.size()))
+        throw FormatError(fmt::format("{}: {} Cells DataArray 'connectivity': {} ids, but 'offsets' ends at {}", f.file,
+                                      where, conn.size(), begin));
+    }
+
+    // Point data: every numeric array becomes a field.
+    if (const XmlNode* pd = detail::child(piece, "PointData")) {
+      std::size_t fi = 0;
+      for (const auto& [k, v] : *pd) {
+        if (k != "DataArray") continue;
+        const std::string name = detail::attribute(v, "Name").value_or("");
+        if (!detail::vtk_type_from_name(detail::attribute(v, "type").value_or(""))) {
+          if (p == 0) g.other_arrays.push_back(name);
+          continue;
+        }
+        detail::DataArray da = detail::decode_data_array(f, v, np, where + " PointData");
+        std::vector<double> vals = detail::to_doubles(da.values);
+        if (p == 0) {
+          g.point_fields.push_back(PointField{name, da.components, std::move(vals)});
+        } else {
+          if (fi >= g.point_fields.size() || g.point_fields[fi].name != name ||
+              g.point_fields[fi].components != da.components)
+            throw FormatError(fmt::format("{}: {} PointData: array '{}' does not match piece 0's arrays", f.file, where,
+                                          name));
+          auto& dst = g.point_fields[fi].values;
+          dst.insert(dst.end(), vals.begin(), vals.end());
+        }
+        ++fi;
+      }
+      if (p > 0 && fi != g.point_fields.size())
+        throw FormatError(fmt::format("{}: {} PointData has {} numeric arrays, piece 0 has {}", f.file, where, fi,
+                                      g.point_fields.size()));
+    } else if (p > 0 && !g.point_fields.empty()) {
+      throw FormatError(fmt::format("{}: {}: PointData is missing (piece 0 has point arrays)", f.file, where));
+    }
+    if (p == 0)
+      if (const XmlNode* cd = detail::child(piece, "CellData"))
+        for (const auto& [k, v] : *cd)
+          if (k == "DataArray") g.other_arrays.push_back(detail::attribute(v, "Name").value_or(""));
+  }
+  return g;
+}
+
+}  // namespace snapmc::formats
