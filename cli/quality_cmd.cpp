@@ -1,0 +1,170 @@
+// `snapmc quality MESH [MESH2] [--ref REFERENCE] [--json] [--svg FILE] [--unit L]` and
+// `snapmc repair IN -o OUT [--separate EPS]`.
+#include "commands.hpp"
+
+#include <snapmc/formats/surface_io.hpp>
+#include <snapmc/mesher/manifold.hpp>
+#include <snapmc/quality/analyze.hpp>
+#include <snapmc/quality/distance.hpp>
+#include <snapmc/quality/histogram_svg.hpp>
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace snapmc::cli {
+
+namespace {
+
+struct QualityArgs {
+  std::vector<std::string> meshes;
+  std::string ref;
+  std::string svg;
+  bool json = false;
+  double unit = 1.0;
+  double samples_per_triangle = 10.0;
+};
+
+struct RepairArgs {
+  std::string in;
+  std::string out;
+  double separate = 0.0;
+  bool ascii = false;
+};
+
+std::string json_string(const std::string& s) {
+  std::string o = "\"";
+  for (char c : s) {
+    switch (c) {
+      case '"': o += "\\\""; break;
+      case '\\': o += "\\\\"; break;
+      case '\n': o += "\\n"; break;
+      case '\t': o += "\\t"; break;
+      default:
+        if (static_cast<unsigned char>(c) < 0x20)
+          o += fmt::format("\\u{:04x}", static_cast<unsigned>(c));
+        else
+          o += c;
+    }
+  }
+  return o + "\"";
+}
+
+std::string json_number(double x) { return std::isfinite(x) ? fmt::format("{}", x) : "null"; }
+
+std::string distance_json(const quality::DistanceStats& d) {
+  return fmt::format("{{\"hausdorff\": {}, \"mean\": {}, \"rms\": {}, \"samples\": {}}}", json_number(d.hausdorff),
+                     json_number(d.mean), json_number(d.rms), d.total_samples);
+}
+
+void run_quality(const QualityArgs& a) {
+  if (!(a.unit > 0) || !std::isfinite(a.unit))
+    throw std::invalid_argument(fmt::format("--unit must be a positive length, got {}", a.unit));
+  quality::AnalyzeOptions aopt;
+  aopt.length_unit = a.unit;
+  quality::DistanceOptions dopt;
+  dopt.length_unit = a.unit;
+  dopt.samples_per_triangle = a.samples_per_triangle;
+
+  SurfaceMesh ref;
+  if (!a.ref.empty()) ref = formats::read_surface(a.ref);
+
+  std::vector<quality::NamedHistograms> hists;
+  std::string json = "{\"meshes\": [\n";
+  for (std::size_t i = 0; i < a.meshes.size(); ++i) {
+    const std::string& file = a.meshes[i];
+    const SurfaceMesh mesh = formats::read_surface(file);
+    const quality::MeshQuality q = quality::analyze(mesh, aopt);
+    hists.push_back(quality::named_histograms(std::filesystem::path(file).filename().string(), q));
+    std::string dist_json;
+    std::string dist_text;
+    if (!a.ref.empty()) {
+      const auto to_ref = quality::directed_distance(mesh, ref, dopt);
+      const auto from_ref = quality::directed_distance(ref, mesh, dopt);
+      dist_json = fmt::format(",\n \"reference\": {{\"file\": {}, \"to_reference\": {}, \"from_reference\": {}, "
+                              "\"hausdorff\": {}}}",
+                              json_string(a.ref), distance_json(to_ref), distance_json(from_ref),
+                              json_number(std::max(to_ref.hausdorff, from_ref.hausdorff)));
+      dist_text = fmt::format(
+          "  distance to {}: Hausdorff {:.6g} (mesh->ref {:.6g}, ref->mesh {:.6g}), mean {:.6g} / {:.6g}, "
+          "RMS {:.6g} / {:.6g}\n",
+          a.ref, std::max(to_ref.hausdorff, from_ref.hausdorff), to_ref.hausdorff, from_ref.hausdorff, to_ref.mean,
+          from_ref.mean, to_ref.rms, from_ref.rms);
+    }
+    if (a.json) {
+      if (i) json += ",\n";
+      json += fmt::format("{{\"file\": {},\n \"quality\": {}{}}}", json_string(file), quality::to_json(q), dist_json);
+    } else {
+      fmt::print("{}{}", quality::to_text(q, file), dist_text);
+    }
+  }
+  json += "\n]}\n";
+  if (a.json) fmt::print("{}", json);
+  if (!a.svg.empty()) {
+    quality::write_angle_histogram_svg(a.svg, hists);
+    if (!a.json) fmt::print("angle histograms written to {}\n", a.svg);
+  }
+}
+
+void run_repair(const RepairArgs& a) {
+  if (!(a.separate >= 0) || !std::isfinite(a.separate))
+    throw std::invalid_argument(fmt::format("--separate must be a distance >= 0, got {}", a.separate));
+  (void)formats::surface_format_from_path(a.out);  // fail on a bad output name before the work
+  const SurfaceMesh in = formats::read_surface(a.in);
+  mesher::ManifoldOptions opt;
+  opt.separate = a.separate;
+  const mesher::ManifoldResult r = mesher::make_manifold(in, opt);
+  formats::WriteOptions wopt;
+  wopt.ascii = a.ascii;
+  formats::write_surface(a.out, r.mesh, wopt);
+  const quality::MeshQuality q = quality::analyze(r.mesh);
+  fmt::print("{}: {} triangles; {} edges unglued, {} vertices split ({} copies added); wrote {} ({} points)\n", a.in,
+             in.triangles.size(), r.edges_unglued, r.vertices_split, r.vertices_added, a.out, r.mesh.points.size());
+  fmt::print("result: boundary edges {}, non-manifold edges {}, non-manifold vertices {}, components {}, Euler {}\n",
+             q.boundary_edges, q.non_manifold_edges, q.non_manifold_vertices, q.components, q.euler_characteristic);
+}
+
+}  // namespace
+
+void add_quality_commands(CLI::App& app) {
+  auto qa = std::make_shared<QualityArgs>();
+  CLI::App* quality = app.add_subcommand(
+      "quality",
+      "Mesh quality of one or two surface meshes: angles, lengths, areas, radius ratio (2r/R, equilateral = 1), "
+      "degenerate and duplicate triangles, boundary / non-manifold / inconsistently oriented edges, non-manifold "
+      "vertices, components, Euler characteristic; with --ref, the METRO-style distance to a reference surface.");
+  quality->add_option("MESH", qa->meshes, "Surface mesh(es): .ply .off .obj .stl .vtp (one or two)")
+      ->required()
+      ->expected(1, 2)
+      ->check(CLI::ExistingFile);
+  quality->add_option("--ref", qa->ref, "Reference surface: report Hausdorff, mean and RMS distance both ways")
+      ->check(CLI::ExistingFile);
+  quality->add_flag("--json", qa->json,
+                    "Print JSON: {\"meshes\": [{\"file\", \"quality\": {...}, \"reference\": {...}}]}");
+  quality->add_option("--svg", qa->svg, "Write min/max angle histograms of the mesh(es) to this SVG file");
+  quality->add_option("--unit", qa->unit, "Length unit (e.g. the grid spacing): lengths / L, areas / L^2")
+      ->capture_default_str();
+  quality->add_option("--samples-per-triangle", qa->samples_per_triangle, "Distance face samples per triangle")
+      ->capture_default_str();
+  quality->callback([qa] { run_quality(*qa); });
+
+  auto ra = std::make_shared<RepairArgs>();
+  CLI::App* repair = app.add_subcommand(
+      "repair",
+      "Unglue a non-manifold (SnapMC) surface into a consistently oriented 2-manifold: same triangles, vertices "
+      "shared by several sheets split into one copy per sheet.");
+  repair->add_option("IN", ra->in, "Input surface mesh")->required()->check(CLI::ExistingFile);
+  repair->add_option("-o,--output", ra->out, "Output surface mesh (.ply .off .obj .stl .vtp)")->required();
+  repair->add_option("--separate", ra->separate,
+                     "Move each copy of a split vertex this far along its own sheet's normal (for tools that weld "
+                     "coincident vertices)")
+      ->capture_default_str();
+  repair->add_flag("--ascii", ra->ascii, "ASCII PLY / STL / VTP output");
+  repair->callback([ra] { run_repair(*ra); });
+}
+
+}  // namespace snapmc::cli

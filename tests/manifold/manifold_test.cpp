@@ -1,0 +1,373 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <random>
+#include <stdexcept>
+
+#include <snapmc/mesher/manifold.hpp>
+#include <snapmc/quality/analyze.hpp>
+
+#include "test_meshes.hpp"
+
+using namespace snapmc;
+using mesher::make_manifold;
+namespace tmesh = snapmc::testmesh;
+
+namespace {
+
+// Checks every promise of make_manifold and returns the analysis of the output.
+quality::MeshQuality check_repair(const SurfaceMesh& in, const mesher::ManifoldResult& r) {
+  const auto qi = quality::analyze(in);
+  const auto qo = quality::analyze(r.mesh);
+  EXPECT_EQ(r.mesh.triangles.size(), in.triangles.size());
+  EXPECT_EQ(r.source_point.size(), r.mesh.points.size());
+  EXPECT_EQ(r.mesh.points.size(), in.points.size() + r.vertices_added);
+  for (std::size_t t = 0; t < in.triangles.size(); ++t)
+    for (std::size_t j = 0; j < 3; ++j) {
+      const auto o = r.mesh.triangles[t][j];
+      EXPECT_EQ(r.source_point[o], in.triangles[t][j]);
+      EXPECT_EQ(r.mesh.points[o], in.points[in.triangles[t][j]]) << "corner moved";
+    }
+  EXPECT_EQ(qo.non_manifold_edges, 0u);
+  EXPECT_EQ(qo.non_manifold_vertices, 0u);
+  EXPECT_EQ(qo.inconsistent_edges, 0u);
+  if (qi.boundary_edges == 0 && qi.inconsistent_edges == 0) {
+    EXPECT_EQ(qo.boundary_edges, 0u) << "closed input opened";
+  }
+  EXPECT_GE(qo.boundary_edges, qi.boundary_edges);
+  // the same shape figures: triangles are unchanged
+  EXPECT_EQ(qo.min_angle_deg, qi.min_angle_deg);
+  EXPECT_EQ(qo.max_angle_deg, qi.max_angle_deg);
+  EXPECT_EQ(qo.min_edge_length, qi.min_edge_length);
+  EXPECT_EQ(qo.min_area, qi.min_area);
+  EXPECT_EQ(qo.min_radius_ratio, qi.min_radius_ratio);
+  EXPECT_EQ(qo.min_angle_histogram.counts, qi.min_angle_histogram.counts);
+  EXPECT_EQ(qo.max_angle_histogram.counts, qi.max_angle_histogram.counts);
+  EXPECT_EQ(qo.degenerate_triangles, qi.degenerate_triangles);
+  EXPECT_EQ(qo.unreferenced_points, qi.unreferenced_points);
+  return qo;
+}
+
+}  // namespace
+
+TEST(Manifold, ManifoldInputUnchanged) {
+  for (const auto& m : {tmesh::cube(), tmesh::sphere(1, 2), tmesh::square()}) {
+    const auto r = make_manifold(m);
+    check_repair(m, r);
+    EXPECT_EQ(r.mesh.points, m.points);
+    EXPECT_EQ(r.mesh.triangles, m.triangles);
+    EXPECT_EQ(r.vertices_split, 0u);
+    EXPECT_EQ(r.edges_unglued, 0u);
+  }
+  const auto r = make_manifold(tmesh::square());
+  EXPECT_EQ(quality::analyze(r.mesh).boundary_edges, 4u);
+}
+
+TEST(Manifold, TwoCubesSharingAnEdge) {
+  tmesh::Builder b;
+  b.add(tmesh::cube({0, 0, 0}));
+  b.add(tmesh::cube({1, 1, 0}));
+  ASSERT_EQ(quality::analyze(b.mesh).non_manifold_edges, 1u);
+  const auto r = make_manifold(b.mesh);
+  const auto q = check_repair(b.mesh, r);
+  EXPECT_EQ(q.components, 2u);
+  EXPECT_EQ(q.euler_characteristic, 4);
+  EXPECT_EQ(r.edges_unglued, 1u);
+  EXPECT_EQ(r.edges_opened, 0u);
+  EXPECT_EQ(r.vertices_split, 2u);
+  EXPECT_EQ(r.vertices_added, 2u);
+}
+
+TEST(Manifold, BowTieVertex) {
+  tmesh::Builder b;
+  b.add(tmesh::tetrahedron({0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}));
+  b.add(tmesh::tetrahedron({0, 0, 0}, {-1, 0, 0}, {0, -1, 0}, {0, 0, -1}));
+  const auto r = make_manifold(b.mesh);
+  const auto q = check_repair(b.mesh, r);
+  EXPECT_EQ(q.components, 2u);
+  EXPECT_EQ(q.euler_characteristic, 4);
+  EXPECT_EQ(r.vertices_split, 1u);
+  EXPECT_EQ(r.edges_unglued, 0u);
+}
+
+TEST(Manifold, TwoCubesSharingAFace) {
+  tmesh::Builder b;
+  b.add(tmesh::cube({0, 0, 0}));
+  b.add(tmesh::cube({1, 0, 0}));
+  const auto qi = quality::analyze(b.mesh);
+  ASSERT_EQ(qi.opposite_duplicate_pairs, 2u);
+  const auto r = make_manifold(b.mesh);
+  const auto q = check_repair(b.mesh, r);
+  // the glued face goes back to each cube: two separate closed cubes
+  EXPECT_EQ(q.components, 2u);
+  EXPECT_EQ(q.euler_characteristic, 4);
+  EXPECT_EQ(r.mesh.points.size(), 16u);
+  EXPECT_EQ(r.vertices_split, 4u);
+  EXPECT_EQ(q.duplicate_triangles, 0u);
+}
+
+TEST(Manifold, CollapsedSheetAlone) {
+  SurfaceMesh m;
+  m.points = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+  m.triangles = {{0, 1, 2}, {0, 2, 1}};
+  const auto r = make_manifold(m);
+  const auto q = check_repair(m, r);
+  EXPECT_EQ(r.mesh.triangles, m.triangles);
+  EXPECT_EQ(q.euler_characteristic, 2);
+  EXPECT_EQ(q.boundary_edges, 0u);
+}
+
+TEST(Manifold, CollapsedSheetOfManyPairs) {
+  // A flat patch doubled with opposite orientation: a thin closed surface (interior edges have
+  // four coplanar triangles in two balanced groups: the ambiguous case, where each layer must
+  // continue through the edge rather than every duplicate pair closing up on its own).
+  const auto p = tmesh::plane(1, 1, 0, 3);
+  SurfaceMesh m = p;
+  for (auto t : p.triangles) m.triangles.push_back({t[0], t[2], t[1]});
+  const auto r = make_manifold(m);
+  const auto q = check_repair(m, r);
+  // every piece is a thin sphere; a chord between two rim vertices cuts the sheet (both layers
+  // cannot use the same two rim vertices twice), so the 3x3 patch falls into a few pieces
+  EXPECT_EQ(q.euler_characteristic, 2 * static_cast<std::int64_t>(q.components));
+  EXPECT_LE(q.components, 5u);
+  EXPECT_GT(r.ambiguous_edges, 0u);
+  EXPECT_EQ(r.corners_detached, 0u);
+
+  // a 4x4 patch whose rim is not triangulated by chords stays one piece when the rim cells'
+  // diagonals all touch an interior vertex: here just check the same invariants
+  const auto p4 = tmesh::plane(1, 1, 0, 4);
+  SurfaceMesh m4 = p4;
+  for (auto t : p4.triangles) m4.triangles.push_back({t[0], t[2], t[1]});
+  const auto r4 = make_manifold(m4);
+  const auto q4 = check_repair(m4, r4);
+  EXPECT_EQ(q4.euler_characteristic, 2 * static_cast<std::int64_t>(q4.components));
+  EXPECT_EQ(r4.corners_detached, 0u);
+}
+
+TEST(Manifold, EdgeWithSixTriangles) {
+  // three tetrahedra around the z axis edge, in disjoint sectors
+  tmesh::Builder b;
+  const Point3 u{0, 0, 0}, v{0, 0, 1};
+  for (int i = 0; i < 3; ++i) {
+    const double a0 = 2.0 * std::numbers::pi * i / 3.0, a1 = a0 + 1.0;
+    b.add(tmesh::tetrahedron(u, v, {std::cos(a0), std::sin(a0), 0.3}, {std::cos(a1), std::sin(a1), 0.6}));
+  }
+  const auto qi = quality::analyze(b.mesh);
+  ASSERT_EQ(qi.non_manifold_edges, 1u);
+  const auto r = make_manifold(b.mesh);
+  const auto q = check_repair(b.mesh, r);
+  EXPECT_EQ(q.components, 3u);
+  EXPECT_EQ(q.euler_characteristic, 6);
+  EXPECT_EQ(r.vertices_split, 2u);
+  EXPECT_EQ(r.vertices_added, 4u);
+}
+
+TEST(Manifold, NearlyCoplanarFacesOrderedExactly) {
+  // Two tetrahedra on a skew edge whose facing faces differ by a tiny angle (1e-12 rad, then
+  // 1e-15): the angular order is decided by the exact predicate, never a tolerance.
+  for (double eps : {1e-12, 1e-15}) {
+    const Point3 u{0.1, 0.2, 0.3}, v{1.7, 0.9, 2.3};
+    const double e[3] = {v[0] - u[0], v[1] - u[1], v[2] - u[2]};
+    // p, q: an orthonormal-ish frame perpendicular to e
+    double p[3] = {e[1], -e[0], 0};
+    double q[3] = {e[1] * p[2] - e[2] * p[1], e[2] * p[0] - e[0] * p[2], e[0] * p[1] - e[1] * p[0]};
+    const double lp = std::sqrt(p[0] * p[0] + p[1] * p[1]), lq = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]);
+    for (double& x : p) x /= lp;
+    for (double& x : q) x /= lq;
+    auto at = [&](double s, double th) {
+      return Point3{u[0] + s * e[0] + std::cos(th) * p[0] + std::sin(th) * q[0],
+                    u[1] + s * e[1] + std::cos(th) * p[1] + std::sin(th) * q[1],
+                    u[2] + s * e[2] + std::cos(th) * p[2] + std::sin(th) * q[2]};
+    };
+    tmesh::Builder b;
+    b.add(tmesh::tetrahedron(u, v, at(0.4, -1.0), at(0.5, 0.0)));
+    b.add(tmesh::tetrahedron(u, v, at(0.5, eps), at(0.6, 1.0)));
+    const auto r = make_manifold(b.mesh);
+    const auto q2 = check_repair(b.mesh, r);
+    EXPECT_EQ(q2.components, 2u) << eps;
+    EXPECT_EQ(q2.euler_characteristic, 4) << eps;
+    EXPECT_EQ(r.corners_detached, 0u);
+  }
+}
+
+TEST(Manifold, FinOnACubeEdge) {
+  // a collapsed '=' facet (opposite pair) hanging off a cube edge, outside the cube
+  tmesh::Builder b;
+  b.add(tmesh::cube({0, 0, 0}));
+  SurfaceMesh fin;
+  fin.points = {{1, 1, 0}, {1, 1, 1}, {2, 2, 0.5}};
+  fin.triangles = {{0, 1, 2}, {0, 2, 1}};
+  b.add(fin);
+  const auto r = make_manifold(b.mesh);
+  const auto q = check_repair(b.mesh, r);
+  EXPECT_EQ(q.components, 2u);
+  EXPECT_EQ(q.euler_characteristic, 4);
+  EXPECT_EQ(q.opposite_duplicate_pairs, 1u);  // the fin is a thin closed surface of its own
+}
+
+TEST(Manifold, FinOfManyPairsOnACubeEdge) {
+  // a collapsed sheet of 2x2 cells doubled, hanging off a cube edge (x = y = 1) outside the cube:
+  // the sheet stays one thin closed surface and the cube stays a cube
+  tmesh::Builder b;
+  b.add(tmesh::cube({0, 0, 0}));
+  SurfaceMesh fin;
+  for (int j = 0; j <= 2; ++j)
+    for (int i = 0; i <= 2; ++i) fin.points.push_back({1.0 + 0.5 * i, 1.0 + 0.5 * i, 0.5 * j});
+  auto id = [](int i, int j) { return std::uint32_t(j * 3 + i); };
+  for (int j = 0; j < 2; ++j)
+    for (int i = 0; i < 2; ++i) {
+      for (auto t : {std::array<std::uint32_t, 3>{id(i, j), id(i + 1, j), id(i + 1, j + 1)},
+                     std::array<std::uint32_t, 3>{id(i, j), id(i + 1, j + 1), id(i, j + 1)}}) {
+        fin.triangles.push_back(t);
+        fin.triangles.push_back({t[0], t[2], t[1]});
+      }
+    }
+  b.add(fin);
+  const auto r = make_manifold(b.mesh);
+  const auto q = check_repair(b.mesh, r);
+  // the sheet is cut at its two rim-to-rim chords into thin spheres; the cube keeps its own
+  // vertices, shared with no fin triangle
+  EXPECT_EQ(q.euler_characteristic, 2 * static_cast<std::int64_t>(q.components));
+  EXPECT_EQ(q.components, 4u);
+  std::vector<std::uint8_t> cube_vertex(r.mesh.points.size(), 0);
+  for (std::size_t t = 0; t < 12; ++t)
+    for (auto v : r.mesh.triangles[t]) cube_vertex[v] = 1;
+  for (std::size_t t = 12; t < r.mesh.triangles.size(); ++t)
+    for (auto v : r.mesh.triangles[t]) EXPECT_FALSE(cube_vertex[v]);
+}
+
+TEST(Manifold, InconsistentEdgeBecomesBoundary) {
+  auto m = tmesh::cube();
+  std::swap(m.triangles[0][1], m.triangles[0][2]);
+  const auto r = make_manifold(m);
+  const auto q = check_repair(m, r);
+  EXPECT_EQ(q.boundary_edges, 6u);
+  EXPECT_EQ(r.edges_unglued, 3u);
+}
+
+TEST(Manifold, SeparateMovesOnlySplitVertices) {
+  tmesh::Builder b;
+  b.add(tmesh::cube({0, 0, 0}));
+  b.add(tmesh::cube({1, 1, 0}));
+  mesher::ManifoldOptions opt;
+  opt.separate = 0.01;
+  const auto r = make_manifold(b.mesh, opt);
+  ASSERT_EQ(r.vertices_split, 2u);
+  std::size_t moved = 0;
+  for (std::size_t i = 0; i < r.mesh.points.size(); ++i) {
+    const auto& p = r.mesh.points[i];
+    const auto& s = b.mesh.points[r.source_point[i]];
+    const double d = std::sqrt((p[0] - s[0]) * (p[0] - s[0]) + (p[1] - s[1]) * (p[1] - s[1]) + (p[2] - s[2]) * (p[2] - s[2]));
+    if (d > 0) {
+      ++moved;
+      EXPECT_NEAR(d, 0.01, 1e-12);
+    }
+  }
+  EXPECT_EQ(moved, 4u);
+  // the copies moved apart: no two points coincide any more
+  for (std::size_t i = 0; i < r.mesh.points.size(); ++i)
+    for (std::size_t j = i + 1; j < r.mesh.points.size(); ++j) EXPECT_NE(r.mesh.points[i], r.mesh.points[j]);
+  EXPECT_THROW((void)make_manifold(b.mesh, {-1.0}), std::invalid_argument);
+}
+
+TEST(Manifold, DegenerateAndBadInput) {
+  SurfaceMesh m = tmesh::cube();
+  m.triangles.push_back({0, 0, 7});
+  const auto r = make_manifold(m);
+  EXPECT_EQ(r.degenerate_triangles, 1u);
+  EXPECT_EQ(r.mesh.triangles.size(), 13u);
+  const auto q = quality::analyze(r.mesh);
+  EXPECT_EQ(q.non_manifold_edges, 0u);
+  m.triangles.push_back({0, 1, 99});
+  EXPECT_THROW((void)make_manifold(m), std::invalid_argument);
+}
+
+// Random unions of closed shapes glued at shared lattice vertices, edges and faces: unit cubes
+// on a lattice, and corner tetrahedra in free cells (their faces overlap the neighbouring cubes'
+// face triangles partially: coincident but different triangles around an edge).
+TEST(Manifold, RandomGluedUnions) {
+  std::mt19937 rng(12345);
+  for (int trial = 0; trial < 60; ++trial) {
+    const int n = 2 + trial % 3;  // lattice n x n x n
+    const double p_cube = 0.25 + 0.05 * (trial % 7);
+    std::uniform_real_distribution<double> U(0, 1);
+    tmesh::Builder b;
+    int shapes = 0;
+    for (int z = 0; z < n; ++z)
+      for (int y = 0; y < n; ++y)
+        for (int x = 0; x < n; ++x) {
+          const double r = U(rng);
+          const Point3 lo{double(x), double(y), double(z)};
+          if (r < p_cube) {
+            b.add(tmesh::cube(lo));
+            ++shapes;
+          } else if (r < p_cube + 0.15) {
+            // a tetrahedron at one of the cell's corners
+            const int c = static_cast<int>(U(rng) * 8) % 8;
+            const Point3 o{lo[0] + (c & 1), lo[1] + ((c >> 1) & 1), lo[2] + ((c >> 2) & 1)};
+            const double sx = (c & 1) ? -1 : 1, sy = ((c >> 1) & 1) ? -1 : 1, sz = ((c >> 2) & 1) ? -1 : 1;
+            b.add(tmesh::tetrahedron(o, {o[0] + sx, o[1], o[2]}, {o[0], o[1] + sy, o[2]}, {o[0], o[1], o[2] + sz}));
+            ++shapes;
+          }
+        }
+    if (shapes == 0) continue;
+    const auto r = make_manifold(b.mesh);
+    SCOPED_TRACE("trial " + std::to_string(trial));
+    const auto q = check_repair(b.mesh, r);
+    EXPECT_EQ(q.components, static_cast<std::uint64_t>(shapes));
+    EXPECT_EQ(q.euler_characteristic, 2 * shapes);
+    EXPECT_EQ(r.corners_detached, 0u);
+    // deterministic
+    const auto r2 = make_manifold(b.mesh);
+    EXPECT_EQ(r2.mesh.triangles, r.mesh.triangles);
+  }
+}
+
+// Random shapes glued at random shared vertices (not on a lattice): spheres and tetrahedra
+// sharing vertices and edges picked from the ones already built.
+TEST(Manifold, RandomGluedAtVerticesAndEdges) {
+  std::mt19937 rng(777);
+  std::uniform_real_distribution<double> U(-1, 1);
+  for (int trial = 0; trial < 40; ++trial) {
+    tmesh::Builder b;
+    b.add(tmesh::tetrahedron({0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}));
+    int shapes = 1;
+    for (int s = 0; s < 4; ++s) {
+      // pick a vertex or an edge of the mesh so far, glue a new tetrahedron to it on the outside
+      const auto& t = b.mesh.triangles[std::uniform_int_distribution<std::size_t>(0, b.mesh.triangles.size() - 1)(rng)];
+      const Point3 a = b.mesh.points[t[0]], c = b.mesh.points[t[1]], d = b.mesh.points[t[2]];
+      const double u[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+      const double v[3] = {d[0] - a[0], d[1] - a[1], d[2] - a[2]};
+      const double nrm[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
+      auto off = [&](double k) {
+        return Point3{a[0] + k * nrm[0] + 0.3 * U(rng), a[1] + k * nrm[1] + 0.3 * U(rng), a[2] + k * nrm[2] + 0.3 * U(rng)};
+      };
+      if (s % 2 == 0)
+        b.add(tmesh::tetrahedron(a, off(2), off(3), off(4)));  // shares a vertex
+      else
+        b.add(tmesh::tetrahedron(a, c, off(2), off(3)));  // shares an edge
+      ++shapes;
+    }
+    SCOPED_TRACE("trial " + std::to_string(trial));
+    const auto r = make_manifold(b.mesh);
+    const auto q = check_repair(b.mesh, r);
+    EXPECT_EQ(q.euler_characteristic % 2, 0);
+  }
+}
+
+TEST(Manifold, CheckerboardOfEdgeSharingCubes) {
+  // many glued cubes: a 40^3 checkerboard (cubes share only edges) = 32000 cubes, 384k triangles
+  tmesh::Builder b;
+  const int n = 40;
+  for (int z = 0; z < n; ++z)
+    for (int y = 0; y < n; ++y)
+      for (int x = 0; x < n; ++x)
+        if ((x + y + z) % 2 == 0) b.add(tmesh::cube({double(x), double(y), double(z)}));
+  const auto r = make_manifold(b.mesh);
+  const auto q = quality::analyze(r.mesh);
+  EXPECT_EQ(q.components, 32000u);
+  EXPECT_EQ(q.non_manifold_edges, 0u);
+  EXPECT_EQ(q.non_manifold_vertices, 0u);
+  EXPECT_EQ(q.boundary_edges, 0u);
+}
