@@ -44,6 +44,7 @@ add_subdirectory(tablegen)
 add_subdirectory(formats)
 add_subdirectory(mesher)
 add_subdirectory(quality)
+add_subdirectory(tablecache)
 add_subdirectory(cli)
 
 if(SNAPMC_BUILD_TESTS)

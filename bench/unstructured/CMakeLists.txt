@@ -1,0 +1,2 @@
+add_executable(bench_unstructured bench_unstructured.cpp)
+target_link_libraries(bench_unstructured PRIVATE snapmc_mesher fmt::fmt)
