@@ -1,5 +1,6 @@
 // `snapmc info FILE`: what a file holds (volume, unstructured mesh, surface mesh or table).
 #include "commands.hpp"
+#include "input_kind.hpp"
 
 #include <snapmc/cells/vtk_order.hpp>
 #include <snapmc/formats/surface_io.hpp>
@@ -11,7 +12,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <limits>
 #include <map>
 #include <memory>
@@ -20,21 +20,6 @@
 namespace snapmc::cli {
 
 namespace {
-
-std::string lower_ext(const std::filesystem::path& p) {
-  std::string e = p.extension().string();
-  std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return e;
-}
-
-// A legacy .vtk file holds either STRUCTURED_POINTS (a volume) or UNSTRUCTURED_GRID.
-bool vtk_is_unstructured(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::string line;
-  for (int i = 0; i < 8 && std::getline(in, line); ++i)
-    if (line.find("UNSTRUCTURED_GRID") != std::string::npos) return true;
-  return false;
-}
 
 const char* vtk_type_name(int t) {
   switch (t) {
@@ -112,12 +97,12 @@ void add_info_command(CLI::App& app) {
   cmd->add_option("FILE", *file, "Input file")->required()->check(CLI::ExistingFile);
   cmd->callback([file] {
     const std::filesystem::path p(*file);
-    const std::string e = lower_ext(p);
+    const std::string e = lower_extension(p);
     fmt::print("file:       {}\n", p.string());
     if (e == ".xit") {
       const auto t = formats::read_xit(p);
       fmt::print("kind:       lookup table of a {} ({} entries, {} triangles)\n", t.cell.name, t.num_entries(), t.triangles.size());
-    } else if (e == ".vtu" || e == ".msh" || (e == ".vtk" && vtk_is_unstructured(p))) {
+    } else if (is_unstructured_input(p)) {
       info_unstructured(formats::read_unstructured(p));
     } else if (e == ".ply" || e == ".off" || e == ".obj" || e == ".stl" || e == ".vtp") {
       const auto m = formats::read_surface(p);

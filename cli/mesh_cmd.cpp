@@ -1,0 +1,317 @@
+// `snapmc mesh INPUT --iso V -o OUT`: isosurface of a regular volume with the extended table
+// (default), the classic binary table (--classic) or a table file (--table), optionally SnapMC.
+#include "commands.hpp"
+#include "input_kind.hpp"
+
+#include <snapmc/formats/surface_io.hpp>
+#include <snapmc/formats/volume_io.hpp>
+#include <snapmc/formats/xit.hpp>
+#include <snapmc/mesher/builtin_tables.hpp>
+#include <snapmc/formats/unstructured_io.hpp>
+#include <snapmc/mesher/grid_mesher.hpp>
+#include <snapmc/mesher/manifold.hpp>
+#include <snapmc/mesher/unstructured_mesher.hpp>
+#include <snapmc/tablecache/generating_provider.hpp>
+#include <snapmc/quality/analyze.hpp>
+
+#include <fmt/format.h>
+#include <tbb/global_control.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <variant>
+
+namespace snapmc::cli {
+
+namespace {
+
+struct MeshArgs {
+  std::string input, output, table_file, duplicates = "keep-both", type, endian = "little";
+  double iso = 0, snap = 0;
+  bool classic = false, no_boundary = false, normals = false, ascii = false, progress = false, stats = false;
+  int threads = 0;
+  std::string stats_json, field, table_cache;
+  bool manifold = false;
+  double separate = 0;
+  std::vector<std::int64_t> dims;
+  std::vector<double> spacing, origin;
+};
+
+/// Finite min and max of the volume (NaN/Inf ignored); nullopt when no value is finite.
+std::optional<std::pair<double, double>> data_range(const Volume& v) {
+  return std::visit(
+      [](const auto& a) -> std::optional<std::pair<double, double>> {
+        double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+        for (const auto x : a) {
+          const auto d = static_cast<double>(x);
+          if (!std::isfinite(d)) continue;
+          lo = std::min(lo, d);
+          hi = std::max(hi, d);
+        }
+        if (lo > hi) return std::nullopt;
+        return std::pair{lo, hi};
+      },
+      v.values);
+}
+
+std::string json_number(double x) { return std::isfinite(x) ? fmt::format("{:.17g}", x) : "null"; }
+
+std::string json_string(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    if (static_cast<unsigned char>(c) < 0x20) {
+      out += fmt::format("\\u{:04x}", static_cast<unsigned>(c));
+      continue;
+    }
+    out += c;
+  }
+  return out + "\"";
+}
+
+/// What a run reports: counts and phase times, printed as text (--stats) or JSON (--stats-json).
+struct Report {
+  std::vector<std::pair<std::string, std::uint64_t>> counts;
+  std::vector<std::pair<std::string, double>> phases;  ///< seconds
+  double mesh_s = 0;                                    ///< loaded input -> finished mesh in memory
+  double grid_unit = 1;                                 ///< length unit of the quality figures
+};
+
+struct Progress {
+  std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+  bool printed = false;
+  std::function<void(double)> callback(bool enabled) {
+    if (!enabled) return {};
+    return [this](double f) {
+      if (std::chrono::steady_clock::now() - start < std::chrono::seconds(1)) return;
+      fmt::print(stderr, "\rsnapmc mesh: {:3.0f}%", 100.0 * f);
+      std::fflush(stderr);
+      printed = true;
+    };
+  }
+};
+
+mesher::GridMeshOptions::Duplicates parse_duplicates(const std::string& d) {
+  return d == "keep-one"    ? mesher::GridMeshOptions::Duplicates::KeepOne
+         : d == "drop-both" ? mesher::GridMeshOptions::Duplicates::DropBoth
+                            : mesher::GridMeshOptions::Duplicates::KeepBoth;
+}
+
+void warn_if_outside(double iso, std::optional<std::pair<double, double>> range, const char* what) {
+  if (!range)
+    fmt::print(stderr, "snapmc: warning: the {} has no finite value; the mesh is empty\n", what);
+  else if (iso < range->first || iso > range->second)
+    fmt::print(stderr, "snapmc: warning: isovalue {} is outside the data range [{}, {}]; the mesh is empty\n", iso,
+               range->first, range->second);
+}
+
+SurfaceMesh mesh_volume(const MeshArgs& a, Report& r, Progress& progress) {
+  formats::RawOptions raw;
+  if (!a.dims.empty()) raw.dims = std::array<std::int64_t, 3>{a.dims[0], a.dims[1], a.dims[2]};
+  if (!a.type.empty()) {
+    raw.type = formats::parse_scalar_type(a.type);
+    if (!raw.type) throw std::invalid_argument("--type: unknown scalar type '" + a.type + "'");
+  }
+  raw.endian = a.endian == "big" ? formats::Endian::Big : formats::Endian::Little;
+  if (!a.spacing.empty()) raw.spacing = {a.spacing[0], a.spacing[1], a.spacing[2]};
+  if (!a.origin.empty()) raw.origin = {a.origin[0], a.origin[1], a.origin[2]};
+  const Volume vol = formats::read_volume(a.input, raw, a.field);
+
+  tablegen::IsoTable file_table;
+  const tablegen::IsoTable* table = nullptr;
+  if (!a.table_file.empty()) {
+    file_table = formats::read_xit(std::filesystem::path(a.table_file));
+    table = &file_table;
+  } else {
+    table = &mesher::cube_table(a.classic ? tablegen::Labels::Binary : tablegen::Labels::Ternary);
+  }
+  mesher::GridMeshOptions o;
+  o.isovalue = a.iso;
+  o.snap = a.snap;
+  o.table = table;
+  o.duplicates = parse_duplicates(a.duplicates);
+  o.boundary_triangles = !a.no_boundary;
+  o.normals = a.normals;
+  o.threads = a.threads;
+  o.progress = progress.callback(a.progress || isatty(STDERR_FILENO));
+  warn_if_outside(a.iso, data_range(vol), "volume");
+
+  mesher::GridMeshStats st;
+  SurfaceMesh mesh = mesher::mesh_grid(vol, o, &st);
+  r.counts = {{"triangles", st.triangles},
+              {"vertices", st.vertices},
+              {"snapped_vertices", st.snapped_vertices},
+              {"boundary_triangles", st.boundary_triangles},
+              {"duplicate_pairs", st.duplicate_pairs},
+              {"skipped_nonfinite_cells", st.skipped_nonfinite_cells}};
+  r.phases = {{"label", st.label_s},  {"snap", st.snap_s},         {"count", st.count_s},   {"prefix", st.prefix_s},
+              {"write", st.write_s},  {"position", st.position_s}, {"normals", st.normals_s}};
+  r.mesh_s = st.mesh_s;
+  // Lengths in grid-spacing units (the paper's Table 1): the smallest spacing is the unit.
+  r.grid_unit = std::min({vol.spacing[0], vol.spacing[1], vol.spacing[2]});
+  return mesh;
+}
+
+SurfaceMesh mesh_cells(const MeshArgs& a, Report& r, Progress& progress) {
+  if (a.classic || !a.table_file.empty() || a.normals)
+    throw std::invalid_argument("--classic, --table and --normals apply to regular volumes only");
+  const UnstructuredGrid grid = formats::read_unstructured(a.input);
+  tablecache::GeneratingTableProvider tables(a.table_cache, a.threads);
+  mesher::UnstructuredMeshOptions o;
+  o.isovalue = a.iso;
+  o.field = a.field;
+  o.snap = a.snap;
+  o.tables = &tables;
+  o.duplicates = parse_duplicates(a.duplicates);
+  o.boundary_triangles = !a.no_boundary;
+  o.threads = a.threads;
+  o.progress = progress.callback(a.progress || isatty(STDERR_FILENO));
+  mesher::UnstructuredMeshStats st;
+  SurfaceMesh mesh = mesher::mesh_unstructured(grid, o, &st);
+  if (st.triangles == 0) fmt::print(stderr, "snapmc: warning: the isovalue {} gives an empty mesh\n", a.iso);
+  r.counts = {{"triangles", st.triangles},
+              {"vertices", st.vertices},
+              {"snapped_vertices", st.snapped_vertices},
+              {"cells_meshed", st.cells_meshed},
+              {"mirrored_cells", st.mirrored_cells},
+              {"skipped_lower_dimensional_cells", st.skipped_lower_dimensional},
+              {"skipped_degenerate_cells", st.skipped_degenerate},
+              {"skipped_inverted_cells", st.skipped_inverted},
+              {"skipped_nonconvex_cells", st.skipped_nonconvex},
+              {"skipped_unsupported_cells", st.skipped_unsupported},
+              {"skipped_nonfinite_cells", st.skipped_nonfinite},
+              {"polyhedron_types", st.polyhedron_types},
+              {"boundary_triangles", st.boundary_triangles},
+              {"duplicate_pairs", st.duplicate_pairs},
+              {"tables_generated", tables.generated()},
+              {"tables_loaded_from_cache", tables.loaded()}};
+  r.phases = {{"classify", st.classify_s}, {"tables", st.tables_s},   {"edges", st.edges_s},
+              {"faces", st.faces_s},       {"snap", st.snap_s},       {"extract", st.extract_s},
+              {"position", st.position_s}};
+  r.mesh_s = st.mesh_s;
+  r.grid_unit = 1;  // unstructured: world units
+  return mesh;
+}
+
+void run_mesh(const MeshArgs& a) {
+  // Inputs are checked before any work; errors are thrown and become one line; nothing is written.
+  if (!std::filesystem::exists(a.input)) throw std::runtime_error(a.input + ": no such file");
+  (void)formats::surface_format_from_path(a.output);  // an unknown output extension fails first
+  if (a.separate < 0) throw std::invalid_argument("--separate must be >= 0");
+  std::optional<tbb::global_control> limit;
+  if (a.threads > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(a.threads));
+
+  Report r;
+  Progress progress;
+  SurfaceMesh mesh = is_unstructured_input(a.input) ? mesh_cells(a, r, progress) : mesh_volume(a, r, progress);
+  if (progress.printed) fmt::print(stderr, "\n");
+  if (a.manifold) {
+    const auto t0 = std::chrono::steady_clock::now();
+    mesher::ManifoldOptions mo;
+    mo.separate = a.separate;
+    auto m = mesher::make_manifold(mesh, mo);
+    if (!mesh.normals.empty()) {  // copies keep the normal of the vertex they copy
+      m.mesh.normals.resize(m.mesh.points.size());
+      for (std::size_t i = 0; i < m.source_point.size(); ++i) m.mesh.normals[i] = mesh.normals[m.source_point[i]];
+    }
+    mesh = std::move(m.mesh);
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    r.phases.emplace_back("manifold", s);
+    r.mesh_s += s;
+    r.counts.emplace_back("manifold_vertices_split", m.vertices_split);
+    r.counts.emplace_back("manifold_edges_unglued", m.edges_unglued);
+    for (auto& [k, v] : r.counts)
+      if (k == "vertices") v = mesh.points.size();
+  }
+
+  formats::WriteOptions wo;
+  wo.ascii = a.ascii;
+  formats::write_surface(a.output, mesh, wo);
+
+  if (!a.stats && a.stats_json.empty()) return;
+  quality::AnalyzeOptions qo;
+  qo.length_unit = r.grid_unit;
+  const quality::MeshQuality q = quality::analyze(mesh, qo);
+  if (a.stats) {
+    for (const auto& [k, v] : r.counts) fmt::print("{:<32} {}\n", k, v);
+    fmt::print("{:<32} {:.4f} deg\n", "min_angle", q.min_angle_deg);
+    fmt::print("{:<32} {:.4f} deg\n", "max_angle", q.max_angle_deg);
+    fmt::print("{:<32} {:.6g}{}\n", "min_edge_length", q.min_edge_length, r.grid_unit != 1 || !is_unstructured_input(a.input) ? " (grid units)" : "");
+    fmt::print("{:<32} {:.6g}\n", "min_area", q.min_area);
+    fmt::print("{:<32} {:.6g} (1 = equilateral)\n", "min_radius_ratio", q.min_radius_ratio);
+    fmt::print("{:<32} {}\n", "degenerate_triangles", q.degenerate_triangles);
+    fmt::print("{:<32} {}\n", "duplicate_triangles", q.duplicate_triangles);
+    fmt::print("{:<32} {}\n", "non_manifold_edges", q.non_manifold_edges);
+    fmt::print("{:<32} {}\n", "non_manifold_vertices", q.non_manifold_vertices);
+    std::string times;
+    for (const auto& [k, v] : r.phases) times += fmt::format("{} {:.3f} s, ", k, v);
+    fmt::print("time: {}mesh total {:.3f} s\n", times, r.mesh_s);
+  }
+  if (!a.stats_json.empty()) {
+    std::string j = "{\n";
+    j += fmt::format("  \"input\": {},\n  \"isovalue\": {},\n  \"snap\": {},\n  \"classic\": {},\n  \"manifold\": {},\n",
+                     json_string(a.input), json_number(a.iso), json_number(a.snap), a.classic ? "true" : "false",
+                     a.manifold ? "true" : "false");
+    for (const auto& [k, v] : r.counts) j += fmt::format("  \"{}\": {},\n", k, v);
+    j += fmt::format("  \"min_angle_deg\": {},\n  \"max_angle_deg\": {},\n  \"min_edge_length\": {},\n  \"min_area\": {},\n",
+                     json_number(q.min_angle_deg), json_number(q.max_angle_deg), json_number(q.min_edge_length),
+                     json_number(q.min_area));
+    j += fmt::format("  \"min_radius_ratio\": {},\n  \"degenerate_triangles\": {},\n  \"duplicate_triangles\": {},\n"
+                     "  \"non_manifold_edges\": {},\n",
+                     json_number(q.min_radius_ratio), q.degenerate_triangles, q.duplicate_triangles, q.non_manifold_edges);
+    for (const auto& [k, v] : r.phases) j += fmt::format("  \"{}_s\": {},\n", k, json_number(v));
+    j += fmt::format("  \"mesh_s\": {},\n", json_number(r.mesh_s));
+    j += "  \"quality\": " + quality::to_json(q) + "\n}\n";
+    std::ofstream out(a.stats_json, std::ios::binary);
+    if (!out) throw std::runtime_error(a.stats_json + ": cannot open for writing");
+    out << j;
+    if (!out) throw std::runtime_error(a.stats_json + ": write failed");
+  }
+}
+
+}  // namespace
+
+void add_mesh_command(CLI::App& app) {
+  auto a = std::make_shared<MeshArgs>();
+  auto* cmd = app.add_subcommand("mesh", "Isosurface of a regular volume or an unstructured mesh: extended Marching Cubes "
+                                         "(default), classic Marching Cubes (--classic) or SnapMC (--snap)");
+  cmd->add_option("input", a->input,
+                  "Volume (.raw .nrrd .nhdr .vtk .vti) or unstructured mesh (.vtu .msh, .vtk UNSTRUCTURED_GRID)")
+      ->required();
+  cmd->add_option("--iso", a->iso, "Isovalue")->required();
+  cmd->add_option("--snap", a->snap, "SnapMC snap parameter gamma in [0, 0.5] (0 = no snapping)");
+  auto* classic = cmd->add_flag("--classic", a->classic, "Classic Marching Cubes: binary table, '=' counted as '+'");
+  cmd->add_option("--table", a->table_file, "Cube table (.xit) to use instead of the compiled-in one")->excludes(classic);
+  cmd->add_option("--duplicates", a->duplicates, "Duplicate flat triangle pairs (paper Fig. 5): keep-both, keep-one, drop-both")
+      ->check(CLI::IsMember({"keep-both", "keep-one", "drop-both"}));
+  cmd->add_flag("--no-boundary", a->no_boundary, "No triangles on the grid / mesh boundary (paper section 5 rule)");
+  cmd->add_option("--field", a->field, "Point scalar array to contour (default: the first scalar one)");
+  cmd->add_flag("--manifold", a->manifold, "Unglue what snapping glued: output a combinatorial 2-manifold, same triangles");
+  cmd->add_option("--separate", a->separate, "With --manifold: move vertex copies apart by this distance along their sheet normals");
+  cmd->add_option("--table-cache", a->table_cache, "Unstructured input: directory caching generated tables as .xit");
+  cmd->add_flag("--normals", a->normals, "Per-vertex normals (gradient), pointing to the '-' side");
+  cmd->add_flag("--ascii", a->ascii, "ASCII output (PLY, STL, VTP)");
+  cmd->add_option("--threads", a->threads, "Worker threads (0 = all)")->check(CLI::NonNegativeNumber);
+  cmd->add_flag("--progress", a->progress, "Show progress on stderr even when it is not a terminal");
+  cmd->add_flag("--stats", a->stats, "Print counts, quality figures and phase times");
+  cmd->add_option("--stats-json", a->stats_json, "Write the statistics as JSON to FILE");
+  cmd->add_option("--dims", a->dims, "Raw input: dimensions X Y Z")->expected(3);
+  cmd->add_option("--type", a->type, "Raw input: scalar type (uint8, int16, float32, ...)");
+  cmd->add_option("--endian", a->endian, "Raw input: byte order")->check(CLI::IsMember({"little", "big"}));
+  cmd->add_option("--spacing", a->spacing, "Raw input: spacing sx sy sz")->expected(3);
+  cmd->add_option("--origin", a->origin, "Raw input: origin ox oy oz")->expected(3);
+  cmd->add_option("-o,--output", a->output, "Output surface: .ply .off .obj .stl .vtp")->required();
+  cmd->callback([a] { run_mesh(*a); });
+}
+
+}  // namespace snapmc::cli
