@@ -1,6 +1,7 @@
 // `snapmc mesh INPUT --iso V -o OUT`: isosurface of a regular volume with the extended table
 // (default), the classic binary table (--classic) or a table file (--table), optionally SnapMC.
 #include "commands.hpp"
+#include "json.hpp"
 #include "input_kind.hpp"
 
 #include <snapmc/formats/surface_io.hpp>
@@ -64,20 +65,6 @@ std::optional<std::pair<double, double>> data_range(const Volume& v) {
       v.values);
 }
 
-std::string json_number(double x) { return std::isfinite(x) ? fmt::format("{:.17g}", x) : "null"; }
-
-std::string json_string(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    if (static_cast<unsigned char>(c) < 0x20) {
-      out += fmt::format("\\u{:04x}", static_cast<unsigned>(c));
-      continue;
-    }
-    out += c;
-  }
-  return out + "\"";
-}
 
 /// What a run reports: counts and phase times, printed as text (--stats) or JSON (--stats-json).
 struct Report {

@@ -1,6 +1,7 @@
 // `snapmc quality MESH [MESH2] [--ref REFERENCE] [--json] [--svg FILE] [--unit L]` and
 // `snapmc repair IN -o OUT [--separate EPS]`.
 #include "commands.hpp"
+#include "json.hpp"
 
 #include <snapmc/formats/surface_io.hpp>
 #include <snapmc/mesher/manifold.hpp>
@@ -36,25 +37,6 @@ struct RepairArgs {
   bool ascii = false;
 };
 
-std::string json_string(const std::string& s) {
-  std::string o = "\"";
-  for (char c : s) {
-    switch (c) {
-      case '"': o += "\\\""; break;
-      case '\\': o += "\\\\"; break;
-      case '\n': o += "\\n"; break;
-      case '\t': o += "\\t"; break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20)
-          o += fmt::format("\\u{:04x}", static_cast<unsigned>(c));
-        else
-          o += c;
-    }
-  }
-  return o + "\"";
-}
-
-std::string json_number(double x) { return std::isfinite(x) ? fmt::format("{}", x) : "null"; }
 
 std::string distance_json(const quality::DistanceStats& d) {
   return fmt::format("{{\"hausdorff\": {}, \"mean\": {}, \"rms\": {}, \"samples\": {}}}", json_number(d.hausdorff),
