@@ -295,6 +295,60 @@ void match_edge(EdgeWork& ew) {
   }
 }
 
+// The triangles [first, last) use one output edge but come from two or more pairs of the input
+// edge `ew`: both ends of those pairs fell into the same fans, so the output would use the edge
+// twice (a multi-edge of the glued surface). Exchanging the partners of two such pairs
+// (f1,b1),(f2,b2) -> (f1,b2),(f2,b1) keeps every triangle paired, hence opens nothing, and
+// splits the fan at each end of the edge in two: in the fan around either end the two pairs are
+// two links of one cycle or path, and the exchange closes the part between them on itself. Fans
+// only ever get finer, so no other edge becomes bad and repeating this ends. Among the
+// candidates the exchange that keeps the matching non-crossing in angular order is preferred.
+bool swap_pairs(EdgeWork& ew, const HalfEdge* first, const HalfEdge* last) {
+  auto in_set = [&](std::uint32_t t) {
+    for (const HalfEdge* h = first; h != last; ++h)
+      if (h->corner / 3 == t) return true;
+    return false;
+  };
+  std::vector<std::size_t> cand;  // pairs of ew with both triangles on this output edge
+  for (std::size_t p = 0; p < ew.pairs.size(); ++p)
+    if (in_set(ew.pairs[p].first) && in_set(ew.pairs[p].second)) cand.push_back(p);
+  if (cand.size() < 2) return false;
+  auto pos = [&](std::uint32_t t) {
+    for (std::size_t i = 0; i < ew.items.size(); ++i)
+      if (ew.items[i].t == t) return i;
+    return ew.items.size();
+  };
+  // chords (a,b) and (c,d) between distinct positions on the circle cross when exactly one of
+  // c, d lies strictly between a and b
+  auto crosses = [](std::size_t a, std::size_t b, std::size_t c, std::size_t d) {
+    if (a > b) std::swap(a, b);
+    const bool ci = a < c && c < b, di = a < d && d < b;
+    return ci != di;
+  };
+  auto crossing_free = [&](std::size_t p, std::size_t q) {
+    const std::size_t fp = pos(ew.pairs[p].first), bq = pos(ew.pairs[q].second);
+    const std::size_t fq = pos(ew.pairs[q].first), bp = pos(ew.pairs[p].second);
+    if (crosses(fp, bq, fq, bp)) return false;
+    for (std::size_t r = 0; r < ew.pairs.size(); ++r) {
+      if (r == p || r == q) continue;
+      const std::size_t a = pos(ew.pairs[r].first), b = pos(ew.pairs[r].second);
+      if (crosses(fp, bq, a, b) || crosses(fq, bp, a, b)) return false;
+    }
+    return true;
+  };
+  std::size_t bp = cand[0], bq = cand[1];
+  bool found = false;
+  for (std::size_t x = 0; x < cand.size() && !found; ++x)
+    for (std::size_t y = x + 1; y < cand.size() && !found; ++y)
+      if (crossing_free(cand[x], cand[y])) {
+        bp = cand[x];
+        bq = cand[y];
+        found = true;
+      }
+  std::swap(ew.pairs[bp].second, ew.pairs[bq].second);
+  return true;
+}
+
 std::uint64_t pair_key(std::uint32_t a, std::uint32_t b) {
   return (std::uint64_t{std::min(a, b)} << 32) | std::max(a, b);
 }
@@ -406,6 +460,7 @@ ManifoldResult make_manifold(const SurfaceMesh& in, const ManifoldOptions& optio
   UnionFind uf(3 * nt);
   std::vector<std::uint32_t> corner_vertex(3 * nt);
   std::vector<std::uint32_t> source;
+  int detach_rounds = 0;  // rounds that detached corners: after a few, detach both corners
   for (int round = 0;; ++round) {
     pairings.resize(direct_pairings);
     for (const auto& ew : work)
@@ -446,8 +501,10 @@ ManifoldResult make_manifold(const SurfaceMesh& in, const ManifoldOptions& optio
         oh.push_back({pair_key(corner_vertex[3 * t + j], corner_vertex[3 * t + (j + 1) % 3]), 3 * t + j});
     tbb::parallel_sort(oh.begin(), oh.end());
     std::uint64_t detached = 0, flips = 0;
-    // pass 0 only re-pairs ambiguous edges; pass 1 detaches corners, if pass 0 changed nothing
-    for (int pass = 0; pass < 2 && flips == 0; ++pass)
+    // Pass 0 only re-pairs ambiguous edges; pass 1 swaps partners of two pairs that share both
+    // ends (never opens an edge); pass 2 detaches corners, each only if the passes before it
+    // changed nothing.
+    for (int pass = 0; pass < 3 && flips == 0; ++pass)
     for (std::size_t i = 0; i < oh.size();) {
       std::size_t j = i + 1;
       while (j < oh.size() && oh[j].key == oh[i].key) ++j;
@@ -457,9 +514,10 @@ ManifoldResult make_manifold(const SurfaceMesh& in, const ManifoldOptions& optio
       // of a collapsed sheet meet twice at a chord whose ends are on the sheet's rim: pair it the
       // other way (each duplicate pair closes up at this edge, cutting the sheet in two thin
       // closed surfaces) before detaching anything.
+      const std::uint32_t c0 = oh[i].corner;
+      const auto f = bad ? work_of_edge.find(pair_key(T[c0 / 3][c0 % 3], T[c0 / 3][(c0 % 3 + 1) % 3]))
+                         : work_of_edge.end();
       if (bad) {
-        const std::uint32_t c0 = oh[i].corner;
-        auto f = work_of_edge.find(pair_key(T[c0 / 3][c0 % 3], T[c0 / 3][(c0 % 3 + 1) % 3]));
         if (pass == 0 && f != work_of_edge.end() && work[f->second].state == EdgeState::Ambiguous &&
             !flipped[f->second]) {
           EdgeWork& ew = work[f->second];
@@ -473,7 +531,13 @@ ManifoldResult make_manifold(const SurfaceMesh& in, const ManifoldOptions& optio
           continue;
         }
       }
-      if (bad && pass == 1) {
+      if (bad && pass == 1 && f != work_of_edge.end() && swap_pairs(work[f->second], oh.data() + i, oh.data() + j)) {
+        ++flips;
+        ++res.pairs_exchanged;
+        i = j;
+        continue;
+      }
+      if (bad && pass == 2) {
         // Keep the first two triangles if they use the edge in opposite directions, else the
         // first only; detach the others at the edge's start corner (and, after many rounds,
         // at both corners so the loop must end).
@@ -490,7 +554,7 @@ ManifoldResult make_manifold(const SurfaceMesh& in, const ManifoldOptions& optio
             cut[c] = 1;
             ++detached;
           }
-          if (round > 4) {
+          if (detach_rounds > 4) {
             const std::uint32_t c2 = 3 * (c / 3) + (c % 3 + 1) % 3;
             if (!cut[c2]) {
               cut[c2] = 1;
@@ -502,7 +566,10 @@ ManifoldResult make_manifold(const SurfaceMesh& in, const ManifoldOptions& optio
       i = j;
     }
     res.corners_detached += detached;
-    if ((detached == 0 && flips == 0) || round > 20) break;
+    if (detached > 0) ++detach_rounds;
+    // Ends without the cap: flips happen once per ambiguous edge, exchanges only split fans and
+    // cuts only add up; the cap only bounds the work on a pathological input.
+    if ((detached == 0 && flips == 0) || round > 200) break;
   }
   for (const auto& ew : work)
     if (2 * ew.pairs.size() != ew.items.size()) ++res.edges_opened;

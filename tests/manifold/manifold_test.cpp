@@ -371,3 +371,48 @@ TEST(Manifold, CheckerboardOfEdgeSharingCubes) {
   EXPECT_EQ(q.non_manifold_vertices, 0u);
   EXPECT_EQ(q.boundary_edges, 0u);
 }
+
+TEST(Manifold, HeadsqEdgeWhosePairingJoinsBothFans) {
+  // Extracted from SnapMC output on headsq (iso 1000, snap 0.3) and reduced to 11 triangles.
+  // Edge {1,2} has four triangles, alternating in direction, and the angular pairing across its
+  // positive sectors puts all four into one fan at vertex 1 and one fan at vertex 2 (the rest of
+  // the patch joins them around both ends), so the output would use the edge twice. The final
+  // check used to detach corners there, opening 4 boundary edges and leaving a non-manifold
+  // vertex; exchanging the partners of the two pairs opens nothing.
+  SurfaceMesh m;
+  m.points = {{38.28501529051988, 128, 15},
+              {38.284438608010504, 131.20000000000002, 16.5},
+              {41.600000000000001, 132.15182481751825, 15},
+              {41.600000000000001, 128, 14.62081005586592},
+              {38.908687615526809, 128, 16.5},
+              {43.556448911222788, 131.20000000000002, 16.5},
+              {38.400000000000006, 134.40000000000001, 14.883749999999999},
+              {41.600000000000001, 133.60329218106997, 16.5},
+              {39.424773413897285, 128, 18},
+              {39.309149277688604, 131.20000000000002, 18},
+              {41.600000000000001, 135.31428571428572, 18}};
+  m.triangles = {{0, 1, 2}, {3, 2, 1}, {3, 1, 4}, {3, 5, 2}, {2, 1, 6},  {2, 7, 1},
+                 {2, 5, 7}, {4, 1, 8}, {1, 9, 8}, {1, 7, 10}, {1, 10, 9}};
+  const auto r = make_manifold(m);
+  const auto qi = quality::analyze(m);
+  const auto q = check_repair(m, r);
+  EXPECT_EQ(qi.boundary_edges, 11u);
+  EXPECT_EQ(q.boundary_edges, qi.boundary_edges) << "an edge was opened";
+  EXPECT_EQ(r.edges_unglued, 1u);
+  EXPECT_EQ(r.edges_opened, 0u);
+  EXPECT_EQ(r.pairs_exchanged, 1u);
+  EXPECT_EQ(r.corners_detached, 0u);
+  EXPECT_EQ(r.vertices_split, 2u);  // both ends of the edge
+
+  // Two disjoint copies (the second shifted along x, appended after the first): each is
+  // repaired on its own, independent of the vertex and triangle numbering.
+  SurfaceMesh m2 = m;
+  const auto n = static_cast<std::uint32_t>(m.points.size());
+  for (const auto& p : m.points) m2.points.push_back({p[0] + 100.0, p[1], p[2]});
+  for (const auto& t : m.triangles) m2.triangles.push_back({t[0] + n, t[1] + n, t[2] + n});
+  const auto r2 = make_manifold(m2);
+  const auto q2 = check_repair(m2, r2);
+  EXPECT_EQ(q2.boundary_edges, 2 * qi.boundary_edges);
+  EXPECT_EQ(r2.pairs_exchanged, 2u);
+  EXPECT_EQ(r2.corners_detached, 0u);
+}

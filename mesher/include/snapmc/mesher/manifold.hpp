@@ -36,9 +36,15 @@
 ///  4. The result is checked. Pairing a balanced edge across its real sectors can make the two
 ///     layers of a collapsed sheet use the same two vertices twice (a chord of the sheet whose
 ///     ends are both on its rim): such an edge is paired the other way (each duplicate pair
-///     closes up there, cutting the sheet into thin closed pieces) and step 3 is redone. Only if
-///     an edge still has more than two triangles are the extra triangles' corners detached
-///     (`corners_detached`, which opens boundary; it never happened in the tests).
+///     closes up there, cutting the sheet into thin closed pieces) and step 3 is redone. The
+///     same can happen at any unglued edge (e.g. four triangles whose positive sectors are
+///     joined around both ends by the rest of the surface): the angular pairing is then
+///     globally impossible, and the partners of two pairs that share both output vertices are
+///     exchanged, (f1,b1),(f2,b2) -> (f1,b2),(f2,b1) (`pairs_exchanged`), preferring an exchange
+///     that keeps the matching non-crossing. Every triangle stays paired, so no edge opens, and
+///     the fans at both ends split in two; step 3 is redone. Only if an edge still has more
+///     than two triangles that no exchange can separate (an unpaired triangle among them) are
+///     the extra triangles' corners detached (`corners_detached`, which opens boundary).
 /// Boundary edges of the input stay boundary; a closed, consistently oriented input whose sheets
 /// are glued (SnapMC output) stays closed. Degenerate triangles (repeated index) get corners of
 /// their own.
@@ -69,6 +75,7 @@ struct ManifoldResult {
   std::uint64_t edges_unglued = 0;    ///< input edges with ≥ 3 triangles or 2 in the same direction
   std::uint64_t edges_opened = 0;     ///< of those, edges where some triangle was left unpaired
   std::uint64_t ambiguous_edges = 0;  ///< unglued edges where every coincident group was balanced
+  std::uint64_t pairs_exchanged = 0;  ///< partner exchanges made by the final check (step 4)
   std::uint64_t corners_detached = 0; ///< corners detached by the final check (step 4)
   std::uint64_t degenerate_triangles = 0;  ///< triangles with a repeated index, given own corners
 };
