@@ -217,6 +217,7 @@ void run_mesh(const MeshArgs& a) {
     r.mesh_s += s;
     r.counts.emplace_back("manifold_vertices_split", m.vertices_split);
     r.counts.emplace_back("manifold_edges_unglued", m.edges_unglued);
+    r.counts.emplace_back("manifold_unpaired_triangles", m.unpaired_triangles);
     for (auto& [k, v] : r.counts)
       if (k == "vertices") v = mesh.points.size();
   }

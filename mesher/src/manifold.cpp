@@ -406,6 +406,7 @@ ManifoldResult make_manifold(const SurfaceMesh& in, const ManifoldOptions& optio
       } else {
         ++res.edges_unglued;  // same direction: cannot be kept together without flipping one
         ++res.edges_opened;
+        res.unpaired_triangles += 2;
       }
     } else if (j - i > 2) {
       EdgeWork ew;
@@ -572,7 +573,10 @@ ManifoldResult make_manifold(const SurfaceMesh& in, const ManifoldOptions& optio
     if ((detached == 0 && flips == 0) || round > 200) break;
   }
   for (const auto& ew : work)
-    if (2 * ew.pairs.size() != ew.items.size()) ++res.edges_opened;
+    if (2 * ew.pairs.size() != ew.items.size()) {
+      ++res.edges_opened;
+      res.unpaired_triangles += ew.items.size() - 2 * ew.pairs.size();
+    }
 
   // ---- output
   SurfaceMesh& out = res.mesh;

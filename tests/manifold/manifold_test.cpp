@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <map>
 #include <numbers>
 #include <random>
 #include <stdexcept>
@@ -15,6 +17,28 @@ using mesher::make_manifold;
 namespace tmesh = snapmc::testmesh;
 
 namespace {
+
+// Sum over input edges used by two or more proper triangles of |k-m|, k and m the number of
+// triangles using the edge in each direction: the least number of boundary edges any manifold
+// output keeping the triangles must add to the input's (an output edge has at most one triangle
+// each way, and only triangles of the same input edge can share its copies).
+std::uint64_t forced_boundary(const SurfaceMesh& m) {
+  std::map<std::pair<std::uint32_t, std::uint32_t>, std::pair<int, int>> use;
+  for (const auto& t : m.triangles) {
+    if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) continue;
+    for (std::size_t j = 0; j < 3; ++j) {
+      const std::uint32_t a = t[j], b = t[(j + 1) % 3];
+      if (a < b)
+        ++use[{a, b}].first;
+      else
+        ++use[{b, a}].second;
+    }
+  }
+  std::uint64_t n = 0;
+  for (const auto& [e, km] : use)
+    if (km.first + km.second >= 2) n += static_cast<std::uint64_t>(std::abs(km.first - km.second));
+  return n;
+}
 
 // Checks every promise of make_manifold and returns the analysis of the output.
 quality::MeshQuality check_repair(const SurfaceMesh& in, const mesher::ManifoldResult& r) {
@@ -36,6 +60,13 @@ quality::MeshQuality check_repair(const SurfaceMesh& in, const mesher::ManifoldR
     EXPECT_EQ(qo.boundary_edges, 0u) << "closed input opened";
   }
   EXPECT_GE(qo.boundary_edges, qi.boundary_edges);
+  // No edge is opened beyond what the input forces: exactly |k-m| unpaired triangles per edge.
+  const std::uint64_t forced = forced_boundary(in);
+  EXPECT_EQ(r.unpaired_triangles, forced);
+  if (r.degenerate_triangles == 0) {
+    EXPECT_EQ(r.corners_detached, 0u);
+    EXPECT_EQ(qo.boundary_edges, qi.boundary_edges + forced) << "an edge was opened";
+  }
   // the same shape figures: triangles are unchanged
   EXPECT_EQ(qo.min_angle_deg, qi.min_angle_deg);
   EXPECT_EQ(qo.max_angle_deg, qi.max_angle_deg);
@@ -415,4 +446,53 @@ TEST(Manifold, HeadsqEdgeWhosePairingJoinsBothFans) {
   EXPECT_EQ(q2.boundary_edges, 2 * qi.boundary_edges);
   EXPECT_EQ(r2.pairs_exchanged, 2u);
   EXPECT_EQ(r2.corners_detached, 0u);
+}
+
+TEST(Manifold, OpenTriangleOnACubeEdgeAddsOneBoundaryEdge) {
+  // A single open triangle glued to a cube edge: that edge has three triangles (two one way,
+  // one the other), so one of them must keep a copy of the edge to itself. The input counts the
+  // edge as non-manifold, not boundary: the output has exactly one boundary edge more (|2-1|),
+  // and nothing else opens.
+  tmesh::Builder b;
+  b.add(tmesh::cube({0, 0, 0}));
+  SurfaceMesh fin;
+  fin.points = {{1, 1, 0}, {1, 1, 1}, {2, 2, 0.5}};
+  fin.triangles = {{0, 1, 2}};
+  b.add(fin);
+  const auto qi = quality::analyze(b.mesh);
+  EXPECT_EQ(qi.boundary_edges, 2u);
+  EXPECT_EQ(qi.non_manifold_edges, 1u);
+  for (bool flip : {false, true}) {
+    SurfaceMesh m = b.mesh;
+    if (flip) std::swap(m.triangles.back()[1], m.triangles.back()[2]);
+    const auto r = make_manifold(m);
+    const auto q = check_repair(m, r);
+    EXPECT_EQ(q.boundary_edges, 3u);
+    EXPECT_EQ(r.edges_unglued, 1u);
+    EXPECT_EQ(r.edges_opened, 1u);
+    EXPECT_EQ(r.unpaired_triangles, 1u);
+    EXPECT_EQ(r.corners_detached, 0u);
+  }
+}
+
+TEST(Manifold, BonsaiRimOfClippedSheetsGluedAtTheVolumeBorder) {
+  // Extracted from SnapMC output on bonsai (iso 30, snap 0.3): the triangles around an edge on
+  // the volume border (z = 0) where the open rim of a clipped sheet is glued to collapsed '='
+  // pairs. Bonsai's 766 (γ = 0.3) or 257 (γ = 0.1) "opened" edges are all of this kind: edges
+  // with 3 triangles, 2 one way and 1 the other, so each must leave one triangle unpaired. The
+  // output has exactly sum |k-m| more boundary edges than the input counts, never more.
+  SurfaceMesh m;
+  m.points = {{114, 0.28000000000000003, 0}, {113, 0.33333333333333331, 0}, {114, 0.21428571428571427, 1},
+              {113, 0.29166666666666669, 1}, {115, 0.10000000000000001, 1}, {115, 0.17391304347826086, 0},
+              {114, 0.16129032258064516, 2}, {115, 0.090909090909090912, 2}};
+  m.triangles = {{0, 1, 2}, {1, 3, 2}, {0, 2, 4}, {0, 4, 5}, {0, 4, 2}, {0, 5, 4},
+                 {3, 6, 2}, {3, 2, 6}, {2, 6, 7}, {2, 7, 4}, {2, 7, 6}, {2, 4, 7}};
+  const auto qi = quality::analyze(m);
+  EXPECT_EQ(qi.boundary_edges, 2u);
+  EXPECT_EQ(forced_boundary(m), 2u);
+  const auto r = make_manifold(m);
+  const auto q = check_repair(m, r);
+  EXPECT_EQ(q.boundary_edges, 4u);
+  EXPECT_EQ(r.unpaired_triangles, 2u);
+  EXPECT_EQ(r.corners_detached, 0u);
 }

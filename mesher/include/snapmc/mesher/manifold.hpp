@@ -46,8 +46,14 @@
 ///     than two triangles that no exchange can separate (an unpaired triangle among them) are
 ///     the extra triangles' corners detached (`corners_detached`, which opens boundary).
 /// Boundary edges of the input stay boundary; a closed, consistently oriented input whose sheets
-/// are glued (SnapMC output) stays closed. Degenerate triangles (repeated index) get corners of
-/// their own.
+/// are glued (SnapMC output) stays closed. An input edge used by k triangles in one direction and
+/// m in the other needs at least |k-m| boundary edges in any output that keeps the triangles (a
+/// pair uses it once each way, and only triangles of that edge can share a copy of it): e.g. the
+/// rim of an open sheet (SnapMC output clipped at the volume border) glued to an edge of another
+/// sheet, k + m = 3. Such an edge counts as non-manifold, not boundary, in the input, so the
+/// output has exactly `unpaired_triangles` = sum of |k-m| more boundary edges than the input
+/// counts (when nothing was detached), the least possible: no edge is opened beyond that.
+/// Degenerate triangles (repeated index) get corners of their own.
 
 #include <cstdint>
 #include <vector>
@@ -74,6 +80,9 @@ struct ManifoldResult {
   std::uint64_t vertices_added = 0;   ///< output points minus input points
   std::uint64_t edges_unglued = 0;    ///< input edges with ≥ 3 triangles or 2 in the same direction
   std::uint64_t edges_opened = 0;     ///< of those, edges where some triangle was left unpaired
+  /// Triangles left unpaired at unglued edges, each one output boundary edge that the input
+  /// counted as non-manifold; equals the sum of |k-m| over those edges (the minimum, see above).
+  std::uint64_t unpaired_triangles = 0;
   std::uint64_t ambiguous_edges = 0;  ///< unglued edges where every coincident group was balanced
   std::uint64_t pairs_exchanged = 0;  ///< partner exchanges made by the final check (step 4)
   std::uint64_t corners_detached = 0; ///< corners detached by the final check (step 4)
