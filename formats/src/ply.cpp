@@ -428,27 +428,7 @@ void read_binary_element(const std::filesystem::path& path, BinaryBody& body, co
 
 // ---- ASCII body -------------------------------------------------------------------------------
 
-class TextBody {
- public:
-  TextBody(std::string_view text, std::size_t offset, std::size_t line) : text_(text), pos_(offset), line_(line) {}
-  bool next(std::string_view& token) {
-    while (pos_ < text_.size() && Tokens::is_space(text_[pos_])) {
-      if (text_[pos_] == '\n') ++line_;
-      ++pos_;
-    }
-    if (pos_ >= text_.size()) return false;
-    const std::size_t start = pos_;
-    while (pos_ < text_.size() && !Tokens::is_space(text_[pos_])) ++pos_;
-    token = text_.substr(start, pos_ - start);
-    return true;
-  }
-  [[nodiscard]] std::size_t line() const { return line_; }
-
- private:
-  std::string_view text_;
-  std::size_t pos_;
-  std::size_t line_;
-};
+using TextBody = LineTokens;
 
 double text_value(const std::filesystem::path& path, TextBody& body, const PlyElement& e, std::uint64_t i,
                   const PlyProperty& p) {

@@ -57,19 +57,9 @@ SurfaceMesh read_binary(const std::filesystem::path& path, std::string_view byte
 /// Token stream over an ASCII STL with line numbers, for keyword checks with clear messages.
 class AsciiStl {
  public:
-  AsciiStl(const std::filesystem::path& path, std::string_view text) : path_(path), text_(text) {}
+  AsciiStl(const std::filesystem::path& path, std::string_view text) : path_(path), tok_(text) {}
 
-  bool next(std::string_view& token) {
-    while (pos_ < text_.size() && Tokens::is_space(text_[pos_])) {
-      if (text_[pos_] == '\n') ++line_;
-      ++pos_;
-    }
-    if (pos_ >= text_.size()) return false;
-    const std::size_t start = pos_;
-    while (pos_ < text_.size() && !Tokens::is_space(text_[pos_])) ++pos_;
-    token = text_.substr(start, pos_ - start);
-    return true;
-  }
+  bool next(std::string_view& token) { return tok_.next(token); }
   std::string_view expect_any(std::string_view context) {
     std::string_view tok;
     if (!next(tok)) fail(fmt::format("unexpected end of file {} (truncated file?)", context));
@@ -86,18 +76,14 @@ class AsciiStl {
     return v;
   }
   /// Skips the rest of the current line (the name after `solid` / `endsolid`).
-  void skip_line() {
-    while (pos_ < text_.size() && text_[pos_] != '\n') ++pos_;
-  }
+  void skip_line() { tok_.skip_line(); }
   [[noreturn]] void fail(std::string_view what) const {
-    throw FormatError(fmt::format("{}: line {}: {}", path_.string(), line_, what));
+    throw FormatError(fmt::format("{}: line {}: {}", path_.string(), tok_.line(), what));
   }
 
  private:
   const std::filesystem::path& path_;
-  std::string_view text_;
-  std::size_t pos_ = 0;
-  std::size_t line_ = 1;
+  LineTokens tok_;
 };
 
 SurfaceMesh read_ascii(const std::filesystem::path& path, std::string_view text) {

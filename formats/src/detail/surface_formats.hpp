@@ -171,4 +171,32 @@ class PointMerger {
   std::size_t mask_ = 0;
 };
 
+/// Whitespace-separated tokens of a text, counting lines (ASCII PLY bodies, ASCII STL).
+class LineTokens {
+ public:
+  explicit LineTokens(std::string_view text, std::size_t offset = 0, std::size_t line = 1)
+      : text_(text), pos_(offset), line_(line) {}
+  bool next(std::string_view& token) {
+    while (pos_ < text_.size() && Tokens::is_space(text_[pos_])) {
+      if (text_[pos_] == '\n') ++line_;
+      ++pos_;
+    }
+    if (pos_ >= text_.size()) return false;
+    const std::size_t start = pos_;
+    while (pos_ < text_.size() && !Tokens::is_space(text_[pos_])) ++pos_;
+    token = text_.substr(start, pos_ - start);
+    return true;
+  }
+  /// Skips the rest of the current line.
+  void skip_line() {
+    while (pos_ < text_.size() && text_[pos_] != '\n') ++pos_;
+  }
+  [[nodiscard]] std::size_t line() const { return line_; }
+
+ private:
+  std::string_view text_;
+  std::size_t pos_;
+  std::size_t line_;
+};
+
 }  // namespace snapmc::formats::detail
