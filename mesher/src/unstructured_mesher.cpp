@@ -195,6 +195,19 @@ inline int orient_sign(const P3& a, const P3& b, const P3& c, const P3& d) {
 /// Corner tests of a cell given by its facets over global ids `ids` (local indices in facets).
 /// Returns kOk (negative = proper orientation: facets outward), kOk|kMirrored (all positive),
 /// or a skip reason.
+double signed_volume(const std::vector<std::vector<int>>& facets, const i64* ids, int n,
+                     const std::vector<std::array<double, 3>>& pts) {
+  P3 o{0, 0, 0};
+  for (int v = 0; v < n; ++v)
+    for (int d = 0; d < 3; ++d) o[static_cast<std::size_t>(d)] += pts[static_cast<std::size_t>(ids[v])][static_cast<std::size_t>(d)] / n;
+  double vol = 0;
+  for (const auto& F : facets)
+    for (std::size_t i = 1; i + 1 < F.size(); ++i)
+      vol += det3(sub(pts[static_cast<std::size_t>(ids[F[0]])], o), sub(pts[static_cast<std::size_t>(ids[F[i]])], o),
+                  sub(pts[static_cast<std::size_t>(ids[F[i + 1]])], o));
+  return vol / 6.0;
+}
+
 std::uint8_t classify_geometry(const std::vector<std::vector<int>>& facets, const i64* ids, int n,
                                const std::vector<std::array<double, 3>>& pts) {
   if (n == 4 && facets.size() == 4) {
@@ -226,30 +239,11 @@ std::uint8_t classify_geometry(const std::vector<std::vector<int>>& facets, cons
   if (npos == 0) return kOk;
   if (nneg == 0) return kOk | kMirrored;
   // mixed: the signed volume says which orientation the cell "means"; tests against it = tangled
-  P3 o{0, 0, 0};
-  for (int v = 0; v < n; ++v)
-    for (int d = 0; d < 3; ++d) o[static_cast<std::size_t>(d)] += pts[static_cast<std::size_t>(ids[v])][static_cast<std::size_t>(d)] / n;
-  double vol = 0;
-  for (const auto& F : facets)
-    for (std::size_t i = 1; i + 1 < F.size(); ++i)
-      vol += det3(sub(pts[static_cast<std::size_t>(ids[F[0]])], o), sub(pts[static_cast<std::size_t>(ids[F[i]])], o),
-                  sub(pts[static_cast<std::size_t>(ids[F[i + 1]])], o));
+  const double vol = signed_volume(facets, ids, n, pts);
   const bool majority_proper = nneg > npos;
   return (vol > 0) != majority_proper ? kInverted : kNonconvex;
 }
 
-double signed_volume(const std::vector<std::vector<int>>& facets, const i64* ids, int n,
-                     const std::vector<std::array<double, 3>>& pts) {
-  P3 o{0, 0, 0};
-  for (int v = 0; v < n; ++v)
-    for (int d = 0; d < 3; ++d) o[static_cast<std::size_t>(d)] += pts[static_cast<std::size_t>(ids[v])][static_cast<std::size_t>(d)] / n;
-  double vol = 0;
-  for (const auto& F : facets)
-    for (std::size_t i = 1; i + 1 < F.size(); ++i)
-      vol += det3(sub(pts[static_cast<std::size_t>(ids[F[0]])], o), sub(pts[static_cast<std::size_t>(ids[F[i]])], o),
-                  sub(pts[static_cast<std::size_t>(ids[F[i + 1]])], o));
-  return vol / 6.0;
-}
 
 /// A polyhedron cell parsed: local faces (consistently oriented), or a skip reason.
 struct PolyParse {
