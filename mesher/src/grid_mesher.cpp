@@ -262,6 +262,19 @@ struct Mesher {
       L[c] = prow(g.row(cy + ((c >> 1) & 1), cz + (c >> 2)))[cx + (c & 1)];
   }
 
+  /// Gathers the 8 corner labels of cell (cx,cy,cz) and their ternary entry index `cd`; false if a
+  /// corner is non-finite (the cell is skipped).
+  bool gather_code(i64 cx, i64 cy, i64 cz, std::uint8_t L[8], int& cd) const {
+    gather(cx, cy, cz, L);
+    bool bad = false;
+    cd = 0;
+    for (int q = 0; q < 8; ++q) {
+      bad |= L[q] == kBad;
+      cd += L[q] * kPow3[static_cast<std::size_t>(q)];
+    }
+    return !bad;
+  }
+
   /// Triangles (slots) of a cell that needs care: on the global boundary and/or with a flat
   /// entry. `code` has no kBad digit. Appends to `out`, returns the count.
   int emit_special(const std::array<i64, 3>& c, const std::uint8_t L[8], int code, SlotTri* out,
@@ -301,14 +314,8 @@ struct Mesher {
       const std::array<i64, 3> dims{g.nx, g.ny, g.nz};
       if (n[static_cast<std::size_t>(a)] >= 0 && n[static_cast<std::size_t>(a)] + 1 < dims[static_cast<std::size_t>(a)]) {
         std::uint8_t NL[8];
-        gather(n[0], n[1], n[2], NL);
-        bool bad = false;
         int ncode = 0;
-        for (int q = 0; q < 8; ++q) {
-          bad |= NL[q] == kBad;
-          ncode += NL[q] * kPow3[static_cast<std::size_t>(q)];
-        }
-        if (!bad && ft.flat_face[static_cast<std::size_t>(ncode)] == (flat ^ 1)) {
+        if (gather_code(n[0], n[1], n[2], NL, ncode) && ft.flat_face[static_cast<std::size_t>(ncode)] == (flat ^ 1)) {
           if (side) ex.dup_pairs += static_cast<u64>(ntri);  // counted once, at the lower cell
           if (opt.duplicates == Dup::KeepOne) keep_cell = side == 1;
           if (opt.duplicates == Dup::DropBoth) keep_cell = false;
@@ -386,6 +393,12 @@ struct Mesher {
     bool special;
   };
 
+  /// Entry index of cell c of a cell row from the packed rows (the fast path, no '=' special cases).
+  static int cell_code(const CellRow& cr, i64 c) {
+    const auto col = [&](i64 x) { return cr.R[0][x] + 9 * cr.R[1][x] + 81 * cr.R[2][x] + 729 * cr.R[3][x]; };
+    return col(c) + 3 * col(c + 1);
+  }
+
   [[nodiscard]] CellRow cell_row(i64 j, i64 k) const {
     CellRow cr{};
     const RowInfo* ri[4];
@@ -432,28 +445,19 @@ struct Mesher {
   i64 count_cell_row(i64 j, i64 k, CellExtra& ex, u64& skipped) const {
     const CellRow cr = cell_row(j, k);
     if (cr.cs >= cr.ce) return 0;
-    const auto col = [&](i64 x) {
-      return cr.R[0][x] + 9 * cr.R[1][x] + 81 * cr.R[2][x] + 729 * cr.R[3][x];
-    };
     const i64 xb0 = -g.off[0], xb1 = g.gd[0] - 2 - g.off[0];
     i64 n = 0;
     SlotTri out[64];
     for_each_nontrivial_cell(cr, [&](i64 c) {
-      const int code = col(c) + 3 * col(c + 1);
+      const int code = cell_code(cr, c);
       const std::uint8_t inf = cr.special ? 0x80 : ft.info[static_cast<std::size_t>(code)];
       if (!(inf & 0x80) && c != xb0 && c != xb1) {
         n += inf;
         return;
       }
       std::uint8_t L[8];
-      gather(c, j, k, L);
-      bool bad = false;
       int cd = 0;
-      for (int q = 0; q < 8; ++q) {
-        bad |= L[q] == kBad;
-        cd += L[q] * kPow3[static_cast<std::size_t>(q)];
-      }
-      if (bad) {
+      if (!gather_code(c, j, k, L, cd)) {
         ++skipped;
         return;
       }
@@ -475,15 +479,12 @@ struct Mesher {
       if (q == 0 || q == 2) yc[q >> 1] = b + cnt[0] + cnt[1];
       if (q == 0 || q == 1) zc[q] = b + cnt[0] + cnt[1] + cnt[2];
     }
-    const auto col = [&](i64 x) {
-      return cr.R[0][x] + 9 * cr.R[1][x] + 81 * cr.R[2][x] + 729 * cr.R[3][x];
-    };
     const i64 xb0 = -g.off[0], xb1 = g.gd[0] - 2 - g.off[0];
     std::array<std::uint32_t, 3>* out = tris + tbase[static_cast<std::size_t>(g.row(j, k))];
     SlotTri buf[64];
     CellExtra ex;
     for_each_nontrivial_cell(cr, [&](i64 c) {
-      const int code = col(c) + 3 * col(c + 1);
+      const int code = cell_code(cr, c);
       const SlotTri* st = nullptr;
       int nt = 0;
       unsigned emask = 0;
@@ -493,19 +494,14 @@ struct Mesher {
         st = ft.tris.data() + ft.offset[static_cast<std::size_t>(code)];
       } else {
         std::uint8_t L[8];
-        gather(c, j, k, L);
-        bool bad = false;
         int cd = 0;
-        for (int q = 0; q < 8; ++q) {
-          bad |= L[q] == kBad;
-          cd += L[q] * kPow3[static_cast<std::size_t>(q)];
-        }
+        const bool finite = gather_code(c, j, k, L, cd);
         for (int a = 0; a < 3; ++a)
           for (int q = 0; q < 4; ++q) {
             const int l0 = detail::edge_slot_lower_corner(a, q);
             if (bipolar(L[l0], L[l0 | (1 << a)])) emask |= 1u << (4 * a + q);
           }
-        if (!bad) {
+        if (finite) {
           nt = emit_special({c, j, k}, L, cd, buf, ex);
           st = buf;
         }
