@@ -331,26 +331,6 @@ struct Mesher {
     return k;
   }
 
-  /// Does owned cell c emit a triangle on its corner q?
-  [[nodiscard]] bool cell_uses_corner(const std::array<i64, 3>& c, int q) const {
-    std::uint8_t L[8];
-    gather(c[0], c[1], c[2], L);
-    int code = 0;
-    for (int i = 0; i < 8; ++i) {
-      if (L[i] == kBad) return false;
-      code += L[i] * kPow3[static_cast<std::size_t>(i)];
-    }
-    if (!(ft.info[static_cast<std::size_t>(code)] & 0x80) && !g.on_boundary(c))
-      return (ft.corner_used[static_cast<std::size_t>(code)] >> q) & 1u;
-    SlotTri out[64];
-    CellExtra ex;
-    const int n = emit_special(c, L, code, out, ex);
-    for (int t = 0; t < n; ++t)
-      for (auto s : out[t])
-        if (s == q) return true;
-    return false;
-  }
-
   /// Iso-vertices of vertex row (j,k) in id order: used '=' vertices, then x-, y-, z-edge
   /// crossings, each by increasing x. fn(kind, x).
   template <class Fn>
@@ -441,18 +421,28 @@ struct Mesher {
     }
   }
 
-  /// Triangles of cell row (j,k) (and its stats).
-  i64 count_cell_row(i64 j, i64 k, CellExtra& ex, u64& skipped) const {
+  /// Triangles of cell row (j,k) (and its stats). Marks the '=' corners its triangles use in
+  /// `acc`: 4 rows of g.words words, vertex rows (j,k), (j+1,k), (j,k+1), (j+1,k+1), which the
+  /// caller ORs into `used` and clears.
+  i64 count_cell_row(i64 j, i64 k, CellExtra& ex, u64& skipped, u64* acc) const {
     const CellRow cr = cell_row(j, k);
     if (cr.cs >= cr.ce) return 0;
     const i64 xb0 = -g.off[0], xb1 = g.gd[0] - 2 - g.off[0];
     i64 n = 0;
     SlotTri out[64];
+    const auto mark = [&](i64 c, unsigned corners) {
+      for (; corners; corners &= corners - 1) {
+        const int q = std::countr_zero(corners);
+        const i64 x = c + (q & 1);
+        acc[(q >> 1) * g.words + (x >> 6)] |= u64{1} << (x & 63);
+      }
+    };
     for_each_nontrivial_cell(cr, [&](i64 c) {
       const int code = cell_code(cr, c);
       const std::uint8_t inf = cr.special ? 0x80 : ft.info[static_cast<std::size_t>(code)];
       if (!(inf & 0x80) && c != xb0 && c != xb1) {
         n += inf;
+        mark(c, ft.corner_used[static_cast<std::size_t>(code)]);
         return;
       }
       std::uint8_t L[8];
@@ -461,7 +451,13 @@ struct Mesher {
         ++skipped;
         return;
       }
-      n += emit_special({c, j, k}, L, cd, out, ex);
+      const int nt = emit_special({c, j, k}, L, cd, out, ex);
+      unsigned corners = 0;
+      for (int t = 0; t < nt; ++t)
+        for (auto sl : out[t])
+          if (sl < 8) corners |= 1u << sl;
+      mark(c, corners);
+      n += nt;
     });
     return n;
   }
@@ -630,24 +626,32 @@ SurfaceMesh run(const std::vector<T>& values, const GridMeshOptions& opt, const 
           const u64 a = load_word(R, w);
           const u64 left = (a << 2) | (w > 0 ? load_word(R, w - 1) >> 62 : 0);
           const u64 right = (a >> 2) | (w + 1 < g.lw ? load_word(R, w + 1) << 62 : 0);
-          u64 cand = bip_mask(a, left) | bip_mask(a, right);
-          for (const auto* q : Rn)
-            if (q) cand |= bip_mask(a, load_word(q, w));
+          // which incident edges are bipolar, per direction (-x, +x, -y, +y, -z, +z)
+          u64 dm[6] = {bip_mask(a, left), bip_mask(a, right), 0, 0, 0, 0};
+          for (int q = 0; q < 4; ++q)
+            if (Rn[q]) dm[2 + q] = bip_mask(a, load_word(Rn[q], w));
+          const u64 cand = dm[0] | dm[1] | dm[2] | dm[3] | dm[4] | dm[5];
           for_lanes(cand & lane_range(w, sp.s, sp.e), w, [&](i64 x) {
-            const std::uint8_t l = PRow{R}[x];
+            const u64 bit = u64{1} << (2 * (x & 31));
             const double fu = static_cast<double>(V[o + x]);
-            const std::uint8_t want = static_cast<std::uint8_t>(2 - l);
-            // one incident edge: neighbour at linear offset d, u is its lower endpoint iff up
+            // one bipolar incident edge: neighbour at linear offset d, u is its lower endpoint iff up
             const auto test = [&](i64 d, bool up, double L) {
-              const T vn = V[o + x + d];
-              if (lab(vn) != want) return false;
-              const double fn = static_cast<double>(vn);
+              const double fn = static_cast<double>(V[o + x + d]);
+              // Division-free answer away from the threshold: the formula below computes the
+              // crossing's fraction from u, |iso-fu|/|fn-fu| in (0,1), within a few ulps of 1,
+              // so it can only disagree with exact arithmetic within 1e-12 of gamma. Only such a
+              // near tie evaluates it; it is the one the snap-back winner search uses, and the
+              // two must agree bit for bit.
+              const double du = std::abs(iso - fu), D = std::abs(fn - fu);
+              if (du < (gamma - 1e-12) * D) return true;
+              if (du > (gamma + 1e-12) * D) return false;
               const double t = up ? (iso - fu) / (fn - fu) : (iso - fn) / (fu - fn);
               return (up ? t : 1.0 - t) * L < gamma * L;
             };
-            const bool snap = (x > 0 && test(-1, false, g.sp[0])) || (x + 1 < g.nx && test(1, true, g.sp[0])) ||
-                              (j > 0 && test(-g.nx, false, g.sp[1])) || (j + 1 < g.ny && test(g.nx, true, g.sp[1])) ||
-                              (k > 0 && test(-g.sxy, false, g.sp[2])) || (k + 1 < g.nz && test(g.sxy, true, g.sp[2]));
+            const bool snap = (x > 0 && (dm[0] & bit) && test(-1, false, g.sp[0])) ||
+                              (x + 1 < g.nx && (dm[1] & bit) && test(1, true, g.sp[0])) ||
+                              ((dm[2] & bit) && test(-g.nx, false, g.sp[1])) || ((dm[3] & bit) && test(g.nx, true, g.sp[1])) ||
+                              ((dm[4] & bit) && test(-g.sxy, false, g.sp[2])) || ((dm[5] & bit) && test(g.sxy, true, g.sp[2]));
             if (snap) {
               sb[x >> 6] |= u64{1} << (x & 63);
               ++local;
@@ -682,33 +686,36 @@ SurfaceMesh run(const std::vector<T>& values, const GridMeshOptions& opt, const 
   big_resize(M.vcount, static_cast<std::size_t>(nrows));
   big_resize(M.tcount, static_cast<std::size_t>(nrows));
   std::atomic<u64> a_skipped{0}, a_dup{0}, a_bnd{0};
-  for_slabs(g.lo[2], g.hi[2] + 2, [&](i64 k) {
+  // 3a: cell rows. A '=' vertex is an iso-vertex when a triangle of an owned cell uses it: each
+  // cell marks the corners its triangles use (one pass over the cells instead of a search over
+  // the 8 cells of every '=' vertex). Vertex rows on a slab's z planes are shared with the next
+  // slab, so the marks go in with an atomic OR per non-zero word (OR commutes: deterministic).
+  for_slabs(g.lo[2], g.hi[2] + 1, [&](i64 k) {
     CellExtra ex;
     u64 skipped = 0;
-    for (i64 j = g.lo[1]; j <= g.hi[1] + 1; ++j) {
-      const i64 r = g.row(j, k);
-      const RowInfo& ri = M.rows[static_cast<std::size_t>(r)];
-      const PRow R = M.prow(r);
-      i64 s = std::max<i64>(g.lo[0], ri.xl), e = std::min<i64>(g.hi[0] + 1, ri.xr);
-      if (ri.a == kEq) s = g.lo[0];
-      if (ri.b == kEq) e = g.hi[0] + 1;
-      u64* w = M.used.data() + r * g.words;
-      for (i64 lw = s >> 5; lw <= (e >> 5) && s <= e; ++lw)
-        for_lanes(eq_mask(load_word(R.p, lw)) & lane_range(lw, s, e), lw, [&](i64 x) {
-        bool u = false;
-        for (i64 cz = std::max(k - 1, g.lo[2]); cz <= std::min(k, g.hi[2]) && !u; ++cz)
-          for (i64 cy = std::max(j - 1, g.lo[1]); cy <= std::min(j, g.hi[1]) && !u; ++cy)
-            for (i64 cx = std::max(x - 1, g.lo[0]); cx <= std::min(x, g.hi[0]) && !u; ++cx)
-              u = M.cell_uses_corner({cx, cy, cz}, static_cast<int>((x - cx) | ((j - cy) << 1) | ((k - cz) << 2)));
-        if (u) w[x >> 6] |= u64{1} << (x & 63);
-      });
-      auto& cnt = M.vcount[static_cast<std::size_t>(r)];
-      M.for_each_item(j, k, [&](int kind, i64) { ++cnt[static_cast<std::size_t>(kind)]; });
-      if (j <= g.hi[1] && k <= g.hi[2]) M.tcount[static_cast<std::size_t>(r)] = M.count_cell_row(j, k, ex, skipped);
+    std::vector<u64> acc(static_cast<std::size_t>(4 * g.words), 0);
+    for (i64 j = g.lo[1]; j <= g.hi[1]; ++j) {
+      M.tcount[static_cast<std::size_t>(g.row(j, k))] = M.count_cell_row(j, k, ex, skipped, acc.data());
+      for (int q = 0; q < 4; ++q) {
+        u64* dst = M.used.data() + g.row(j + (q & 1), k + (q >> 1)) * g.words;
+        u64* src = acc.data() + q * g.words;
+        for (i64 w = 0; w < g.words; ++w)
+          if (src[w]) {
+            std::atomic_ref<u64>(dst[w]).fetch_or(src[w], std::memory_order_relaxed);
+            src[w] = 0;
+          }
+      }
     }
     a_skipped += skipped;
     a_dup += ex.dup_pairs;
     a_bnd += ex.bnd_tris;
+  });
+  // 3b: iso-vertex counts per vertex row
+  for_slabs(g.lo[2], g.hi[2] + 2, [&](i64 k) {
+    for (i64 j = g.lo[1]; j <= g.hi[1] + 1; ++j) {
+      auto& cnt = M.vcount[static_cast<std::size_t>(g.row(j, k))];
+      M.for_each_item(j, k, [&](int kind, i64) { ++cnt[static_cast<std::size_t>(kind)]; });
+    }
   });
   st.skipped_nonfinite_cells = a_skipped.load();
   st.duplicate_pairs = a_dup.load();
