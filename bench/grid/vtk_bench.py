@@ -50,8 +50,23 @@ def run(flt, img, iso, repeat):
     return best, out.GetNumberOfCells(), out.GetNumberOfPoints()
 
 
+def cold(data, name):
+    """One vtkFlyingEdges3D Update (2 threads) in a fresh process: what a one-shot tool pays,
+    fresh output pages included. Prints `volume vtkFlyingEdges3D-cold 2 seconds tris points`."""
+    for n, rel, dims, dtype, iso in ENTRIES:
+        if n != name:
+            continue
+        img = image(os.path.join(data, rel), dims, dtype)
+        vtk.vtkSMPTools.Initialize(2)
+        t, tris, pts = run(vtk.vtkFlyingEdges3D(), img, iso, 1)
+        print(f"{name} vtkFlyingEdges3D-cold 2 {t:.6f} {tris} {pts}", flush=True)
+
+
 def main():
     data = sys.argv[1]
+    if len(sys.argv) > 3 and sys.argv[2] == "--cold":
+        cold(data, sys.argv[3])
+        return
     repeat = int(sys.argv[2]) if len(sys.argv) > 2 else 5
     only = sys.argv[3] if len(sys.argv) > 3 else ""
     for name, rel, dims, dtype, iso in ENTRIES:
