@@ -792,28 +792,31 @@ SurfaceMesh run(const std::vector<T>& values, const GridMeshOptions& opt, const 
   const auto winner = [&](i64 x, i64 j, i64 k) {
     Winner best;
     double bd = std::numeric_limits<double>::infinity();
-    u64 bid = 0;
+    std::array<i64, 3> bn{};  // the best crossing's other endpoint (its global id breaks ties)
     const i64 o = g.idx(x, j, k);
     const std::uint8_t lu = lab(V[o]);
     const double fu = static_cast<double>(V[o]);
+    const double du = std::abs(iso - fu);
     const std::array<i64, 3> c{x, j, k};
     for (int a = 0; a < 3; ++a)
       for (int up = 0; up < 2; ++up) {
-        const i64 ca = c[static_cast<std::size_t>(a)] + (up ? 1 : -1);
-        if (ca < 0 || ca >= dims[static_cast<std::size_t>(a)]) continue;
-        const i64 on = o + (up ? 1 : -1) * stride[static_cast<std::size_t>(a)];
+        const auto A = static_cast<std::size_t>(a);
+        const i64 ca = c[A] + (up ? 1 : -1);
+        if (ca < 0 || ca >= dims[A]) continue;
+        const i64 on = o + (up ? 1 : -1) * stride[A];
         if (!bipolar(lu, lab(V[on]))) continue;
         const double fn = static_cast<double>(V[on]);
+        // far from the threshold: not one of the crossings that made u snap (see pass 2)
+        if (du > (opt.snap + 1e-12) * std::abs(fn - fu)) continue;
         const double t = up ? cross_t(fu, fn) : cross_t(fn, fu);
-        const double L = g.sp[static_cast<std::size_t>(a)];
+        const double L = g.sp[A];
         const double d = (up ? t : 1.0 - t) * L;
         if (!(d < opt.snap * L)) continue;  // only the crossings that made u snap compete
         std::array<i64, 3> cn = c;
-        cn[static_cast<std::size_t>(a)] = ca;
-        const u64 nid = g.gid(cn[0], cn[1], cn[2]);
-        if (d < bd || (d == bd && nid < bid)) {
+        cn[A] = ca;
+        if (d < bd || (d == bd && g.gid(cn[0], cn[1], cn[2]) < g.gid(bn[0], bn[1], bn[2]))) {
           bd = d;
-          bid = nid;
+          bn = cn;
           best = {a, up == 1, t};
         }
       }
