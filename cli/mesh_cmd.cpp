@@ -11,6 +11,7 @@
 #include <snapmc/formats/unstructured_io.hpp>
 #include <snapmc/mesher/grid_mesher.hpp>
 #include <snapmc/mesher/manifold.hpp>
+#include <snapmc/mesher/pillows.hpp>
 #include <snapmc/mesher/unstructured_mesher.hpp>
 #include <snapmc/tablecache/generating_provider.hpp>
 #include <snapmc/quality/analyze.hpp>
@@ -42,7 +43,7 @@ struct MeshArgs {
   bool classic = false, no_boundary = false, normals = false, ascii = false, progress = false, stats = false;
   int threads = 0;
   std::string stats_json, field, table_cache;
-  bool manifold = false;
+  bool manifold = false, drop_pillows = false;
   double separate = 0;
   std::vector<std::int64_t> dims;
   std::vector<double> spacing, origin;
@@ -221,6 +222,19 @@ void run_mesh(const MeshArgs& a) {
     for (auto& [k, v] : r.counts)
       if (k == "vertices") v = mesh.points.size();
   }
+  if (a.drop_pillows) {
+    const auto t0 = std::chrono::steady_clock::now();
+    auto p = mesher::remove_pillows(mesh);
+    mesh = std::move(p.mesh);
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    r.phases.emplace_back("pillows", s);
+    r.mesh_s += s;
+    r.counts.emplace_back("pillow_triangles_removed", p.triangles_removed);
+    for (auto& [k, v] : r.counts) {
+      if (k == "vertices") v = mesh.points.size();
+      if (k == "triangles") v = mesh.triangles.size();
+    }
+  }
 
   formats::WriteOptions wo;
   wo.ascii = a.ascii;
@@ -285,6 +299,9 @@ void add_mesh_command(CLI::App& app) {
   cmd->add_flag("--no-boundary", a->no_boundary, "No triangles on the grid / mesh boundary (paper section 5 rule)");
   cmd->add_option("--field", a->field, "Point scalar array to contour (default: the first scalar one)");
   cmd->add_flag("--manifold", a->manifold, "Unglue what snapping glued: output a combinatorial 2-manifold, same triangles");
+  cmd->add_flag("--drop-pillows", a->drop_pillows,
+                "Remove pillows: closed zero-volume pieces made only of reverse-twin triangle pairs (with "
+                "--manifold: the only duplicate triangles ungluing leaves)");
   cmd->add_option("--separate", a->separate, "With --manifold: move vertex copies apart by this distance along their sheet normals");
   cmd->add_option("--table-cache", a->table_cache, "Unstructured input: directory caching generated tables as .xit");
   cmd->add_flag("--normals", a->normals, "Per-vertex normals (gradient), pointing to the '-' side");

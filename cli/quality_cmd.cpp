@@ -5,6 +5,7 @@
 
 #include <snapmc/formats/surface_io.hpp>
 #include <snapmc/mesher/manifold.hpp>
+#include <snapmc/mesher/pillows.hpp>
 #include <snapmc/quality/analyze.hpp>
 #include <snapmc/quality/distance.hpp>
 #include <snapmc/quality/histogram_svg.hpp>
@@ -34,7 +35,7 @@ struct RepairArgs {
   std::string in;
   std::string out;
   double separate = 0.0;
-  bool ascii = false;
+  bool ascii = false, drop_pillows = false;
 };
 
 
@@ -99,13 +100,20 @@ void run_repair(const RepairArgs& a) {
   const SurfaceMesh in = formats::read_surface(a.in);
   mesher::ManifoldOptions opt;
   opt.separate = a.separate;
-  const mesher::ManifoldResult r = mesher::make_manifold(in, opt);
+  mesher::ManifoldResult r = mesher::make_manifold(in, opt);
+  std::uint64_t pillow_triangles = 0;
+  if (a.drop_pillows) {
+    auto p = mesher::remove_pillows(r.mesh);
+    pillow_triangles = p.triangles_removed;
+    r.mesh = std::move(p.mesh);
+  }
   formats::WriteOptions wopt;
   wopt.ascii = a.ascii;
   formats::write_surface(a.out, r.mesh, wopt);
   const quality::MeshQuality q = quality::analyze(r.mesh);
   fmt::print("{}: {} triangles; {} edges unglued, {} vertices split ({} copies added); wrote {} ({} points)\n", a.in,
              in.triangles.size(), r.edges_unglued, r.vertices_split, r.vertices_added, a.out, r.mesh.points.size());
+  if (a.drop_pillows) fmt::print("pillows: {} triangles removed\n", pillow_triangles);
   fmt::print("result: boundary edges {}, non-manifold edges {}, non-manifold vertices {}, components {}, Euler {}\n",
              q.boundary_edges, q.non_manifold_edges, q.non_manifold_vertices, q.components, q.euler_characteristic);
 }
@@ -146,6 +154,8 @@ void add_quality_commands(CLI::App& app) {
                      "coincident vertices)")
       ->capture_default_str();
   repair->add_flag("--ascii", ra->ascii, "ASCII PLY / STL / VTP output");
+  repair->add_flag("--drop-pillows", ra->drop_pillows,
+                   "Then remove pillows: closed zero-volume pieces made only of reverse-twin triangle pairs");
   repair->callback([ra] { run_repair(*ra); });
 }
 

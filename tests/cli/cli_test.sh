@@ -60,6 +60,26 @@ PY
 ok "mesh --manifold is a manifold"
 "$snapmc" quality "$tmp/f.ply" --ref "$tmp/c.stl" --json >/dev/null || fail "quality --ref"
 "$snapmc" repair "$tmp/f.ply" -o "$tmp/r.vtp" >/dev/null || fail "repair"
+# a one-voxel '+' plate in '-': SnapMC 0.4 collapses it to a pillow-only sheet
+python3 - "$tmp/plate.raw" <<'PY'
+import sys
+d = bytearray(8 * 8 * 8)
+for j in range(2, 6):
+    for i in range(2, 6):
+        d[i + 8 * (j + 8 * 4)] = 3
+open(sys.argv[1], "wb").write(bytes(d))
+PY
+"$snapmc" mesh "$tmp/plate.raw" --dims 8 8 8 --type uint8 --iso 2 --snap 0.4 --manifold --drop-pillows \
+  -o "$tmp/p.off" --stats-json "$tmp/p.json" >/dev/null || fail "mesh --drop-pillows"
+"$snapmc" quality "$tmp/p.off" --json > "$tmp/pq.json" || fail "quality of --drop-pillows output"
+python3 - "$tmp/p.json" "$tmp/pq.json" <<'PY' || fail "--drop-pillows output"
+import json, sys
+s = json.load(open(sys.argv[1]))
+q = json.load(open(sys.argv[2]))["meshes"][0]["quality"]
+assert s["pillow_triangles_removed"] > 0, s
+assert q["duplicate_triangles"] == 0 and q["non_manifold_edges"] == 0 and q["boundary_edges"] == 0, q
+PY
+ok "mesh --manifold --drop-pillows has no duplicates"
 "$snapmc" info "$fuel" | grep -q "64 x 64 x 64" || fail "info volume"
 ok "quality/repair/info"
 for fmt in ply off obj stl vtp; do "$snapmc" mesh "$fuel" --iso 80 -o "$tmp/o.$fmt" >/dev/null || fail "write .$fmt"; done
