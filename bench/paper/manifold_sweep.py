@@ -2,7 +2,11 @@
 """Manifold repair on every shared volume: `snapmc mesh --snap g --manifold` for g = 0.1 ... 0.5,
 checked with `snapmc quality`: no non-manifold edge or vertex, no duplicate triangle, no
 inconsistently oriented edge, and the same triangle count and min/max angles as without
---manifold. Prints one row per run and the time --manifold adds.
+--manifold. A third run adds --drop-pillows: the duplicates left after ungluing are pillows
+(closed zero-volume pieces of reverse-twin pairs, see mesher/pillows.hpp); with them removed no
+duplicate may remain and nothing else may change. Prints one row per run and the time
+--manifold adds. A run fails on any non-manifold edge or vertex, inconsistent edge, changed
+count or angle, or a duplicate left after --drop-pillows.
 
 usage: bench/paper/manifold_sweep.py [--build BUILD] [--data DATA_DIR] [--only NAME]
 """
@@ -27,8 +31,8 @@ def main():
     snapmc = os.path.join(a.build, "cli", "snapmc")
     tmp = tempfile.mkdtemp(prefix="snapmc_manifold_")
     bad = 0
-    print("| volume | iso | γ | triangles | non-manifold edges before → after | duplicates before → after | after: nm vertices / inconsistent / boundary | angles equal | mesh s | +manifold s |")
-    print("|---|---:|---:|---:|---|---|---|---|---:|---:|")
+    print("| volume | iso | γ | triangles | non-manifold edges before → after | duplicates before → after | after: nm vertices / inconsistent / boundary | angles equal | --drop-pillows: removed / duplicates / boundary | mesh s | +manifold s |")
+    print("|---|---:|---:|---:|---|---|---|---|---|---:|---:|")
     for nhdr in sorted(glob.glob(os.path.join(a.data, "*", "*.nhdr"))):
         stem = os.path.basename(nhdr)[:-5]
         key = next((k for k in ISO if stem.startswith(k)), None)
@@ -39,17 +43,26 @@ def main():
             o1, o2 = os.path.join(tmp, "a.ply"), os.path.join(tmp, "b.ply")
             run([snapmc, "mesh", nhdr, "--iso", str(iso), "--snap", str(g), "-o", o1, "--stats-json", o1 + ".json"])
             run([snapmc, "mesh", nhdr, "--iso", str(iso), "--snap", str(g), "--manifold", "-o", o2, "--stats-json", o2 + ".json"])
-            s1, s2 = json.load(open(o1 + ".json")), json.load(open(o2 + ".json"))
+            o3 = os.path.join(tmp, "c.ply")
+            run([snapmc, "mesh", nhdr, "--iso", str(iso), "--snap", str(g), "--manifold", "--drop-pillows", "-o", o3,
+                 "--stats-json", o3 + ".json"])
+            s1, s2, s3 = (json.load(open(o + ".json")) for o in (o1, o2, o3))
             q = json.loads(run([snapmc, "quality", o1, o2, "--json"]))["meshes"]
+            q3 = json.loads(run([snapmc, "quality", o3, "--json"]))["meshes"][0]["quality"]
             q1, q2 = q[0]["quality"], q[1]["quality"]
             same = (q1["triangles"] == q2["triangles"] and q1["min_angle_deg"] == q2["min_angle_deg"]
                     and q1["max_angle_deg"] == q2["max_angle_deg"])
-            okm = (q2["non_manifold_edges"] == 0 and q2["non_manifold_vertices"] == 0 and q2["duplicate_triangles"] == 0
-                   and q2["inconsistent_edges"] == 0)
+            okm = (q2["non_manifold_edges"] == 0 and q2["non_manifold_vertices"] == 0 and q2["inconsistent_edges"] == 0)
+            removed = s3["pillow_triangles_removed"]
+            okp = (q3["duplicate_triangles"] == 0 and q3["non_manifold_edges"] == 0 and q3["non_manifold_vertices"] == 0
+                   and q3["boundary_edges"] == q2["boundary_edges"] and q3["triangles"] + removed == q2["triangles"]
+                   and removed == q2["duplicate_triangles"])
+            okm = okm and okp
             bad += 0 if (same and okm) else 1
             print(f"| {stem} | {iso} | {g} | {q2['triangles']:,} | {q1['non_manifold_edges']} → {q2['non_manifold_edges']} | "
                   f"{q1['duplicate_triangles']} → {q2['duplicate_triangles']} | {q2['non_manifold_vertices']} / "
-                  f"{q2['inconsistent_edges']} / {q2['boundary_edges']} | {'yes' if same else 'NO'} | {s1['mesh_s']:.3f} | "
+                  f"{q2['inconsistent_edges']} / {q2['boundary_edges']} | {'yes' if same else 'NO'} | "
+                  f"{removed} / {q3['duplicate_triangles']} / {q3['boundary_edges']} | {s1['mesh_s']:.3f} | "
                   f"{s2['manifold_s']:.3f} |{'' if okm else ' FAIL'}")
     print(f"\n{bad} failing runs")
     sys.exit(1 if bad else 0)
