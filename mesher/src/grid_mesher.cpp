@@ -922,7 +922,8 @@ SurfaceMesh mesh_grid(const Volume& volume, const GridMeshOptions& options, Grid
   if (!std::isfinite(options.isovalue)) throw std::invalid_argument("mesh_grid: the isovalue must be finite");
   if (!(options.snap >= 0.0 && options.snap <= 0.5))
     throw std::invalid_argument("mesh_grid: snap parameter must be in [0, 0.5], got " + std::to_string(options.snap));
-  const CubeFlatTable ft = detail::make_flat_table(*options.table);
+  const auto ft_ptr = detail::cached_flat_table(*options.table);
+  const CubeFlatTable& ft = *ft_ptr;
   if (options.snap > 0 && !ft.ternary)
     throw std::invalid_argument("mesh_grid: snapping (snap > 0) needs a ternary (extended) table");
   if (volume.num_points() < 0 || std::visit([](const auto& v) { return static_cast<i64>(v.size()); }, volume.values) != volume.num_points())

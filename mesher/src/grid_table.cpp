@@ -1,5 +1,6 @@
 #include "detail/grid_table.hpp"
 
+#include <mutex>
 #include <stdexcept>
 #include <string>
 
@@ -153,6 +154,26 @@ CubeFlatTable make_flat_table(const tablegen::IsoTable& table) {
     }
   }
   return ft;
+}
+
+std::shared_ptr<const CubeFlatTable> cached_flat_table(const tablegen::IsoTable& table) {
+  struct Entry {
+    tablegen::IsoTable table;
+    std::shared_ptr<const CubeFlatTable> flat;
+  };
+  static std::mutex mutex;
+  static std::vector<Entry> cache;  // most recent last; a handful of tables at most
+  constexpr std::size_t kCapacity = 4;
+  {
+    const std::lock_guard<std::mutex> lock(mutex);
+    for (std::size_t i = cache.size(); i-- > 0;)
+      if (cache[i].table == table) return cache[i].flat;
+  }
+  auto flat = std::make_shared<const CubeFlatTable>(make_flat_table(table));  // throws for a bad table
+  const std::lock_guard<std::mutex> lock(mutex);
+  if (cache.size() == kCapacity) cache.erase(cache.begin());
+  cache.push_back({table, flat});
+  return flat;
 }
 
 }  // namespace snapmc::mesher::detail

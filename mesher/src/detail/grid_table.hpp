@@ -11,6 +11,7 @@
 
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include <snapmc/tablegen/iso_table.hpp>
@@ -49,6 +50,11 @@ struct CubeFlatTable {
 
   [[nodiscard]] int ntri(int code) const { return info[static_cast<std::size_t>(code)] & 0x7f; }
 };
+
+/// make_flat_table through a small process-wide cache: a table equal to a recent one (compared
+/// in full, so a table edited in place is never confused with its old self) reuses its
+/// flattening. Thread-safe.
+[[nodiscard]] std::shared_ptr<const CubeFlatTable> cached_flat_table(const tablegen::IsoTable& table);
 
 /// Validates `table` (a cube in bit order; every triangle on '=' corners and bipolar edges only;
 /// every bipolar edge used) and flattens it. Throws std::invalid_argument with the entry named.
