@@ -32,7 +32,9 @@
 ///     oriented sheets around this edge), coincident backward triangles go before forward ones.
 ///     Nothing is ever deleted.
 ///  3. Each vertex is split into one copy per fan: triangles around it connected through edges
-///     kept together in 1.–2. The first copy keeps the input index; other copies are appended.
+///     kept together in 1.–2. Numbering corner j of triangle t as 3t+j, the copy whose fan holds
+///     the vertex's first corner keeps the input index; the other copies of all vertices are
+///     appended after the input points in the order of their own first corners.
 ///  4. The result is checked. Pairing a balanced edge across its real sectors can make the two
 ///     layers of a collapsed sheet use the same two vertices twice (a chord of the sheet whose
 ///     ends are both on its rim): such an edge is paired the other way (each duplicate pair
@@ -90,7 +92,10 @@ struct ManifoldResult {
 };
 
 /// Ungluing as described above. Throws std::invalid_argument for an index out of range.
-/// Runs the per-edge sorting in parallel (TBB); the output does not depend on the thread count.
+/// Runs in parallel (TBB); the output does not depend on the thread count. Cost: a few linear
+/// passes over the mesh plus work proportional to the non-manifold part (the edges of 1.–2. and
+/// the vertices around them): about 20 ms on 2 cores for a 700k-triangle SnapMC surface, plus the
+/// first touch of ~35 MB of fresh memory (output and scratch) in a process that has not used it.
 [[nodiscard]] ManifoldResult make_manifold(const SurfaceMesh& in, const ManifoldOptions& options = {});
 
 }  // namespace snapmc::mesher
