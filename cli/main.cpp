@@ -6,7 +6,21 @@
 
 #include "commands.hpp"
 
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+
 int main(int argc, char** argv) {
+#if defined(__GLIBC__)
+  // A one-shot process: keep freed memory for reuse instead of handing it back. The phases of a
+  // run (read, mesh, unglue, write) allocate and free arrays of tens of MB in turn; by default
+  // glibc maps each afresh, and a first touch of a page is expensive under virtualisation (about
+  // 10 us per 4 KiB here: --manifold's repair paid more in page faults than in work). Arrays up
+  // to 32 MiB (glibc's maximum threshold) now come from a heap that is never trimmed, so a later
+  // phase reuses pages an earlier one touched. Peak memory is unchanged.
+  (void)mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  (void)mallopt(M_TRIM_THRESHOLD, 1 << 30);
+#endif
   CLI::App app{"snapmc: extended ('-','=','+') isosurface lookup tables for convex cells and the SnapMC\n"
                "quality isosurface mesher (Raman & Wenger 2008)."};
   app.set_version_flag("--version", std::string("snapmc ") + SNAPMC_VERSION);
