@@ -224,13 +224,12 @@ TEST(GridMesher, SnapQualityGamma02) { check_snap_bounds(0.2, 8.9, 149.6, 0.28);
 TEST(GridMesher, SnapQualityGamma03) { check_snap_bounds(0.3, 12.7, 144.2, 0.42); }
 TEST(GridMesher, SnapQualityGamma04) { check_snap_bounds(0.4, 6.4, 162.4, 0.6); }
 
-TEST(GridMesher, SnapBackOnOriginalCrossings) {
-  for (std::uint32_t s = 0; s < 8; ++s) {
-    std::mt19937 rng(31 + s);
-    Volume v = smooth_volume(rng, random_dims(rng, 10, 16), 4);
-    v.spacing = {0.5, 1.25, 2.0};
-    v.origin = {-1.0, 3.0, 0.5};
-    const double iso = 0.35, gamma = 0.3;
+namespace {
+
+// Independent recount of the snapped vertices and check of every snapped vertex position, with
+// the one crossing formula and no shortcut (the mesher decides clear cases without a division).
+void check_snap_back(const Volume& v, double iso, double gamma) {
+  {
     std::vector<std::uint64_t> keys;
     auto o = opts(iso);
     o.snap = gamma;
@@ -247,8 +246,15 @@ TEST(GridMesher, SnapBackOnOriginalCrossings) {
           const std::int64_t g = lin(v, i, j, k);
           const double fu = value_at(v, g);
           const int lu = label_of(fu, iso);
-          if (lu == 1) continue;
           const std::array<std::int64_t, 3> c{i, j, k};
+          if (lu == 1) {  // a tie stays on its grid vertex
+            Point3 gp{};
+            for (int q = 0; q < 3; ++q)
+              gp[static_cast<std::size_t>(q)] = v.origin[static_cast<std::size_t>(q)] +
+                                               static_cast<double>(c[static_cast<std::size_t>(q)]) * v.spacing[static_cast<std::size_t>(q)];
+            expected_pos[g] = gp;
+            continue;
+          }
           double best = 1e300;
           std::int64_t best_other = -1;
           Point3 bp{};
@@ -292,6 +298,30 @@ TEST(GridMesher, SnapBackOnOriginalCrossings) {
       ++checked;
     }
     EXPECT_GT(checked, 0u);
+  }
+}
+
+}  // namespace
+
+TEST(GridMesher, SnapBackOnOriginalCrossings) {
+  for (std::uint32_t s = 0; s < 8; ++s) {
+    std::mt19937 rng(31 + s);
+    Volume v = smooth_volume(rng, random_dims(rng, 10, 16), 4);
+    v.spacing = {0.5, 1.25, 2.0};
+    v.origin = {-1.0, 3.0, 0.5};
+    check_snap_back(v, 0.35, 0.3);
+  }
+}
+
+// Integer values 0..10 at integer and half-integer isovalues: crossing fractions k/10, k/20 hit
+// gamma exactly on many edges, where only the exact formula may decide.
+TEST(GridMesher, SnapDecisionsAtExactThresholds) {
+  for (std::uint32_t s = 0; s < 6; ++s) {
+    std::mt19937 rng(500 + s);
+    Volume v = random_level_volume<std::uint8_t>(rng, random_dims(rng, 8, 12), {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10});
+    v.spacing = {1.0, 0.75, 1.5};
+    for (double gamma : {0.1, 0.2, 0.25, 0.3, 0.4, 0.5})
+      for (double iso : {3.0, 5.5}) check_snap_back(v, iso, gamma);
   }
 }
 
