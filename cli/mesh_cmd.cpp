@@ -31,6 +31,7 @@
 #include <memory>
 #include <optional>
 #include <stdexcept>
+#include <type_traits>
 #include <variant>
 
 namespace snapmc::cli {
@@ -53,15 +54,26 @@ struct MeshArgs {
 std::optional<std::pair<double, double>> data_range(const Volume& v) {
   return std::visit(
       [](const auto& a) -> std::optional<std::pair<double, double>> {
-        double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-        for (const auto x : a) {
-          const auto d = static_cast<double>(x);
-          if (!std::isfinite(d)) continue;
-          lo = std::min(lo, d);
-          hi = std::max(hi, d);
+        using T = typename std::decay_t<decltype(a)>::value_type;
+        if (a.empty()) return std::nullopt;
+        if constexpr (std::is_integral_v<T>) {  // in the native type: a loop the compiler vectorises
+          T lo = a[0], hi = a[0];
+          for (const T x : a) {
+            lo = x < lo ? x : lo;
+            hi = x > hi ? x : hi;
+          }
+          return std::pair{static_cast<double>(lo), static_cast<double>(hi)};
+        } else {
+          double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+          for (const auto x : a) {
+            const auto d = static_cast<double>(x);
+            if (!std::isfinite(d)) continue;
+            lo = std::min(lo, d);
+            hi = std::max(hi, d);
+          }
+          if (lo > hi) return std::nullopt;
+          return std::pair{lo, hi};
         }
-        if (lo > hi) return std::nullopt;
-        return std::pair{lo, hi};
       },
       v.values);
 }
