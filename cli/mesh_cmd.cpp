@@ -219,11 +219,7 @@ void run_mesh(const MeshArgs& a) {
     const auto t0 = std::chrono::steady_clock::now();
     mesher::ManifoldOptions mo;
     mo.separate = a.separate;
-    auto m = mesher::make_manifold(mesh, mo);
-    if (!mesh.normals.empty()) {  // copies keep the normal of the vertex they copy
-      m.mesh.normals.resize(m.mesh.points.size());
-      for (std::size_t i = 0; i < m.source_point.size(); ++i) m.mesh.normals[i] = mesh.normals[m.source_point[i]];
-    }
+    auto m = mesher::make_manifold(mesh, mo);  // copies keep the normal of the vertex they copy
     mesh = std::move(m.mesh);
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     r.phases.emplace_back("manifold", s);
