@@ -8,6 +8,9 @@
 #include <stdexcept>
 #include <string>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 
 namespace snapmc::mesher {
 namespace {
@@ -57,22 +60,25 @@ PillowRemoval remove_pillows(const SurfaceMesh& mesh) {
 
   // ---- reverse twins: the only other triangle on the same three vertices, used the other way
   std::vector<std::uint32_t> twin(nt, kNone);
-  for (std::uint32_t t = 0; t < nt; ++t) {
-    if (!proper(t)) continue;
-    const auto [a, b, c] = T[t];
-    std::uint32_t found = kNone, same = 0;
-    for (std::uint32_t i = first[a]; i < first[a + 1]; ++i) {
-      const std::uint32_t u = around[i];
-      if (u == t || !has(u, b) || !has(u, c)) continue;
-      ++same;
-      if (uses(u, b, a)) found = u;
-    }
-    if (same == 1 && found != kNone) twin[t] = found;
-  }
+  tbb::parallel_for(tbb::blocked_range<std::uint32_t>(0, static_cast<std::uint32_t>(nt), 4096),
+                    [&](const tbb::blocked_range<std::uint32_t>& r) {
+                      for (std::uint32_t t = r.begin(); t != r.end(); ++t) {
+                        if (!proper(t)) continue;
+                        const auto [a, b, c] = T[t];
+                        std::uint32_t found = kNone, same = 0;
+                        for (std::uint32_t i = first[a]; i < first[a + 1]; ++i) {
+                          const std::uint32_t u = around[i];
+                          if (u == t || !has(u, b) || !has(u, c)) continue;
+                          ++same;
+                          if (uses(u, b, a)) found = u;
+                        }
+                        if (same == 1 && found != kNone) twin[t] = found;
+                      }
+                    });
 
   PillowRemoval res;
   std::vector<std::uint8_t> drop(nt, 0);
-  std::vector<std::uint32_t> D;
+  std::vector<std::uint32_t> D;  // triangles with a reverse twin
   for (std::uint32_t t = 0; t < nt; ++t)
     if (twin[t] != kNone) D.push_back(t);
   if (!D.empty()) {
@@ -113,6 +119,15 @@ PillowRemoval remove_pillows(const SurfaceMesh& mesh) {
   }
 
   // ---- output, order kept
+  if (std::find(drop.begin(), drop.end(), std::uint8_t{1}) == drop.end()) {  // nothing to remove
+    res.mesh = mesh;
+    res.kept_triangles.resize(nt);
+    std::iota(res.kept_triangles.begin(), res.kept_triangles.end(), std::uint32_t{0});
+    res.kept_points.resize(np);
+    std::iota(res.kept_points.begin(), res.kept_points.end(), std::uint32_t{0});
+    res.duplicate_triangles_left = static_cast<std::uint64_t>(D.size());
+    return res;
+  }
   std::vector<std::uint32_t> new_index(np, std::numeric_limits<std::uint32_t>::max());
   std::vector<std::uint8_t> used(np, 0);
   for (std::uint32_t t = 0; t < nt; ++t)
