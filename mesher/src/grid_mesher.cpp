@@ -505,14 +505,21 @@ struct Mesher {
       if (nt > 0) {
         const std::uint32_t u1[4] = {static_cast<std::uint32_t>(is_used(cr.r[0], c)), static_cast<std::uint32_t>(is_used(cr.r[1], c)),
                                      static_cast<std::uint32_t>(is_used(cr.r[2], c)), static_cast<std::uint32_t>(is_used(cr.r[3], c))};
-        const auto id = [&](unsigned s) -> std::uint32_t {
-          if (s < 8) return static_cast<std::uint32_t>(eqc[s >> 1]) + ((s & 1u) ? u1[s >> 1] : 0u);
-          const unsigned m = s - 8, a = m >> 2, q = m & 3;
-          if (a == 0) return static_cast<std::uint32_t>(xc[q]);
-          if (a == 1) return static_cast<std::uint32_t>(yc[q >> 1]) + ((q & 1u) ? ((emask >> (4 + ((q >> 1) << 1))) & 1u) : 0u);
-          return static_cast<std::uint32_t>(zc[q >> 1]) + ((q & 1u) ? ((emask >> (8 + ((q >> 1) << 1))) & 1u) : 0u);
-        };
-        for (int t = 0; t < nt; ++t) *out++ = {id(st[t][0]), id(st[t][1]), id(st[t][2])};
+        // the id of every slot, straight-line (a branch per triangle corner on the slot's kind
+        // mispredicts), then the triangles are plain lookups
+        std::uint32_t id[20];
+        for (int q = 0; q < 4; ++q) {
+          id[2 * q] = static_cast<std::uint32_t>(eqc[q]);
+          id[2 * q + 1] = static_cast<std::uint32_t>(eqc[q]) + u1[q];
+          id[8 + q] = static_cast<std::uint32_t>(xc[q]);
+        }
+        for (int h = 0; h < 2; ++h) {
+          id[12 + 2 * h] = static_cast<std::uint32_t>(yc[h]);
+          id[13 + 2 * h] = static_cast<std::uint32_t>(yc[h]) + ((emask >> (4 + 2 * h)) & 1u);
+          id[16 + 2 * h] = static_cast<std::uint32_t>(zc[h]);
+          id[17 + 2 * h] = static_cast<std::uint32_t>(zc[h]) + ((emask >> (8 + 2 * h)) & 1u);
+        }
+        for (int t = 0; t < nt; ++t) *out++ = {id[st[t][0]], id[st[t][1]], id[st[t][2]]};
       }
       for (int q = 0; q < 4; ++q) {
         eqc[q] += is_used(cr.r[q], c);
