@@ -379,6 +379,21 @@ struct Mesher {
     return col(c) + 3 * col(c + 1);
   }
 
+  /// cell_code along a row visited in increasing x: a cell's right column is the next one's left,
+  /// so consecutive cells read 4 labels instead of 8.
+  struct CodeCursor {
+    const CellRow& cr;
+    i64 next = -2;  ///< the cell whose left column is `col_next`
+    int col_next = 0;
+    [[nodiscard]] int col(i64 x) const { return cr.R[0][x] + 9 * cr.R[1][x] + 81 * cr.R[2][x] + 729 * cr.R[3][x]; }
+    int operator()(i64 c) {
+      const int left = c == next ? col_next : col(c);
+      col_next = col(c + 1);
+      next = c + 1;
+      return left + 3 * col_next;
+    }
+  };
+
   [[nodiscard]] CellRow cell_row(i64 j, i64 k) const {
     CellRow cr{};
     const RowInfo* ri[4];
@@ -422,23 +437,29 @@ struct Mesher {
   }
 
   /// Triangles of cell row (j,k) (and its stats). Marks the '=' corners its triangles use in
-  /// `acc`: 4 rows of g.words words, vertex rows (j,k), (j+1,k), (j,k+1), (j+1,k+1), which the
-  /// caller ORs into `used` and clears.
+  /// `acc`: 4 rows of g.words words (and one spare), vertex rows (j,k), (j+1,k), (j,k+1),
+  /// (j+1,k+1), which the caller ORs into `used` and clears.
   i64 count_cell_row(i64 j, i64 k, CellExtra& ex, u64& skipped, u64* acc) const {
     const CellRow cr = cell_row(j, k);
     if (cr.cs >= cr.ce) return 0;
     const i64 xb0 = -g.off[0], xb1 = g.gd[0] - 2 - g.off[0];
     i64 n = 0;
     SlotTri out[64];
+    // corner q = dx | dy<<1 | dz<<2: bits 2r, 2r+1 are row r's corners at x = c, c+1. No loop
+    // over the set bits (its exit mispredicts); `acc` has a spare word after its last row.
     const auto mark = [&](i64 c, unsigned corners) {
-      for (; corners; corners &= corners - 1) {
-        const int q = std::countr_zero(corners);
-        const i64 x = c + (q & 1);
-        acc[(q >> 1) * g.words + (x >> 6)] |= u64{1} << (x & 63);
+      const auto sh = static_cast<unsigned>(c & 63);
+      const u64 carry = sh == 63 ? 1u : 0u;
+      u64* a = acc + (c >> 6);
+      for (int r = 0; r < 4; ++r, a += g.words) {
+        const u64 m2 = (corners >> (2 * r)) & 3u;
+        a[0] |= m2 << sh;
+        a[1] |= (m2 >> 1) & carry;
       }
     };
+    CodeCursor code_of{cr};
     for_each_nontrivial_cell(cr, [&](i64 c) {
-      const int code = cell_code(cr, c);
+      const int code = code_of(c);
       const std::uint8_t inf = cr.special ? 0x80 : ft.info[static_cast<std::size_t>(code)];
       if (!(inf & 0x80) && c != xb0 && c != xb1) {
         n += inf;
@@ -479,8 +500,9 @@ struct Mesher {
     std::array<std::uint32_t, 3>* out = tris + tbase[static_cast<std::size_t>(g.row(j, k))];
     SlotTri buf[64];
     CellExtra ex;
+    CodeCursor code_of{cr};
     for_each_nontrivial_cell(cr, [&](i64 c) {
-      const int code = cell_code(cr, c);
+      const int code = code_of(c);
       const SlotTri* st = nullptr;
       int nt = 0;
       unsigned emask = 0;
@@ -700,7 +722,7 @@ SurfaceMesh run(const std::vector<T>& values, const GridMeshOptions& opt, const 
   for_slabs(g.lo[2], g.hi[2] + 1, [&](i64 k) {
     CellExtra ex;
     u64 skipped = 0;
-    std::vector<u64> acc(static_cast<std::size_t>(4 * g.words), 0);
+    std::vector<u64> acc(static_cast<std::size_t>(4 * g.words + 1), 0);
     for (i64 j = g.lo[1]; j <= g.hi[1]; ++j) {
       M.tcount[static_cast<std::size_t>(g.row(j, k))] = M.count_cell_row(j, k, ex, skipped, acc.data());
       for (int q = 0; q < 4; ++q) {
