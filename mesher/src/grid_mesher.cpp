@@ -18,6 +18,9 @@
 #if defined(__linux__)
 #include <sys/mman.h>
 #endif
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -608,7 +611,23 @@ SurfaceMesh run(const std::vector<T>& values, const GridMeshOptions& opt, const 
       const T* src = V + o;
       std::uint8_t* L = lb.data();
       for (i64 x = 0; x < g.nx; ++x) L[x] = lab(src[x]);
-      for (i64 c = 0; c < 4 * g.lw; ++c) {
+      i64 c0 = 0;
+#if defined(__SSE2__)
+      // 64 labels -> 16 bytes: in each 32-bit lane b0 | b1<<8 | b2<<16 | b3<<24 (each <= 3)
+      // becomes b0 | b1<<2 | b2<<4 | b3<<6 in its low byte, then two packs gather the bytes.
+      for (; 8 * (c0 + 8) <= 32 * g.lw; c0 += 8) {
+        __m128i t[4];
+        for (int h = 0; h < 4; ++h) {
+          const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(L + 8 * c0 + 16 * h));
+          __m128i x = _mm_or_si128(v, _mm_srli_epi32(v, 6));
+          x = _mm_or_si128(x, _mm_srli_epi32(x, 12));
+          t[h] = _mm_and_si128(x, _mm_set1_epi32(0xFF));
+        }
+        const __m128i p = _mm_packus_epi16(_mm_packs_epi32(t[0], t[1]), _mm_packs_epi32(t[2], t[3]));
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(R + 2 * c0), p);
+      }
+#endif
+      for (i64 c = c0; c < 4 * g.lw; ++c) {
         u64 w8;
         std::memcpy(&w8, L + 8 * c, 8);
         w8 = (w8 | (w8 >> 6)) & 0x000F000F000F000Full;
