@@ -5,7 +5,8 @@
 #   bench/grid/run.sh [BUILD_DIR] [REPEAT] [VOLUME]
 #
 # Two tables:
-#  * warm (best of REPEAT in one process): the extraction itself. Fresh pages are very expensive
+#  * warm (best of REPEAT in one process, over ROUNDS=3 alternations of ours and VTK's): the
+#    extraction itself. Fresh pages are very expensive
 #    on this kind of VM (~10 us per 4 KiB fault), and whether glibc hands a run recycled or fresh
 #    pages depends on what ran before (VTK's time on engine moved 4x with the order of the
 #    volumes). Both sides therefore run with glibc's mmap threshold pinned, so repeated runs reuse
@@ -25,15 +26,16 @@ out="$(mktemp -d)"
 trap 'rm -rf "$out"' EXIT
 onlyarg=(); [[ -n "$only" ]] && onlyarg=(--only "$only")
 export MALLOC_MMAP_THRESHOLD_=33554432 MALLOC_TRIM_THRESHOLD_=4294967296 MALLOC_TOP_PAD_=0
-"$bin" --repeat "$repeat" --data "$data" "${onlyarg[@]}" | tee "$out/ours.txt"
 have_vtk=0
 /usr/bin/python3 -c "import vtk" 2>/dev/null && have_vtk=1
-if [[ $have_vtk == 1 ]]; then
-  /usr/bin/python3 "$here/vtk_bench.py" "$data" "$repeat" "$only" | tee "$out/vtk.txt"
-else
-  echo "run.sh: /usr/bin/python3 has no vtk module (Debian python3-vtk9): VTK columns left empty" >&2
-  : > "$out/vtk.txt"
-fi
+[[ $have_vtk == 1 ]] || echo "run.sh: /usr/bin/python3 has no vtk module (Debian python3-vtk9): VTK columns left empty" >&2
+# ROUNDS alternations of ours and VTK's (default 3), best of all: the host's load comes and goes
+# over seconds, and alternating exposes both sides to the same spells.
+: > "$out/ours.txt"; : > "$out/vtk.txt"
+for ((round = 1; round <= ${ROUNDS:-3}; ++round)); do
+  "$bin" --repeat "$repeat" --data "$data" "${onlyarg[@]}" | tee -a "$out/ours.txt"
+  [[ $have_vtk == 1 ]] && /usr/bin/python3 "$here/vtk_bench.py" "$data" "$repeat" "$only" | tee -a "$out/vtk.txt"
+done
 for v in aneurism bonsai; do
   [[ -z "$only" || "$only" == "$v" ]] && "$bin" --data "$data" --memory "$v" | tee -a "$out/mem.txt" || true
 done
@@ -45,7 +47,9 @@ for f in sys.argv[1:]:
         p = line.split()
         if len(p) < 6 or p[1] == "MISSING":
             continue
-        rows[(p[0], p[1], int(p[2]))] = (float(p[3]), int(p[4]), int(p[5]))
+        key, row = (p[0], p[1], int(p[2])), (float(p[3]), int(p[4]), int(p[5]))
+        if key not in rows or row[0] < rows[key][0]:
+            rows[key] = row
 vols = []
 for (v, _, _) in rows:
     if v not in vols:
