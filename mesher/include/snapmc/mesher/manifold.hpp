@@ -56,6 +56,10 @@
 /// output has exactly `unpaired_triangles` = sum of |k-m| more boundary edges than the input
 /// counts (when nothing was detached), the least possible: no edge is opened beyond that.
 /// Degenerate triangles (repeated index) get corners of their own.
+///
+/// Duplicates that remain are pillows: closed components of reverse-twin pairs (a collapsed sheet
+/// that closed up at every rim edge). No output keeping the triangles can avoid them;
+/// `remove_pillows` (pillows.hpp) removes them for tools that reject duplicate faces.
 
 #include <cstdint>
 #include <vector>
