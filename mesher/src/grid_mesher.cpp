@@ -15,9 +15,6 @@
 #include <string>
 #include <type_traits>
 
-#if defined(__linux__)
-#include <sys/mman.h>
-#endif
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
@@ -28,6 +25,7 @@
 #include <tbb/task_arena.h>
 
 #include "detail/grid_table.hpp"
+#include "detail/huge_pages.hpp"
 
 namespace snapmc::mesher {
 namespace {
@@ -565,12 +563,7 @@ template <class V>
 void big_resize(V& v, std::size_t n) {
   v.clear();
   v.reserve(n);
-#if defined(__linux__) && defined(MADV_HUGEPAGE)
-  constexpr std::uintptr_t kHuge = std::uintptr_t{2} << 20;
-  const auto b = reinterpret_cast<std::uintptr_t>(v.data());
-  const std::uintptr_t lo = (b + kHuge - 1) & ~(kHuge - 1), hi = (b + n * sizeof(typename V::value_type)) & ~(kHuge - 1);
-  if (hi > lo) (void)madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE);
-#endif
+  detail::advise_huge(v.data(), n * sizeof(typename V::value_type));
   v.resize(n);
 }
 

@@ -46,7 +46,7 @@
 #include <tbb/task_arena.h>
 
 #include "detail/manifold_exact.hpp"
-#include "detail/manifold_memory.hpp"
+#include "detail/huge_pages.hpp"
 
 namespace snapmc::mesher {
 namespace {

@@ -1,9 +1,9 @@
 #pragma once
-// Scratch buffers for make_manifold (manifold.cpp). The function is a few linear passes over
-// ~30 MB of fresh memory for a 700k-triangle mesh, and on a virtualised host a first touch of a
-// 4 KiB page can cost ~10 µs — more than the whole computation. Large buffers are therefore
-// 2 MiB aligned and advised for transparent huge pages (one fault per 2 MiB), and are left
-// uninitialized: every slot is written before it is read.
+// Big scratch and output memory for the mesher's passes (grid mesher, make_manifold). On a
+// virtualised host a first touch of a 4 KiB page can cost ~10 µs, more than the work done on it:
+// big arrays are advised for transparent huge pages (one fault per 2 MiB), and make_manifold's
+// scratch buffers are 2 MiB aligned and left uninitialized (every slot is written before it is
+// read).
 
 #include <cstddef>
 #include <cstdint>
