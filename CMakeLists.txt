@@ -25,19 +25,7 @@ find_package(ZLIB REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(Threads REQUIRED)
 
-# Plain data types (cells::Cell, tablegen::IsoTable, Volume, SurfaceMesh, UnstructuredGrid):
-# header-only, so formats/ can read and write them without linking any algorithm.
-add_library(snapmc_types INTERFACE)
-add_library(snapmc::types ALIAS snapmc_types)
-set_target_properties(snapmc_types PROPERTIES EXPORT_NAME types)
-target_include_directories(snapmc_types INTERFACE
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cells/include>
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/tablegen/include>
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/mesher/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_compile_features(snapmc_types INTERFACE cxx_std_20)
-install(TARGETS snapmc_types EXPORT snapmcTargets)
-
+add_subdirectory(core)
 add_subdirectory(hull)
 add_subdirectory(cells)
 add_subdirectory(tablegen)

@@ -1,4 +1,2 @@
 snapmc_add_module(cells)
-if(TARGET snapmc_cells)
-  target_link_libraries(snapmc_cells PUBLIC snapmc_hull PRIVATE fmt::fmt)
-endif()
+target_link_libraries(snapmc_cells PUBLIC snapmc_core PRIVATE snapmc_hull fmt::fmt)

@@ -2,7 +2,7 @@
 #include "commands.hpp"
 #include "input_kind.hpp"
 
-#include <snapmc/cells/vtk_order.hpp>
+#include <snapmc/core/vtk_order.hpp>
 #include <snapmc/formats/surface_io.hpp>
 #include <snapmc/formats/unstructured_io.hpp>
 #include <snapmc/formats/volume_io.hpp>

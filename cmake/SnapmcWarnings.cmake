@@ -1,4 +1,4 @@
-# snapmc_module(NAME) : common settings of a snapmc library target.
+# snapmc_set_warnings(TARGET): the project's warning flags.
 function(snapmc_set_warnings target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
   if(SNAPMC_WERROR)
@@ -10,10 +10,6 @@ endfunction()
 # <dir>/include, installed and exported.
 function(snapmc_add_module name)
   file(GLOB_RECURSE _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
-  if(NOT _srcs AND NOT ARGN)
-    message(WARNING "snapmc module '${name}' has no sources yet; target not created")
-    return()
-  endif()
   add_library(snapmc_${name} ${_srcs} ${ARGN})
   add_library(snapmc::${name} ALIAS snapmc_${name})
   set_target_properties(snapmc_${name} PROPERTIES EXPORT_NAME ${name} POSITION_INDEPENDENT_CODE ON)

@@ -1,4 +1,2 @@
 snapmc_add_module(hull)
-if(TARGET snapmc_hull)
-  target_link_libraries(snapmc_hull PUBLIC CGAL::CGAL)
-endif()
+target_link_libraries(snapmc_hull PUBLIC CGAL::CGAL)

@@ -1,6 +1,4 @@
 # Tables generated on demand for the unstructured mesher (hexagonal prisms, polyhedra), cached in
 # memory and optionally on disk as .xit. Kept out of mesher/ so that the mesher never runs a hull.
 snapmc_add_module(tablecache)
-if(TARGET snapmc_tablecache)
-  target_link_libraries(snapmc_tablecache PUBLIC snapmc_mesher snapmc_tablegen snapmc_cells snapmc_formats)
-endif()
+target_link_libraries(snapmc_tablecache PUBLIC snapmc_mesher snapmc_tablegen snapmc_cells snapmc_formats)

@@ -54,9 +54,9 @@
 #include <string>
 #include <vector>
 
-#include <snapmc/mesher/surface_mesh.hpp>
-#include <snapmc/mesher/volume.hpp>
-#include <snapmc/tablegen/iso_table.hpp>
+#include <snapmc/core/surface_mesh.hpp>
+#include <snapmc/core/volume.hpp>
+#include <snapmc/core/iso_table.hpp>
 
 namespace snapmc::theory {
 

@@ -31,7 +31,7 @@
 
 #include <fmt/format.h>
 
-#include <snapmc/cells/vtk_order.hpp>
+#include <snapmc/core/vtk_order.hpp>
 #include <snapmc/formats/unstructured_io.hpp>
 
 #include "detail/text_scan.hpp"

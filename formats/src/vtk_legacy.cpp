@@ -27,7 +27,7 @@
 
 #include <fmt/format.h>
 
-#include <snapmc/cells/vtk_order.hpp>
+#include <snapmc/core/vtk_order.hpp>
 #include <snapmc/formats/unstructured_io.hpp>
 #include <snapmc/formats/volume_io.hpp>
 

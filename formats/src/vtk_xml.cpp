@@ -5,7 +5,7 @@
 #include <limits>
 #include <string>
 
-#include <snapmc/cells/vtk_order.hpp>
+#include <snapmc/core/vtk_order.hpp>
 #include <snapmc/formats/unstructured_io.hpp>
 #include <snapmc/formats/volume_io.hpp>
 

@@ -32,14 +32,12 @@ namespace {
 
 using i64 = std::int64_t;
 using u64 = std::uint64_t;
-using detail::bipolar;
 using detail::CubeFlatTable;
 using detail::kCubeCodes;
 using detail::kPow3;
 using detail::SlotTri;
 using Dup = GridMeshOptions::Duplicates;
 
-constexpr std::uint8_t kNeg = 0, kEq = 1, kPos = 2, kBad = 3;  // kBad: NaN / Inf
 
 /// Per x-row summary: labels are `a` on [0, xl) and `b` on (xr, nx-1]; xl = nx, xr = -1 for a
 /// uniform row. Everything a pass needs to skip uniform runs without touching the row.
@@ -147,8 +145,8 @@ Span strict_span(const RowInfo* const* rows, int n, i64 nx) {
     left_same &= rows[i]->a == rows[0]->a;
     right_same &= rows[i]->b == rows[0]->b;
   }
-  const bool ls = left_same && (rows[0]->a == kNeg || rows[0]->a == kPos);
-  const bool rs = right_same && (rows[0]->b == kNeg || rows[0]->b == kPos);
+  const bool ls = left_same && (rows[0]->a == kNegCode || rows[0]->a == kPosCode);
+  const bool rs = right_same && (rows[0]->b == kNegCode || rows[0]->b == kPosCode);
   return {ls ? std::max<i64>(mnl - 1, 0) : 0, rs ? std::min<i64>(mxr + 1, nx - 1) : nx - 1};
 }
 
@@ -160,14 +158,14 @@ Span pair_span(const RowInfo& p, const RowInfo& q, i64 nx) {
 }
 
 /// label(v) = (v >= ge) + (v > gt), exact in the value's own type (floats promoted to double,
-/// which is exact); NaN/Inf -> kBad.
+/// which is exact); NaN/Inf -> kInvalidCode.
 template <class T>
 struct Labeler {
   using U = std::conditional_t<std::is_floating_point_v<T>, double, T>;
   U ge{}, gt{};
   [[nodiscard]] std::uint8_t operator()(T v) const {
     if constexpr (std::is_floating_point_v<T>) {
-      if (!std::isfinite(v)) return kBad;
+      if (!std::isfinite(v)) return kInvalidCode;
       const double d = v;
       return static_cast<std::uint8_t>(static_cast<int>(d >= ge) + static_cast<int>(d > gt));
     } else {
@@ -270,14 +268,14 @@ struct Mesher {
     bool bad = false;
     cd = 0;
     for (int q = 0; q < 8; ++q) {
-      bad |= L[q] == kBad;
+      bad |= L[q] == kInvalidCode;
       cd += L[q] * kPow3[static_cast<std::size_t>(q)];
     }
     return !bad;
   }
 
   /// Triangles (slots) of a cell that needs care: on the global boundary and/or with a flat
-  /// entry. `code` has no kBad digit. Appends to `out`, returns the count.
+  /// entry. `code` has no kInvalidCode digit. Appends to `out`, returns the count.
   int emit_special(const std::array<i64, 3>& c, const std::uint8_t L[8], int code, SlotTri* out,
                    CellExtra& ex) const {
     const int flat = ft.flat_face[static_cast<std::size_t>(code)];
@@ -710,7 +708,7 @@ SurfaceMesh run(const std::vector<T>& values, const GridMeshOptions& opt, const 
         bool changed = false;
         for (i64 w = 0; w < g.words; ++w)
           for (u64 m = sb[w]; m; m &= m - 1) {
-            set_label(R, 64 * w + std::countr_zero(m), kEq);
+            set_label(R, 64 * w + std::countr_zero(m), kZeroCode);
             changed = true;
           }
         if (changed) M.rows[static_cast<std::size_t>(r)] = summarize_row(R, g.nx, g.lw, kMayBeBad);
@@ -873,7 +871,7 @@ SurfaceMesh run(const std::vector<T>& values, const GridMeshOptions& opt, const 
         u64 key;
         if (kind == 0) {
           key = grid_vertex_key(g.gid(x, j, k), 0);
-          if (lab(V[o]) == kEq) {
+          if (lab(V[o]) == kZeroCode) {
             p = grid_point(x, j, k);
           } else {
             const Winner w = winner(x, j, k);

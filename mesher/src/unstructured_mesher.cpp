@@ -1,4 +1,5 @@
 // SnapMC over unstructured meshes (unstructured_mesher.hpp).
+#include <snapmc/core/label.hpp>
 #include <snapmc/mesher/builtin_tables.hpp>
 #include <snapmc/mesher/unstructured_mesher.hpp>
 
@@ -18,7 +19,7 @@
 #include <string>
 #include <vector>
 
-#include <snapmc/cells/vtk_order.hpp>
+#include <snapmc/core/vtk_order.hpp>
 
 namespace snapmc::mesher {
 namespace {
@@ -28,12 +29,9 @@ using i64 = std::int64_t;
 using Clock = std::chrono::steady_clock;
 using Dup = UnstructuredMeshOptions::Duplicates;
 
-constexpr std::uint8_t kNeg = 0, kEq = 1, kPos = 2, kBad = 3;
 constexpr int kMaxVertices = 12;  // 3^12 table entries; also fits the 32-bit vertex masks
 constexpr std::uint8_t kMirrored = 0x80;
 enum Skip : std::uint8_t { kOk = 0, kLowerDim, kDegenerate, kInverted, kNonconvex, kUnsupported };
-
-[[nodiscard]] constexpr bool bipolar(unsigned a, unsigned b) { return (a ^ b) == 2u && (a & 1u) == 0u; }
 
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
@@ -403,7 +401,7 @@ struct Ctx {
     std::uint32_t code = 0;
     for (int j = 0; j < T.n; ++j) {
       const auto l = lab[static_cast<std::size_t>(ids[j])];
-      if (l == kBad) *bad = true;
+      if (l == kInvalidCode) *bad = true;
       code += l * T.pow3[static_cast<std::size_t>(j)];
     }
     return code;
@@ -421,7 +419,7 @@ int emit_polygon(const Ctx& X, const TypeInfo& T, const i64* ids, int fi, int di
   i64 poly[64];
   int m = 0;
   for (int v : F)
-    if (X.lab[static_cast<std::size_t>(ids[v])] == kEq) poly[m++] = ids[v];
+    if (X.lab[static_cast<std::size_t>(ids[v])] == kZeroCode) poly[m++] = ids[v];
   if (m < 3) return 0;
   if ((dir < 0) != flip) std::reverse(poly, poly + m);
   if (out) {
@@ -463,7 +461,7 @@ int emit_cell(const Ctx& X, std::size_t c, std::array<u64, 3>* out, Counts& cnt)
       bool plus = false;
       for (int v : T.facets[static_cast<std::size_t>(f)]) {
         const auto l = X.lab[static_cast<std::size_t>(ids[v])];
-        plus |= l == kPos;
+        plus |= l == kPosCode;
         bcode += l * T.pow3[static_cast<std::size_t>(v)];
       }
       if (plus || T.flat[bcode] != f) continue;
@@ -841,7 +839,7 @@ SurfaceMesh run(const UnstructuredGrid& g, const UnstructuredMeshOptions& opt, U
   par(static_cast<i64>(P), [&](i64 b, i64 e) {
     for (i64 p = b; p < e; ++p) {
       const double v = X.f[p];
-      X.lab0[static_cast<std::size_t>(p)] = !std::isfinite(v) ? kBad : (v < iso ? kNeg : (v > iso ? kPos : kEq));
+      X.lab0[static_cast<std::size_t>(p)] = !std::isfinite(v) ? kInvalidCode : (v < iso ? kNegCode : (v > iso ? kPosCode : kZeroCode));
     }
   });
   X.lab = X.lab0;
@@ -868,7 +866,7 @@ SurfaceMesh run(const UnstructuredGrid& g, const UnstructuredMeshOptions& opt, U
       for (i64 pi = b; pi < e; ++pi) {
         const auto u = static_cast<std::size_t>(pi);
         const auto lu = X.lab0[u];
-        if (lu != kNeg && lu != kPos) continue;
+        if (lu != kNegCode && lu != kPosCode) continue;
         bool snap = false;
         double bd = std::numeric_limits<double>::infinity();
         std::size_t bw = 0;
@@ -892,7 +890,7 @@ SurfaceMesh run(const UnstructuredGrid& g, const UnstructuredMeshOptions& opt, U
           }
         }
         if (snap) {
-          X.lab[u] = kEq;
+          X.lab[u] = kZeroCode;
           X.win[u] = be;
           ++local;
         }
@@ -918,8 +916,8 @@ SurfaceMesh run(const UnstructuredGrid& g, const UnstructuredMeshOptions& opt, U
       int eq = 0;
       for (int v : T.facets[f]) {
         const auto l = X.lab[static_cast<std::size_t>(ids[v])];
-        if (l == kPos || l == kBad) return false;
-        eq += l == kEq;
+        if (l == kPosCode || l == kInvalidCode) return false;
+        eq += l == kZeroCode;
       }
       return eq >= 3;
     };
@@ -1045,7 +1043,7 @@ SurfaceMesh run(const UnstructuredGrid& g, const UnstructuredMeshOptions& opt, U
     for (i64 pi = b; pi < e; ++pi) {
       const auto p = static_cast<std::size_t>(pi);
       if (!used_p[p]) continue;
-      out.points[vid_p[p]] = (X.lab0[p] == kEq || X.win.empty() || X.win[p] < 0) ? g.points[p]
+      out.points[vid_p[p]] = (X.lab0[p] == kZeroCode || X.win.empty() || X.win[p] < 0) ? g.points[p]
                                                                                   : crossing(static_cast<std::size_t>(X.win[p]));
     }
   });

@@ -80,7 +80,7 @@ std::vector<int> w_set(const CellGeometry& g, std::span<const Label> labels) {
   for (int e = 0; e < g.cell.num_edges(); ++e) {
     const auto [a, b] = g.cell.edges[static_cast<std::size_t>(e)];
     const auto la = labels[static_cast<std::size_t>(a)], lb = labels[static_cast<std::size_t>(b)];
-    if ((la == Label::Pos && lb == Label::Neg) || (la == Label::Neg && lb == Label::Pos)) ids.push_back(n + e);
+    if (bipolar(la, lb)) ids.push_back(n + e);
   }
   return ids;
 }

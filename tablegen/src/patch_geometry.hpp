@@ -1,9 +1,9 @@
 #pragma once
 // Internal: exact reference positions of a cell's iso-vertices and their facet memberships.
 
-#include <snapmc/cells/cell.hpp>
+#include <snapmc/core/cell.hpp>
 #include <snapmc/hull/convex_hull.hpp>
-#include <snapmc/tablegen/iso_table.hpp>
+#include <snapmc/core/iso_table.hpp>
 
 #include <array>
 #include <cstdint>

@@ -65,9 +65,9 @@ struct Checker {
     const auto tris_raw = table.entry(entry);
     tri_count += tris_raw.size();
     const auto label_of = [&](int v) { return labels[static_cast<std::size_t>(v)]; };
-    const auto bipolar = [&](int e) {
+    const auto bipolar_edge = [&](int e) {
       const auto [a, b] = table.cell.edges[static_cast<std::size_t>(e)];
-      return (label_of(a) == Label::Pos && label_of(b) == Label::Neg) || (label_of(a) == Label::Neg && label_of(b) == Label::Pos);
+      return bipolar(label_of(a), label_of(b));
     };
     // ---- ids
     std::vector<std::array<int, 3>> tris;
@@ -85,7 +85,7 @@ struct Checker {
           add("ids", fmt::format("iso-vertex on cell vertex {} which is not '='", id));
           return;
         }
-        if (id >= n && !bipolar(id - n)) {
+        if (id >= n && !bipolar_edge(id - n)) {
           add("ids", fmt::format("iso-vertex on cell edge {} which is not bipolar", id - n));
           return;
         }
@@ -165,7 +165,7 @@ struct Checker {
     std::set<int> used;
     for (const auto& t : tris) used.insert(t.begin(), t.end());
     for (int e = 0; e < table.cell.num_edges(); ++e)
-      if (bipolar(e) && !used.count(n + e)) add("separation", fmt::format("bipolar edge {} carries no patch vertex", e));
+      if (bipolar_edge(e) && !used.count(n + e)) add("separation", fmt::format("bipolar edge {} carries no patch vertex", e));
     for (int p = 0; p < n; ++p) {
       if (label_of(p) != Label::Pos) continue;
       for (int q = 0; q < n; ++q) {

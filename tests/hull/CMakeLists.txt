@@ -1,1 +1,1 @@
-snapmc_add_test(test_hull SOURCES test_convex_hull.cpp LIBS snapmc_hull)
+snapmc_add_test(hull_tests SOURCES convex_hull_test.cpp LIBS snapmc_hull)

@@ -7,7 +7,7 @@
 #include <map>
 #include <vector>
 
-#include <snapmc/mesher/surface_mesh.hpp>
+#include <snapmc/core/surface_mesh.hpp>
 
 namespace snapmc::testmesh {
 

@@ -17,7 +17,7 @@
 #include <fmt/format.h>
 
 #include <snapmc/formats/error.hpp>
-#include <snapmc/mesher/surface_mesh.hpp>
+#include <snapmc/core/surface_mesh.hpp>
 
 #include "atomic_file.hpp"
 

@@ -13,7 +13,7 @@
 #include <string_view>
 #include <vector>
 
-#include <snapmc/mesher/volume.hpp>
+#include <snapmc/core/volume.hpp>
 
 namespace snapmc::formats::detail {
 

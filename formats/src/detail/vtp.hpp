@@ -3,7 +3,7 @@
 
 #include <filesystem>
 
-#include <snapmc/mesher/surface_mesh.hpp>
+#include <snapmc/core/surface_mesh.hpp>
 
 namespace snapmc::formats::detail {
 

@@ -14,7 +14,8 @@
 #include <memory>
 #include <vector>
 
-#include <snapmc/tablegen/iso_table.hpp>
+#include <snapmc/core/iso_table.hpp>
+#include <snapmc/core/label.hpp>
 
 namespace snapmc::mesher::detail {
 
@@ -30,8 +31,6 @@ using SlotTri = std::array<std::uint8_t, 3>;
 [[nodiscard]] constexpr int edge_slot(int axis, int lower_corner) {
   return 8 + 4 * axis + ((lower_corner & ((1 << axis) - 1)) | ((lower_corner >> (axis + 1)) << axis));
 }
-/// Strictly '+' against strictly '-' (label 3 = non-finite is never bipolar).
-[[nodiscard]] constexpr bool bipolar(unsigned a, unsigned b) { return (a ^ b) == 2u && (a & 1u) == 0u; }
 
 struct CubeFlatTable {
   bool ternary = true;

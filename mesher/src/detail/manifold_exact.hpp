@@ -10,7 +10,7 @@
 #include <cmath>
 #include <cstddef>
 
-#include <snapmc/mesher/surface_mesh.hpp>
+#include <snapmc/core/surface_mesh.hpp>
 
 namespace snapmc::mesher::detail {
 

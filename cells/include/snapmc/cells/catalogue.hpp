@@ -20,7 +20,7 @@
 #include <string_view>
 #include <vector>
 
-#include <snapmc/cells/cell.hpp>
+#include <snapmc/core/cell.hpp>
 
 namespace snapmc::cells {
 

@@ -7,7 +7,7 @@
 #include <filesystem>
 
 #include <snapmc/formats/error.hpp>
-#include <snapmc/mesher/surface_mesh.hpp>
+#include <snapmc/core/surface_mesh.hpp>
 
 namespace snapmc::formats {
 

@@ -9,7 +9,7 @@
 #include <string>
 
 #include <snapmc/formats/error.hpp>
-#include <snapmc/mesher/unstructured_grid.hpp>
+#include <snapmc/core/unstructured_grid.hpp>
 
 namespace snapmc::formats {
 

@@ -11,7 +11,7 @@
 #include <string>
 
 #include <snapmc/formats/error.hpp>
-#include <snapmc/mesher/volume.hpp>
+#include <snapmc/core/volume.hpp>
 
 namespace snapmc::formats {
 

@@ -20,7 +20,7 @@
 #include <string>
 
 #include <snapmc/formats/error.hpp>
-#include <snapmc/tablegen/iso_table.hpp>
+#include <snapmc/core/iso_table.hpp>
 
 namespace snapmc::formats {
 

@@ -8,7 +8,7 @@
 #include <string_view>
 #include <vector>
 
-#include <snapmc/tablegen/iso_table.hpp>
+#include <snapmc/core/iso_table.hpp>
 
 namespace snapmc::mesher {
 

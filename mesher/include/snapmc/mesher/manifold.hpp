@@ -64,7 +64,7 @@
 #include <cstdint>
 #include <vector>
 
-#include <snapmc/mesher/surface_mesh.hpp>
+#include <snapmc/core/surface_mesh.hpp>
 
 namespace snapmc::mesher {
 

@@ -22,7 +22,7 @@
 #include <string>
 #include <vector>
 
-#include <snapmc/tablegen/iso_table.hpp>
+#include <snapmc/core/iso_table.hpp>
 
 namespace snapmc::mesher {
 

@@ -51,9 +51,9 @@
 #include <vector>
 
 #include <snapmc/mesher/grid_mesher.hpp>
-#include <snapmc/mesher/surface_mesh.hpp>
+#include <snapmc/core/surface_mesh.hpp>
 #include <snapmc/mesher/table_provider.hpp>
-#include <snapmc/mesher/unstructured_grid.hpp>
+#include <snapmc/core/unstructured_grid.hpp>
 
 namespace snapmc::mesher {
 

@@ -32,7 +32,7 @@
 #include <string>
 #include <vector>
 
-#include <snapmc/mesher/surface_mesh.hpp>
+#include <snapmc/core/surface_mesh.hpp>
 
 namespace snapmc::quality {
 

@@ -14,7 +14,7 @@
 
 #include <cstdint>
 
-#include <snapmc/mesher/surface_mesh.hpp>
+#include <snapmc/core/surface_mesh.hpp>
 
 namespace snapmc::quality {
 

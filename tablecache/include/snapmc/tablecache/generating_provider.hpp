@@ -19,9 +19,9 @@
 #include <mutex>
 #include <string>
 
-#include <snapmc/cells/cell.hpp>
+#include <snapmc/core/cell.hpp>
 #include <snapmc/mesher/table_provider.hpp>
-#include <snapmc/tablegen/iso_table.hpp>
+#include <snapmc/core/iso_table.hpp>
 
 namespace snapmc::tablecache {
 

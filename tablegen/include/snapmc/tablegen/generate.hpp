@@ -15,8 +15,8 @@
 #include <span>
 #include <vector>
 
-#include <snapmc/cells/cell.hpp>
-#include <snapmc/tablegen/iso_table.hpp>
+#include <snapmc/core/cell.hpp>
+#include <snapmc/core/iso_table.hpp>
 
 namespace snapmc::tablegen {
 

@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include <snapmc/cells/vtk_order.hpp>
+#include <snapmc/core/vtk_order.hpp>
 #include <snapmc/formats/unstructured_io.hpp>
 
 #include "legacy_test_util.hpp"

@@ -8,7 +8,7 @@
 #include <snapmc/mesher/unstructured_mesher.hpp>
 #include <snapmc/tablecache/generating_provider.hpp>
 
-#include "helpers.hpp"
+#include "unstructured_test_util.hpp"
 
 using namespace snapmc;
 using mesher::UnstructuredMeshOptions;

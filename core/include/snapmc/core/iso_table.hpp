@@ -18,9 +18,12 @@
 #include <string>
 #include <vector>
 
-#include <snapmc/cells/cell.hpp>
+#include <snapmc/core/cell.hpp>
+#include <snapmc/core/label.hpp>
 
 namespace snapmc::tablegen {
+
+using snapmc::Label;  // the shared vocabulary (core/label.hpp)
 
 enum class Labels : std::uint8_t { Ternary, Binary };
 
@@ -57,9 +60,6 @@ struct IsoTable {
   for (int i = 0; i < n; ++i) r *= (l == Labels::Ternary ? 3u : 2u);
   return r;
 }
-
-/// Vertex labels; the numeric values are the BASE3 digits.
-enum class Label : std::uint8_t { Neg = 0, Zero = 1, Pos = 2 };
 
 /// Labels of entry `e` (vertex j first), for a table with `n` vertices.
 [[nodiscard]] inline std::vector<Label> entry_labels(Labels l, std::size_t e, int n) {

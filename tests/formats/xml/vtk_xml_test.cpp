@@ -11,7 +11,7 @@
 #include <snapmc/formats/volume_io.hpp>
 
 #include "detail/base64.hpp"
-#include "test_util.hpp"
+#include "xml_test_util.hpp"
 
 namespace fs = std::filesystem;
 using namespace snapmc;

@@ -10,7 +10,7 @@
 
 #include <snapmc/formats/volume_io.hpp>
 
-#include "test_util.hpp"
+#include "xml_test_util.hpp"
 
 namespace fs = std::filesystem;
 using namespace snapmc;

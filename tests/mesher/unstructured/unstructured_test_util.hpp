@@ -15,9 +15,9 @@
 #include <string>
 #include <vector>
 
-#include <snapmc/cells/vtk_order.hpp>
-#include <snapmc/mesher/surface_mesh.hpp>
-#include <snapmc/mesher/unstructured_grid.hpp>
+#include <snapmc/core/vtk_order.hpp>
+#include <snapmc/core/surface_mesh.hpp>
+#include <snapmc/core/unstructured_grid.hpp>
 
 namespace ut {
 

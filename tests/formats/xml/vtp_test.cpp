@@ -3,7 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "detail/vtp.hpp"
-#include "test_util.hpp"
+#include "xml_test_util.hpp"
 
 namespace fs = std::filesystem;
 using namespace snapmc;

@@ -19,7 +19,7 @@
 #include <unistd.h>
 
 #include <snapmc/formats/error.hpp>
-#include <snapmc/mesher/unstructured_grid.hpp>
+#include <snapmc/core/unstructured_grid.hpp>
 
 namespace legacy_test {
 

@@ -1,5 +1,8 @@
-// Build-time tool: generates the catalogue cells' tables with the generator itself and writes
-// them as C++ arrays, so the mesher has them compiled in and never runs a hull at run time.
+// Build-time tool of the mesher: generates the catalogue cells' tables with the table generator and
+// writes them as C++ arrays in the layout of mesher/src/builtin_tables_data.hpp, so the mesher has
+// them compiled in and never runs a hull at run time. The generator knows nothing of this layout.
+// Each entry's triangles stand on a line of their own behind a comment with the entry's index and
+// labels (vertex 0 first), so the generated file can be read entry by entry.
 // Usage: snapmc_emit_builtin_tables OUT.cpp
 #include <snapmc/cells/catalogue.hpp>
 #include <snapmc/tablegen/generate.hpp>
@@ -18,6 +21,21 @@ namespace {
 constexpr cells::CellKind kBuiltin[] = {cells::CellKind::Cube,  cells::CellKind::Tetrahedron, cells::CellKind::Pyramid,
                                         cells::CellKind::Bipyramid, cells::CellKind::Wedge, cells::CellKind::Octahedron,
                                         cells::CellKind::PentagonalPrism};
+
+/// One line per entry: `/* 42 ==+----- */ 8,9,10,` (binary tables: `0` / `1` per vertex).
+std::string entry_lines(const tablegen::IsoTable& t) {
+  std::string s;
+  const int n = t.cell.num_vertices();
+  for (std::size_t e = 0; e < t.num_entries(); ++e) {
+    std::string labels = tablegen::entry_label_string(t.labels, e, n);
+    if (t.labels == tablegen::Labels::Binary)
+      for (char& c : labels) c = c == '+' ? '1' : '0';
+    s += fmt::format("/* {} {} */", e, labels);
+    for (const auto& tri : t.entry(e)) s += fmt::format(" {},{},{},", tri[0], tri[1], tri[2]);
+    s += '\n';
+  }
+  return s;
+}
 
 template <class Range, class F>
 std::string join(const Range& r, F f) {
@@ -55,8 +73,9 @@ int main(int argc, char** argv) {
       const std::string p = fmt::format("t{}", k++);
       src += fmt::format("static const std::uint32_t {}_offsets[] = {{\n{}}};\n", p,
                          join(t.offsets, [](auto v) { return std::to_string(v); }));
-      src += fmt::format("static const std::uint8_t {}_tris[] = {{\n{}0}};\n", p,
-                         join(t.triangles, [](const auto& tri) { return fmt::format("{},{},{}", tri[0], tri[1], tri[2]); }));
+      src += fmt::format("// {} table of the {}: triangles over iso-vertex ids, entry by entry\n",
+                         labels == tablegen::Labels::Ternary ? "ternary ('-','=','+')" : "binary", cell.name);
+      src += fmt::format("static const std::uint8_t {}_tris[] = {{\n{}0}};\n", p, entry_lines(t));
       index += fmt::format("  {{&c{}_cell, {}, {}_offsets, {}, {}_tris, {}}},\n", static_cast<int>(kind),
                            labels == tablegen::Labels::Ternary ? 0 : 1, p, t.offsets.size(), p, t.triangles.size());
     }

@@ -1,0 +1,1 @@
+snapmc_add_test_dirs()
