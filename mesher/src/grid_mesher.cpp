@@ -25,7 +25,7 @@
 #include <tbb/task_arena.h>
 
 #include "detail/grid_table.hpp"
-#include "detail/huge_pages.hpp"
+#include <snapmc/core/huge_pages.hpp>
 
 namespace snapmc::mesher {
 namespace {
@@ -561,7 +561,7 @@ template <class V>
 void big_resize(V& v, std::size_t n) {
   v.clear();
   v.reserve(n);
-  detail::advise_huge(v.data(), n * sizeof(typename V::value_type));
+  memory::advise_huge(v.data(), n * sizeof(typename V::value_type));
   v.resize(n);
 }
 

@@ -46,13 +46,13 @@
 #include <tbb/task_arena.h>
 
 #include "detail/manifold_exact.hpp"
-#include "detail/huge_pages.hpp"
+#include <snapmc/core/huge_pages.hpp>
 
 namespace snapmc::mesher {
 namespace {
 
-using detail::advise_huge;
-using detail::Buffer;
+using memory::advise_huge;
+using memory::Buffer;
 using detail::orient3d;
 using detail::same_half_plane;
 

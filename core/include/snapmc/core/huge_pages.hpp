@@ -1,5 +1,5 @@
 #pragma once
-// Big scratch and output memory for the mesher's passes (grid mesher, make_manifold). On a
+// Big scratch and output memory for the algorithms' passes (grid mesher, manifold repair). On a
 // virtualised host a first touch of a 4 KiB page can cost ~10 µs, more than the work done on it:
 // big arrays are advised for transparent huge pages (one fault per 2 MiB), and make_manifold's
 // scratch buffers are 2 MiB aligned and left uninitialized (every slot is written before it is
@@ -14,7 +14,7 @@
 #include <sys/mman.h>
 #endif
 
-namespace snapmc::mesher::detail {
+namespace snapmc::memory {
 
 inline constexpr std::size_t kHugePage = std::size_t{2} << 20;
 
@@ -62,4 +62,4 @@ class Buffer {
   T* p_ = nullptr;
 };
 
-}  // namespace snapmc::mesher::detail
+}  // namespace snapmc::memory
