@@ -259,6 +259,51 @@ TEST(ReferenceMesher, RandomTieHeavyVolumesEqualTheOracle) {
               static_cast<unsigned long long>(boundary), static_cast<unsigned long long>(skipped), rotated ? "yes" : "no");
 }
 
+// Near ties at every scale: values at fractions γ and 1 − γ from the isovalue (some moved a few
+// ulps), scaled by 2^k (1e-298 ... 1e298), with spacings whose ratios make distances on different
+// axes tie (0.2·1 = 0.4·0.5), so winners are decided by the smaller id.
+TEST(ReferenceMesher, NearTieVolumesEqualTheOracle) {
+  const auto& ternary = mesher::cube_table(tablegen::Labels::Ternary);
+  std::mt19937 rng(99);
+  Failure smallest;
+  int runs = 0;
+  for (int n = 0; n < 300; ++n) {
+    const double gamma = std::array<double, 4>{0.1, 0.25, 0.3, 0.5}[n % 4];
+    const double s = std::ldexp(1.0, std::uniform_int_distribution<int>(-990, 990)(rng));
+    const double iso = n % 3 == 0 ? 0.375 * s : 0.0;
+    const double base[] = {-gamma, 1 - gamma, gamma, gamma - 1, -2 * gamma, 2 * gamma, 0, -1, 1};
+    Volume v;
+    std::uniform_int_distribution<std::int64_t> d(2, 6);
+    v.dims = {d(rng), d(rng), d(rng)};
+    if (n % 2) v.spacing = {1.0, 0.5, 2.0};
+    if (n % 5 == 0) v.origin = {-3.0, 0.5, 7.25};
+    std::vector<double> vals(static_cast<std::size_t>(v.num_points()));
+    for (auto& x : vals) {
+      x = iso + s * base[std::uniform_int_distribution<int>(0, 8)(rng)];
+      if (std::uniform_int_distribution<int>(0, 2)(rng) == 0)
+        for (int k = std::uniform_int_distribution<int>(-3, 3)(rng); k != 0; k += k > 0 ? -1 : 1)
+          x = std::nextafter(x, k > 0 ? 1e308 : -1e308);
+    }
+    v.values = vals;
+    for (Dup dup : {Dup::KeepBoth, Dup::DropBoth})
+      for (bool bnd : {true, false})
+        for (double g : {0.0, gamma}) {
+          GridMeshOptions o;
+          o.isovalue = iso;
+          o.table = &ternary;
+          o.snap = g;
+          o.duplicates = dup;
+          o.boundary_triangles = bnd;
+          ++runs;
+          const std::string why = compare(v, o);
+          if (why.empty()) continue;
+          ++smallest.count;
+          if (v.num_points() < smallest.points) smallest = {v.num_points(), why + "\n" + describe(v, o), smallest.count};
+        }
+  }
+  EXPECT_EQ(smallest.count, 0) << smallest.count << " of " << runs << " runs differ; the smallest volume:\n" << smallest.text;
+}
+
 // Hand-made corner cases the random volumes reach only rarely.
 TEST(ReferenceMesher, HandMadeCases) {
   const auto& ternary = mesher::cube_table(tablegen::Labels::Ternary);
