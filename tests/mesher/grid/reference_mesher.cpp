@@ -3,6 +3,7 @@
 
 #include "reference_mesher.hpp"
 
+#include <algorithm>
 #include <array>
 #include <bit>
 #include <cmath>
@@ -29,11 +30,7 @@ ReferenceMesh reference_mesh_grid(const Volume& vol, const mesher::GridMeshOptio
   const double iso = o.isovalue;
   auto id = [&](const Idx& c) { return c[0] + n[0] * (c[1] + n[1] * c[2]); };
   auto coords = [&](std::int64_t g) { return Idx{g % n[0], (g / n[0]) % n[1], g / (n[0] * n[1])}; };
-  auto inside = [&](const Idx& c) {
-    for (int a = 0; a < 3; ++a)
-      if (c[a] < 0 || c[a] >= n[a]) return false;
-    return true;
-  };
+  auto inside = [&](const Idx& c) { return c[0] >= 0 && c[1] >= 0 && c[2] >= 0 && c[0] < n[0] && c[1] < n[1] && c[2] < n[2]; };
   ReferenceMesh out;
   auto& st = out.stats;
 
@@ -43,10 +40,7 @@ ReferenceMesh reference_mesh_grid(const Volume& vol, const mesher::GridMeshOptio
              vol.values);
   std::vector<unsigned> orig(f.size());
   for (std::size_t i = 0; i < f.size(); ++i)
-    orig[i] = !std::isfinite(f[i]) ? kInvalidCode : f[i] < iso ? kNegCode : f[i] > iso ? kPosCode : kZeroCode;
-  if (!ternary)
-    for (auto& l : orig)
-      if (l == kZeroCode) l = kPosCode;
+    orig[i] = !std::isfinite(f[i]) ? kInvalidCode : f[i] < iso ? kNegCode : f[i] > iso || !ternary ? kPosCode : kZeroCode;
 
   // An edge crossing: origin + (g + t)·spacing along the axis, t from the lower endpoint.
   auto grid_point = [&](const Idx& c) {
@@ -82,17 +76,10 @@ ReferenceMesh reference_mesh_grid(const Volume& vol, const mesher::GridMeshOptio
           const double L = vol.spacing[a];
           if (!mesher::snap::qualifies(iso, f[u], f[w], dir > 0, L, o.snap)) continue;
           const double d = mesher::snap::crossing_distance(iso, f[u], f[w], dir > 0, L);
-          if (mesher::snap::beats(d, static_cast<std::uint64_t>(w), best, best_other)) {
-            best = d;
-            best_other = static_cast<std::uint64_t>(w);
-            best_pos = crossing(dir > 0 ? u : w, a);
-          }
+          if (mesher::snap::beats(d, static_cast<std::uint64_t>(w), best, best_other))
+            best = d, best_other = static_cast<std::uint64_t>(w), best_pos = crossing(dir > 0 ? u : w, a);
         }
-      if (best_other != std::numeric_limits<std::uint64_t>::max()) {
-        label[u] = kZeroCode;
-        snapped[u] = best_pos;
-        ++st.snapped_vertices;
-      }
+      if (best_other != std::numeric_limits<std::uint64_t>::max()) label[u] = kZeroCode, snapped[u] = best_pos, ++st.snapped_vertices;
     }
 
   // Cube corner j = base + (j&1, (j>>1)&1, (j>>2)&1); face 2a+s holds the corners with bit a == s.
@@ -106,33 +93,25 @@ ReferenceMesh reference_mesh_grid(const Volume& vol, const mesher::GridMeshOptio
   };
   auto flat_face = [&](std::size_t entry) {  // the face holding the whole patch, or -1
     if (table.entry(entry).empty()) return -1;
-    for (int face = 0; face < 6; ++face) {
-      bool all = true;
-      for (const auto& t : table.entry(entry))
-        for (auto iv : t) all = all && iso_in_face(iv, face);
-      if (all) return face;
-    }
+    for (int face = 0; face < 6; ++face)
+      if (std::ranges::all_of(table.entry(entry), [&](const auto& t) { return std::ranges::all_of(t, [&](int iv) { return iso_in_face(iv, face); }); }))
+        return face;
     return -1;
   };
   // Iso-vertex keys: a grid vertex ('=' or snapped), or a grid edge (lower endpoint, axis).
   std::map<std::uint64_t, std::uint32_t> ids;
+  auto add = [&](std::uint64_t key) {
+    const auto [it, fresh] = ids.emplace(key, static_cast<std::uint32_t>(out.keys.size()));
+    const auto g = static_cast<std::int64_t>(mesher::key_vertex(key));
+    const int kind = mesher::key_kind(key);
+    if (fresh) out.keys.push_back(key), out.mesh.points.push_back(kind ? crossing(g, kind - 1) : snapped.count(g) ? snapped[g] : grid_point(coords(g)));
+    return it->second;
+  };
   auto vertex = [&](const Idx& base, int iv) {
     const auto& v = table.iso_vertices[iv];
-    std::uint64_t key;
-    if (v.kind == tablegen::IsoVertex::Kind::Vertex) {
-      key = mesher::grid_vertex_key(static_cast<std::uint64_t>(corner(base, v.index)), 0);
-    } else {
-      const auto [p, q] = table.cell.edges[v.index];  // p < q: p is the lower endpoint
-      key = mesher::grid_vertex_key(static_cast<std::uint64_t>(corner(base, p)), 1 + std::countr_zero(unsigned(p ^ q)));
-    }
-    const auto [it, fresh] = ids.emplace(key, static_cast<std::uint32_t>(out.keys.size()));
-    if (fresh) {
-      const auto g = static_cast<std::int64_t>(mesher::key_vertex(key));
-      const int kind = mesher::key_kind(key);
-      out.keys.push_back(key);
-      out.mesh.points.push_back(kind != 0 ? crossing(g, kind - 1) : snapped.count(g) ? snapped[g] : grid_point(coords(g)));
-    }
-    return it->second;
+    if (v.kind == tablegen::IsoVertex::Kind::Vertex) return add(mesher::grid_vertex_key(static_cast<std::uint64_t>(corner(base, v.index)), 0));
+    const auto [p, q] = table.cell.edges[v.index];  // p < q: p is the lower endpoint
+    return add(mesher::grid_vertex_key(static_cast<std::uint64_t>(corner(base, p)), 1 + std::countr_zero(unsigned(p ^ q))));
   };
 
   // 3. one cube at a time: entry Σ label·3^j (binary Σ ['+']·2^j); cells touching a NaN/Inf skipped.
@@ -151,77 +130,54 @@ ReferenceMesh reference_mesh_grid(const Volume& vol, const mesher::GridMeshOptio
         if (!finite) ++st.skipped_nonfinite_cells;
         else cell_entry[id({i, j, k})] = {entry, ternary ? flat_face(entry) : -1};
       }
-  auto flat_of = [&](const Idx& base) {
-    if (!inside(base) || base[0] >= nc[0] || base[1] >= nc[1] || base[2] >= nc[2]) return -1;
-    const auto it = cell_entry.find(id(base));
-    return it == cell_entry.end() ? -1 : it->second.second;
-  };
-  // Duplicates: a flat cell pairs with the cell across its flat face (flat on it too) or, on the
-  // global boundary, with that square's boundary triangles. KeepOne keeps the lower cell's.
+  auto on_boundary = [&](const Idx& base, int face) { return face % 2 ? base[face / 2] == nc[face / 2] - 1 : base[face / 2] == 0; };
   for (const auto& [cid, ef] : cell_entry) {
     const Idx base = coords(cid);
-    const auto [entry, face] = ef;
+    const auto [entry, flat] = ef;
+    // Duplicates: a flat cell pairs with the cell across its flat face if that one is flat on it
+    // too (KeepOne keeps the lower cell's) or, on the global boundary, with the square's boundary
+    // triangles (KeepOne keeps the cell's).
     bool drop = false;
-    if (face >= 0) {
-      const int a = face / 2, s = face % 2;
+    if (flat >= 0 && !on_boundary(base, flat)) {
       Idx other = base;
-      other[a] += s ? 1 : -1;
-      const bool on_boundary = s ? base[a] == nc[a] - 1 : base[a] == 0;
-      const bool paired = on_boundary ? o.boundary_triangles : flat_of(other) == 2 * a + (1 - s);
-      if (paired && !on_boundary && s == 1) st.duplicate_pairs += table.entry(entry).size();
-      drop = paired && (o.duplicates == Dup::DropBoth || (o.duplicates == Dup::KeepOne && !on_boundary && s == 0));
+      other[flat / 2] += flat % 2 ? 1 : -1;
+      const auto it = cell_entry.find(id(other));
+      const bool paired = it != cell_entry.end() && it->second.second == (flat ^ 1);
+      if (paired && flat % 2) st.duplicate_pairs += table.entry(entry).size();
+      drop = paired && (o.duplicates == Dup::DropBoth || (o.duplicates == Dup::KeepOne && flat % 2 == 0));
+    } else if (flat >= 0) {
+      drop = o.boundary_triangles && o.duplicates == Dup::DropBoth;
     }
-    if (drop) continue;
-    for (const auto& t : table.entry(entry)) out.mesh.triangles.push_back({vertex(base, t[0]), vertex(base, t[1]), vertex(base, t[2])});
-  }
-
-  // §5: squares of the global boundary with four '=' or three '=' and one '-': the in-face
-  // triangles of the entry (square's labels, the other four corners '-'), reversed.
-  if (o.boundary_triangles)
-    for (int a = 0; a < 3; ++a)
-      for (int s = 0; s < 2; ++s) {
-        const int b = (a + 1) % 3, c = (a + 2) % 3;
-        for (std::int64_t ib = 0; ib < nc[b]; ++ib)
-          for (std::int64_t ic = 0; ic < nc[c]; ++ic) {
-            Idx base{};
-            base[a] = s ? nc[a] - 1 : 0;
-            base[b] = ib;
-            base[c] = ic;
-            std::size_t entry = 0, w = 1;
-            int zeros = 0, negs = 0;
-            for (int j = 0; j < 8; ++j, w *= 3) {
-              if (((j >> a) & 1) != s) continue;
-              const unsigned l = label[corner(base, j)];
-              zeros += l == kZeroCode;
-              negs += l == kNegCode;
-              entry += w * l;
-            }
-            if (!ternary || !(zeros == 4 || (zeros == 3 && negs == 1))) continue;
-            // Not in grid_mesher.hpp, settled from the code: a square whose cell is skipped (a
-            // NaN/Inf corner on the far face) gets no boundary triangles either.
-            if (!cell_entry.count(id(base))) continue;
-            const int face = 2 * a + s;
-            const bool paired = flat_of(base) == face;
-            if (paired) st.duplicate_pairs += table.entry(entry).size();
-            if (paired && o.duplicates != Dup::KeepBoth) continue;
-            for (const auto& t : table.entry(entry)) {
-              if (!iso_in_face(t[0], face) || !iso_in_face(t[1], face) || !iso_in_face(t[2], face)) continue;
-              out.mesh.triangles.push_back({vertex(base, t[0]), vertex(base, t[2]), vertex(base, t[1])});
-              ++st.boundary_triangles;
-            }
-          }
+    if (!drop)
+      for (const auto& t : table.entry(entry)) out.mesh.triangles.push_back({vertex(base, t[0]), vertex(base, t[1]), vertex(base, t[2])});
+    // §5: a square of the global boundary with four '=' or three '=' and one '-' gets the in-face
+    // triangles of the entry (square's labels, the other four corners '-'), reversed. Not in
+    // grid_mesher.hpp, settled from the code: a square whose cell is skipped (a NaN/Inf corner on
+    // the far face) gets none, like the cell.
+    for (int face = 0; face < 6 && o.boundary_triangles && ternary; ++face) {
+      if (!on_boundary(base, face)) continue;
+      std::size_t bentry = 0, w = 1;
+      int zeros = 0, negs = 0;
+      for (int j = 0; j < 8; ++j, w *= 3) {
+        if (((j >> (face / 2)) & 1) != face % 2) continue;
+        const unsigned l = label[corner(base, j)];
+        zeros += l == kZeroCode, negs += l == kNegCode, bentry += w * l;
       }
+      if (!(zeros == 4 || (zeros == 3 && negs == 1))) continue;
+      if (face == flat) st.duplicate_pairs += table.entry(entry).size();
+      if (face == flat && o.duplicates != Dup::KeepBoth) continue;
+      for (const auto& t : table.entry(bentry))
+        if (iso_in_face(t[0], face) && iso_in_face(t[1], face) && iso_in_face(t[2], face))
+          out.mesh.triangles.push_back({vertex(base, t[0]), vertex(base, t[2]), vertex(base, t[1])}), ++st.boundary_triangles;
+    }
+  }
   // Every bipolar grid edge is an iso-vertex ("used '=' vertices, bipolar x/y/z edges"), even one
   // whose cells are all skipped for a NaN/Inf corner: such crossings are unreferenced vertices.
   for (std::int64_t g = 0; g < static_cast<std::int64_t>(f.size()); ++g)
     for (int a = 0; a < 3; ++a) {
       Idx c = coords(g);
       ++c[a];
-      if (inside(c) && bipolar(label[g], label[id(c)]))
-        if (ids.emplace(mesher::grid_vertex_key(static_cast<std::uint64_t>(g), 1 + a), out.keys.size()).second) {
-          out.keys.push_back(mesher::grid_vertex_key(static_cast<std::uint64_t>(g), 1 + a));
-          out.mesh.points.push_back(crossing(g, a));
-        }
+      if (inside(c) && bipolar(label[g], label[id(c)])) add(mesher::grid_vertex_key(static_cast<std::uint64_t>(g), 1 + a));
     }
   st.triangles = out.mesh.triangles.size();
   st.vertices = out.mesh.points.size();
