@@ -21,6 +21,11 @@
 ///    of |iso − f_u| / |f_w − f_u|, so outside the band the prefilter and the formula cannot
 ///    disagree, and inside it the formula decides. The decision pass and the winner search both
 ///    call `qualifies`, so a vertex that snapped always finds a winner.
+///
+/// Range: the formulas need f_hi − f_lo to be finite. Values of magnitude ≥ ~9e307 on one edge
+/// (only float64 volumes can hold them) overflow the difference to infinity, the fraction to 0,
+/// and such an edge's crossing sits on its lower endpoint; the oracle in tests/mesher/grid follows
+/// the same formula, so this is a documented limit, not a disagreement.
 
 #include <cmath>
 #include <cstdint>
