@@ -1,6 +1,6 @@
 file(GLOB _cli_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(snapmc ${_cli_srcs})
-target_link_libraries(snapmc PRIVATE snapmc_tablegen snapmc_formats snapmc_mesher snapmc_quality snapmc_tablecache fmt::fmt TBB::tbb CLI11::CLI11)
+target_link_libraries(snapmc PRIVATE snapmc_tablegen snapmc_formats snapmc_mesher snapmc_repair snapmc_quality snapmc_tablecache fmt::fmt TBB::tbb CLI11::CLI11)
 target_compile_definitions(snapmc PRIVATE SNAPMC_VERSION="${PROJECT_VERSION}")
 snapmc_set_warnings(snapmc)
 install(TARGETS snapmc EXPORT snapmcTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

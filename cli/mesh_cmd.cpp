@@ -10,8 +10,8 @@
 #include <snapmc/mesher/builtin_tables.hpp>
 #include <snapmc/formats/unstructured_io.hpp>
 #include <snapmc/mesher/grid_mesher.hpp>
-#include <snapmc/mesher/manifold.hpp>
-#include <snapmc/mesher/pillows.hpp>
+#include <snapmc/repair/manifold.hpp>
+#include <snapmc/repair/pillows.hpp>
 #include <snapmc/mesher/unstructured_mesher.hpp>
 #include <snapmc/tablecache/generating_provider.hpp>
 #include <snapmc/quality/analyze.hpp>
@@ -217,9 +217,9 @@ void run_mesh(const MeshArgs& a) {
   if (progress.printed) fmt::print(stderr, "\n");
   if (a.manifold) {
     const auto t0 = std::chrono::steady_clock::now();
-    mesher::ManifoldOptions mo;
+    repair::ManifoldOptions mo;
     mo.separate = a.separate;
-    auto m = mesher::make_manifold(mesh, mo);  // copies keep the normal of the vertex they copy
+    auto m = repair::make_manifold(mesh, mo);  // copies keep the normal of the vertex they copy
     mesh = std::move(m.mesh);
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     r.phases.emplace_back("manifold", s);
@@ -232,7 +232,7 @@ void run_mesh(const MeshArgs& a) {
   }
   if (a.drop_pillows) {
     const auto t0 = std::chrono::steady_clock::now();
-    auto p = mesher::remove_pillows(mesh);
+    auto p = repair::remove_pillows(mesh);
     mesh = std::move(p.mesh);
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     r.phases.emplace_back("pillows", s);

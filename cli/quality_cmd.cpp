@@ -4,8 +4,8 @@
 #include "json.hpp"
 
 #include <snapmc/formats/surface_io.hpp>
-#include <snapmc/mesher/manifold.hpp>
-#include <snapmc/mesher/pillows.hpp>
+#include <snapmc/repair/manifold.hpp>
+#include <snapmc/repair/pillows.hpp>
 #include <snapmc/quality/analyze.hpp>
 #include <snapmc/quality/distance.hpp>
 #include <snapmc/quality/histogram_svg.hpp>
@@ -98,12 +98,12 @@ void run_repair(const RepairArgs& a) {
     throw std::invalid_argument(fmt::format("--separate must be a distance >= 0, got {}", a.separate));
   (void)formats::surface_format_from_path(a.out);  // fail on a bad output name before the work
   const SurfaceMesh in = formats::read_surface(a.in);
-  mesher::ManifoldOptions opt;
+  repair::ManifoldOptions opt;
   opt.separate = a.separate;
-  mesher::ManifoldResult r = mesher::make_manifold(in, opt);
+  repair::ManifoldResult r = repair::make_manifold(in, opt);
   std::uint64_t pillow_triangles = 0;
   if (a.drop_pillows) {
-    auto p = mesher::remove_pillows(r.mesh);
+    auto p = repair::remove_pillows(r.mesh);
     pillow_triangles = p.triangles_removed;
     r.mesh = std::move(p.mesh);
   }

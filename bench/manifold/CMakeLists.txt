@@ -1,3 +1,3 @@
 add_executable(bench_manifold bench_manifold.cpp)
-target_link_libraries(bench_manifold PRIVATE snapmc_mesher snapmc_formats TBB::tbb)
+target_link_libraries(bench_manifold PRIVATE snapmc_repair snapmc_formats TBB::tbb)
 snapmc_set_warnings(bench_manifold)

@@ -15,7 +15,7 @@
 #include <vector>
 
 #include <snapmc/formats/surface_io.hpp>
-#include <snapmc/mesher/manifold.hpp>
+#include <snapmc/repair/manifold.hpp>
 
 #include <tbb/global_control.h>
 
@@ -47,11 +47,11 @@ int main(int argc, char** argv) {
     for (int threads : thread_counts) {
       tbb::global_control gc(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
       double best = std::numeric_limits<double>::infinity();
-      snapmc::mesher::ManifoldResult r;
+      snapmc::repair::ManifoldResult r;
       for (int k = 0; k < repeat; ++k) {
         r = {};  // free the previous result outside the timed part
         const auto t0 = std::chrono::steady_clock::now();
-        r = snapmc::mesher::make_manifold(mesh);
+        r = snapmc::repair::make_manifold(mesh);
         const auto t1 = std::chrono::steady_clock::now();
         best = std::min(best, std::chrono::duration<double>(t1 - t0).count());
       }

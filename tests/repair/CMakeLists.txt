@@ -1,3 +1,3 @@
 snapmc_add_test(repair_tests SOURCES manifold_test.cpp manifold_numbering_test.cpp pillows_test.cpp
-                LIBS snapmc_mesher snapmc_quality snapmc_tablegen snapmc_cells CGAL::CGAL TBB::tbb)
+                LIBS snapmc_repair snapmc_mesher snapmc_quality snapmc_tablegen snapmc_cells CGAL::CGAL TBB::tbb)
 target_include_directories(repair_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/quality ${PROJECT_SOURCE_DIR}/tests/mesher/grid)

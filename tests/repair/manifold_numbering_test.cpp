@@ -9,7 +9,7 @@
 #include <numbers>
 #include <random>
 
-#include <snapmc/mesher/manifold.hpp>
+#include <snapmc/repair/manifold.hpp>
 #include <snapmc/quality/analyze.hpp>
 
 #include <tbb/global_control.h>
@@ -17,7 +17,7 @@
 #include "test_meshes.hpp"
 
 using namespace snapmc;
-using mesher::make_manifold;
+using repair::make_manifold;
 namespace tmesh = snapmc::testmesh;
 
 namespace {
@@ -25,7 +25,7 @@ namespace {
 // The rule of step 3, checked on any result: each output vertex copies one input vertex; the copy
 // that keeps input index v holds v's first corner (in triangle order); appended copies are in
 // increasing order of their first corner.
-void expect_numbering_rule(const SurfaceMesh& in, const mesher::ManifoldResult& r) {
+void expect_numbering_rule(const SurfaceMesh& in, const repair::ManifoldResult& r) {
   const std::size_t np = in.points.size();
   ASSERT_EQ(r.source_point.size(), r.mesh.points.size());
   ASSERT_EQ(r.mesh.triangles.size(), in.triangles.size());
@@ -52,7 +52,7 @@ void expect_numbering_rule(const SurfaceMesh& in, const mesher::ManifoldResult& 
   }
 }
 
-void expect_same(const mesher::ManifoldResult& a, const mesher::ManifoldResult& b) {
+void expect_same(const repair::ManifoldResult& a, const repair::ManifoldResult& b) {
   EXPECT_EQ(a.mesh.triangles, b.mesh.triangles);
   EXPECT_EQ(a.mesh.points, b.mesh.points);
   EXPECT_EQ(a.source_point, b.source_point);
@@ -217,7 +217,7 @@ TEST(ManifoldNumbering, OutputDoesNotDependOnTheThreadCount) {
   }
   for (std::size_t i = 0; i < meshes.size(); ++i) {
     SCOPED_TRACE("mesh " + std::to_string(i));
-    mesher::ManifoldResult one, two;
+    repair::ManifoldResult one, two;
     {
       tbb::global_control gc(tbb::global_control::max_allowed_parallelism, 1);
       one = make_manifold(meshes[i]);

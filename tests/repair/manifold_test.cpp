@@ -7,13 +7,13 @@
 #include <random>
 #include <stdexcept>
 
-#include <snapmc/mesher/manifold.hpp>
+#include <snapmc/repair/manifold.hpp>
 #include <snapmc/quality/analyze.hpp>
 
 #include "test_meshes.hpp"
 
 using namespace snapmc;
-using mesher::make_manifold;
+using repair::make_manifold;
 namespace tmesh = snapmc::testmesh;
 
 namespace {
@@ -41,7 +41,7 @@ std::uint64_t forced_boundary(const SurfaceMesh& m) {
 }
 
 // Checks every promise of make_manifold and returns the analysis of the output.
-quality::MeshQuality check_repair(const SurfaceMesh& in, const mesher::ManifoldResult& r) {
+quality::MeshQuality check_repair(const SurfaceMesh& in, const repair::ManifoldResult& r) {
   const auto qi = quality::analyze(in);
   const auto qo = quality::analyze(r.mesh);
   EXPECT_EQ(r.mesh.triangles.size(), in.triangles.size());
@@ -281,7 +281,7 @@ TEST(Manifold, SeparateMovesOnlySplitVertices) {
   tmesh::Builder b;
   b.add(tmesh::cube({0, 0, 0}));
   b.add(tmesh::cube({1, 1, 0}));
-  mesher::ManifoldOptions opt;
+  repair::ManifoldOptions opt;
   opt.separate = 0.01;
   const auto r = make_manifold(b.mesh, opt);
   ASSERT_EQ(r.vertices_split, 2u);

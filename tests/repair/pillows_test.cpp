@@ -5,8 +5,8 @@
 #include <cstdio>
 #include <random>
 
-#include <snapmc/mesher/manifold.hpp>
-#include <snapmc/mesher/pillows.hpp>
+#include <snapmc/repair/manifold.hpp>
+#include <snapmc/repair/pillows.hpp>
 #include <snapmc/quality/analyze.hpp>
 
 #include "grid_test_util.hpp"
@@ -69,10 +69,10 @@ Volume thin_plates(std::mt19937& rng, std::array<std::int64_t, 3> d, double fill
 
 TEST(Pillows, PillowTouchingAtAVertexIsRemoved) {
   const SurfaceMesh in = tetra_with_pillow();
-  const auto r = mesher::make_manifold(in);
+  const auto r = repair::make_manifold(in);
   const auto q = quality::analyze(r.mesh);
   EXPECT_EQ(q.duplicate_triangles, 2u);  // ungluing alone cannot help
-  const auto p = mesher::remove_pillows(r.mesh);
+  const auto p = repair::remove_pillows(r.mesh);
   EXPECT_EQ(p.pillows, 1u);
   EXPECT_EQ(p.triangles_removed, 2u);
   EXPECT_EQ(p.duplicate_triangles_left, 0u);
@@ -90,7 +90,7 @@ TEST(Pillows, PillowTouchingAtAVertexIsRemoved) {
 
 TEST(Pillows, NothingToRemove) {
   const SurfaceMesh in = tmesh::cube();
-  const auto p = mesher::remove_pillows(in);
+  const auto p = repair::remove_pillows(in);
   EXPECT_EQ(p.pillows, 0u);
   EXPECT_EQ(p.mesh.triangles, in.triangles);
   EXPECT_EQ(p.mesh.points, in.points);
@@ -101,7 +101,7 @@ TEST(Pillows, DuplicatesThatAreNotAPillowStay) {
   SurfaceMesh m = tmesh::cube();
   const auto t0 = m.triangles[0];
   m.triangles.push_back({t0[0], t0[2], t0[1]});
-  const auto p = mesher::remove_pillows(m);
+  const auto p = repair::remove_pillows(m);
   EXPECT_EQ(p.pillows, 0u);
   EXPECT_EQ(p.mesh.triangles.size(), m.triangles.size());
   EXPECT_EQ(p.duplicate_triangles_left, 2u);
@@ -110,11 +110,11 @@ TEST(Pillows, DuplicatesThatAreNotAPillowStay) {
 TEST(Pillows, UnusedInputPointsStayAndBadIndexThrows) {
   SurfaceMesh m = tetra_with_pillow();
   m.points.push_back({9, 9, 9});  // used by nothing: not ours to drop
-  const auto p = mesher::remove_pillows(m);
+  const auto p = repair::remove_pillows(m);
   EXPECT_EQ(p.points_removed, 2u);
   EXPECT_EQ(p.mesh.points.back(), (Point3{9, 9, 9}));
   m.triangles.push_back({0, 1, 99});
-  EXPECT_THROW((void)mesher::remove_pillows(m), std::invalid_argument);
+  EXPECT_THROW((void)repair::remove_pillows(m), std::invalid_argument);
 }
 
 // The property the --manifold --drop-pillows output promises, on fields where snapping collapses
@@ -129,8 +129,8 @@ TEST(Pillows, SnapMCOutputUngluedHasNoDuplicatesLeft) {
     o.isovalue = 1.0;
     o.snap = s % 3 == 0 ? 0.5 : 0.4;
     const SurfaceMesh m = mesher::mesh_grid(v, o);
-    const auto r = mesher::make_manifold(m);
-    const auto p = mesher::remove_pillows(r.mesh);
+    const auto r = repair::make_manifold(m);
+    const auto p = repair::remove_pillows(r.mesh);
     const auto qr = quality::analyze(r.mesh);
     const auto qp = quality::analyze(p.mesh);
     dup_in += qr.duplicate_triangles;

@@ -1,5 +1,5 @@
 // remove_pillows: closed components made only of reverse-twin triangle pairs. See pillows.hpp.
-#include <snapmc/mesher/pillows.hpp>
+#include <snapmc/repair/pillows.hpp>
 
 #include <algorithm>
 #include <array>
@@ -12,7 +12,7 @@
 #include <tbb/parallel_for.h>
 
 
-namespace snapmc::mesher {
+namespace snapmc::repair {
 namespace {
 
 constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
@@ -161,4 +161,4 @@ PillowRemoval remove_pillows(const SurfaceMesh& mesh) {
   return res;
 }
 
-}  // namespace snapmc::mesher
+}  // namespace snapmc::repair

@@ -23,7 +23,7 @@
 //    changed edges (and of detached corners) are redone.
 // Everything parallel writes disjoint slots or is combined in a fixed order, so the output does
 // not depend on the thread count.
-#include <snapmc/mesher/manifold.hpp>
+#include <snapmc/repair/manifold.hpp>
 
 #include <algorithm>
 #include <array>
@@ -45,10 +45,10 @@
 #include <tbb/parallel_reduce.h>
 #include <tbb/task_arena.h>
 
-#include "detail/manifold_exact.hpp"
+#include "manifold/exact.hpp"
 #include <snapmc/core/huge_pages.hpp>
 
-namespace snapmc::mesher {
+namespace snapmc::repair {
 namespace {
 
 using memory::advise_huge;
@@ -995,4 +995,4 @@ ManifoldResult make_manifold(const SurfaceMesh& in, const ManifoldOptions& optio
   return res;
 }
 
-}  // namespace snapmc::mesher
+}  // namespace snapmc::repair

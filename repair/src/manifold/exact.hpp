@@ -1,5 +1,5 @@
 #pragma once
-// Exact orientation predicates for make_manifold (manifold.cpp). Values are kept as a fixed-size
+// Exact orientation predicates for make_manifold (manifold/edge_pairing.cpp). Values are kept as a fixed-size
 // list of doubles whose exact sum is the value (error-free transformations: two_diff, two_prod via
 // fma); the sign is read from the largest component of the non-overlapping expansion grown from
 // that list with two_sum. Fixed-size stack arrays: SnapMC output is full of coplanar
@@ -12,7 +12,7 @@
 
 #include <snapmc/core/surface_mesh.hpp>
 
-namespace snapmc::mesher::detail {
+namespace snapmc::repair::detail {
 
 template <std::size_t N>
 struct Terms {
@@ -133,4 +133,4 @@ inline bool same_half_plane(const Point3& u, const Point3& v, const Point3& a, c
   return true;  // a on the axis line: degenerate triangle, any answer is as good
 }
 
-}  // namespace snapmc::mesher::detail
+}  // namespace snapmc::repair::detail

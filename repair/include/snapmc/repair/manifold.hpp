@@ -66,7 +66,7 @@
 
 #include <snapmc/core/surface_mesh.hpp>
 
-namespace snapmc::mesher {
+namespace snapmc::repair {
 
 struct ManifoldOptions {
   /// When > 0, each copy of a split vertex is moved by this distance along the mean (area
@@ -102,4 +102,4 @@ struct ManifoldResult {
 /// first touch of ~35 MB of fresh memory (output and scratch) in a process that has not used it.
 [[nodiscard]] ManifoldResult make_manifold(const SurfaceMesh& in, const ManifoldOptions& options = {});
 
-}  // namespace snapmc::mesher
+}  // namespace snapmc::repair

@@ -20,7 +20,7 @@
 
 #include <snapmc/core/surface_mesh.hpp>
 
-namespace snapmc::mesher {
+namespace snapmc::repair {
 
 struct PillowRemoval {
   SurfaceMesh mesh;                        ///< the input without its pillows, unused points dropped
@@ -42,4 +42,4 @@ struct PillowRemoval {
 /// out of range.
 [[nodiscard]] PillowRemoval remove_pillows(const SurfaceMesh& mesh);
 
-}  // namespace snapmc::mesher
+}  // namespace snapmc::repair
