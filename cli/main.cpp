@@ -1,6 +1,7 @@
 // snapmc: the command-line front end. It only wires: parse arguments, call the libraries, print.
 #include <cstdio>
 #include <exception>
+#include <string>
 
 #include <fmt/format.h>
 
@@ -32,7 +33,13 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+    // A bad command line is an error like any other: one line naming the flag.
+    std::string what = e.what();
+    for (char& c : what)
+      if (c == '\n') c = ' ';
+    fmt::print(stderr, "snapmc: error: {} (run with --help for more information)\n", what);
+    return e.get_exit_code();
   } catch (const snapmc::cli::ExitStatus& s) {
     return s.code;
   } catch (const std::exception& e) {

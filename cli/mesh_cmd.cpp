@@ -3,6 +3,7 @@
 #include "commands.hpp"
 #include "json.hpp"
 #include "input_kind.hpp"
+#include "outputs.hpp"
 
 #include <snapmc/formats/surface_io.hpp>
 #include <snapmc/formats/volume_io.hpp>
@@ -25,7 +26,6 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <functional>
 #include <limits>
 #include <memory>
@@ -205,9 +205,14 @@ SurfaceMesh mesh_cells(const MeshArgs& a, Report& r, Progress& progress) {
 
 void run_mesh(const MeshArgs& a) {
   // Inputs are checked before any work; errors are thrown and become one line; nothing is written.
-  if (!std::filesystem::exists(a.input)) throw std::runtime_error(a.input + ": no such file");
   (void)formats::surface_format_from_path(a.output);  // an unknown output extension fails first
   if (a.separate < 0) throw std::invalid_argument("--separate must be >= 0");
+  RunFiles files;
+  files.input("input", a.input);
+  files.input("--table", a.table_file);
+  files.output("-o", a.output);
+  files.output("--stats-json", a.stats_json);
+  files.validate();
   std::optional<tbb::global_control> limit;
   if (a.threads > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(a.threads));
 
@@ -244,29 +249,18 @@ void run_mesh(const MeshArgs& a) {
     }
   }
 
+  // Every output goes to its temporary first; the targets change only once all are written.
   formats::WriteOptions wo;
   wo.ascii = a.ascii;
-  formats::write_surface(a.output, mesh, wo);
+  files.write("-o", [&](const std::filesystem::path& tmp) { formats::write_surface(tmp, mesh, wo); });
 
-  if (!a.stats && a.stats_json.empty()) return;
+  if (!a.stats && a.stats_json.empty()) {
+    files.commit();
+    return;
+  }
   quality::AnalyzeOptions qo;
   qo.length_unit = r.grid_unit;
   const quality::MeshQuality q = quality::analyze(mesh, qo);
-  if (a.stats) {
-    for (const auto& [k, v] : r.counts) fmt::print("{:<32} {}\n", k, v);
-    fmt::print("{:<32} {:.4f} deg\n", "min_angle", q.min_angle_deg);
-    fmt::print("{:<32} {:.4f} deg\n", "max_angle", q.max_angle_deg);
-    fmt::print("{:<32} {:.6g}{}\n", "min_edge_length", q.min_edge_length, r.grid_unit != 1 || !is_unstructured_input(a.input) ? " (grid units)" : "");
-    fmt::print("{:<32} {:.6g}\n", "min_area", q.min_area);
-    fmt::print("{:<32} {:.6g} (1 = equilateral)\n", "min_radius_ratio", q.min_radius_ratio);
-    fmt::print("{:<32} {}\n", "degenerate_triangles", q.degenerate_triangles);
-    fmt::print("{:<32} {}\n", "duplicate_triangles", q.duplicate_triangles);
-    fmt::print("{:<32} {}\n", "non_manifold_edges", q.non_manifold_edges);
-    fmt::print("{:<32} {}\n", "non_manifold_vertices", q.non_manifold_vertices);
-    std::string times;
-    for (const auto& [k, v] : r.phases) times += fmt::format("{} {:.3f} s, ", k, v);
-    fmt::print("time: {}mesh total {:.3f} s\n", times, r.mesh_s);
-  }
   if (!a.stats_json.empty()) {
     std::string j = "{\n";
     j += fmt::format("  \"input\": {},\n  \"isovalue\": {},\n  \"snap\": {},\n  \"classic\": {},\n  \"manifold\": {},\n",
@@ -282,10 +276,23 @@ void run_mesh(const MeshArgs& a) {
     for (const auto& [k, v] : r.phases) j += fmt::format("  \"{}_s\": {},\n", k, json_number(v));
     j += fmt::format("  \"mesh_s\": {},\n", json_number(r.mesh_s));
     j += "  \"quality\": " + quality::to_json(q) + "\n}\n";
-    std::ofstream out(a.stats_json, std::ios::binary);
-    if (!out) throw std::runtime_error(a.stats_json + ": cannot open for writing");
-    out << j;
-    if (!out) throw std::runtime_error(a.stats_json + ": write failed");
+    files.write_text("--stats-json", j);
+  }
+  files.commit();
+  if (a.stats) {
+    for (const auto& [k, v] : r.counts) fmt::print("{:<32} {}\n", k, v);
+    fmt::print("{:<32} {:.4f} deg\n", "min_angle", q.min_angle_deg);
+    fmt::print("{:<32} {:.4f} deg\n", "max_angle", q.max_angle_deg);
+    fmt::print("{:<32} {:.6g}{}\n", "min_edge_length", q.min_edge_length, r.grid_unit != 1 || !is_unstructured_input(a.input) ? " (grid units)" : "");
+    fmt::print("{:<32} {:.6g}\n", "min_area", q.min_area);
+    fmt::print("{:<32} {:.6g} (1 = equilateral)\n", "min_radius_ratio", q.min_radius_ratio);
+    fmt::print("{:<32} {}\n", "degenerate_triangles", q.degenerate_triangles);
+    fmt::print("{:<32} {}\n", "duplicate_triangles", q.duplicate_triangles);
+    fmt::print("{:<32} {}\n", "non_manifold_edges", q.non_manifold_edges);
+    fmt::print("{:<32} {}\n", "non_manifold_vertices", q.non_manifold_vertices);
+    std::string times;
+    for (const auto& [k, v] : r.phases) times += fmt::format("{} {:.3f} s, ", k, v);
+    fmt::print("time: {}mesh total {:.3f} s\n", times, r.mesh_s);
   }
 }
 

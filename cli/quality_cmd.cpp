@@ -2,6 +2,7 @@
 // `snapmc repair IN -o OUT [--separate EPS]`.
 #include "commands.hpp"
 #include "json.hpp"
+#include "outputs.hpp"
 
 #include <snapmc/formats/surface_io.hpp>
 #include <snapmc/mesher/manifold.hpp>
@@ -52,6 +53,11 @@ void run_quality(const QualityArgs& a) {
   quality::DistanceOptions dopt;
   dopt.length_unit = a.unit;
   dopt.samples_per_triangle = a.samples_per_triangle;
+  RunFiles files;
+  for (const auto& m : a.meshes) files.input("input", m);
+  files.input("--ref", a.ref);
+  files.output("--svg", a.svg);
+  files.validate();
 
   SurfaceMesh ref;
   if (!a.ref.empty()) ref = formats::read_surface(a.ref);
@@ -86,17 +92,21 @@ void run_quality(const QualityArgs& a) {
     }
   }
   json += "\n]}\n";
+  if (!a.svg.empty())
+    files.write("--svg", [&](const std::filesystem::path& tmp) { quality::write_angle_histogram_svg(tmp, hists); });
+  files.commit();
   if (a.json) fmt::print("{}", json);
-  if (!a.svg.empty()) {
-    quality::write_angle_histogram_svg(a.svg, hists);
-    if (!a.json) fmt::print("angle histograms written to {}\n", a.svg);
-  }
+  if (!a.svg.empty() && !a.json) fmt::print("angle histograms written to {}\n", a.svg);
 }
 
 void run_repair(const RepairArgs& a) {
   if (!(a.separate >= 0) || !std::isfinite(a.separate))
     throw std::invalid_argument(fmt::format("--separate must be a distance >= 0, got {}", a.separate));
   (void)formats::surface_format_from_path(a.out);  // fail on a bad output name before the work
+  RunFiles files;
+  files.input("input", a.in);
+  files.output("-o", a.out);
+  files.validate();
   const SurfaceMesh in = formats::read_surface(a.in);
   mesher::ManifoldOptions opt;
   opt.separate = a.separate;
@@ -109,7 +119,8 @@ void run_repair(const RepairArgs& a) {
   }
   formats::WriteOptions wopt;
   wopt.ascii = a.ascii;
-  formats::write_surface(a.out, r.mesh, wopt);
+  files.write("-o", [&](const std::filesystem::path& tmp) { formats::write_surface(tmp, r.mesh, wopt); });
+  files.commit();
   const quality::MeshQuality q = quality::analyze(r.mesh);
   fmt::print("{}: {} triangles; {} edges unglued, {} vertices split ({} copies added); wrote {} ({} points)\n", a.in,
              in.triangles.size(), r.edges_unglued, r.vertices_split, r.vertices_added, a.out, r.mesh.points.size());

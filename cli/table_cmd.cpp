@@ -1,5 +1,6 @@
 // `snapmc table gen|info|verify`: generate, describe and verify lookup tables.
 #include "commands.hpp"
+#include "outputs.hpp"
 
 #include <snapmc/cells/catalogue.hpp>
 #include <snapmc/formats/xit.hpp>
@@ -84,6 +85,10 @@ void add_table_commands(CLI::App& app) {
   gen->add_option("--threads", args->threads, "Threads (0 = all cores)")->capture_default_str();
   gen->add_flag("--verify", args->verify, "Verify the table before writing it (nothing is written if it fails)");
   gen->callback([args] {
+    RunFiles files;
+    files.input("--cell-file", args->cell_file);
+    files.output("-o", args->out);
+    files.validate();
     const cells::Cell cell = args->cell_file.empty() ? cells::reference_cell(cells::parse_cell_kind(args->cell))
                                                      : cells::read_cell_file(args->cell_file);
     tablegen::GenerateOptions o;
@@ -100,7 +105,8 @@ void add_table_commands(CLI::App& app) {
       const auto r = tablegen::verify_table(t, {.threads = args->threads});
       if (const int rc = report_verify(t, r); rc != 0) throw std::runtime_error("table not written: verification failed");
     }
-    formats::write_xit(args->out, t);
+    files.write("-o", [&](const std::filesystem::path& tmp) { formats::write_xit(tmp, t); });
+    files.commit();
     fmt::print("wrote {}: {} table of {}, {} entries, {} triangles ({:.3f} s)\n", args->out, args->labels, cell.name,
                t.num_entries(), t.triangles.size(), secs);
   });

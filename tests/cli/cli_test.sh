@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # snapmc CLI end to end: each check prints its name and fails the test on the first error.
 set -u
-snapmc="$1"; data="$2"
+snapmc="$(realpath "$1")"; data="$(realpath "$2")"
 tmp="$(mktemp -d)"; trap 'rm -rf "$tmp"' EXIT
 fail() { echo "FAIL: $*"; exit 1; }
 ok() { echo "ok: $*"; }
@@ -97,4 +97,66 @@ grep -q "bytes" "$tmp/err" || fail "truncated raw message names the sizes"
 "$snapmc" mesh "$fuel" --iso 1000 -o "$tmp/empty.ply" 2>"$tmp/err" >/dev/null || fail "out-of-range isovalue must exit 0"
 grep -q "outside the data range" "$tmp/err" || fail "out-of-range warning"
 ok "errors"
+
+# outputs: every output checked against every input and the others before anything is read or
+# written; all outputs of a run committed together or not at all
+cp "$fuel" "$data/volumes/fuel_64x64x64_uint8.raw" "$tmp/"
+in="$tmp/fuel_64x64x64_uint8.nhdr"
+cp "$in" "$tmp/in.before"
+echo old > "$tmp/keep.ply"; echo old > "$tmp/keep.json"
+one_error() {  # $1 = what; the command failed with one "snapmc: error:" line naming $2
+  [ "$(wc -l < "$tmp/err")" -eq 1 ] || fail "$1: one-line error ($(cat "$tmp/err"))"
+  grep -q "^snapmc: error: .*$2" "$tmp/err" || fail "$1: error names $2 ($(cat "$tmp/err"))"
+}
+unchanged() {  # $1 = what
+  cmp -s "$in" "$tmp/in.before" || fail "$1: input changed"
+  [ "$(cat "$tmp/keep.ply")" = old ] && [ "$(cat "$tmp/keep.json")" = old ] || fail "$1: an existing output changed"
+  ls -A "$tmp" | grep -q '^\.snapmc-' && fail "$1: temporary left behind"
+  return 0
+}
+(cd "$tmp" && "$snapmc" mesh fuel_64x64x64_uint8.nhdr --iso 80 -o keep.ply --stats-json ./fuel_64x64x64_uint8.nhdr) \
+  2>"$tmp/err" >/dev/null && fail "--stats-json = input accepted"
+one_error "--stats-json = input" "would overwrite the input"; unchanged "--stats-json = input"
+"$snapmc" mesh "$in" --iso 80 -o "$tmp/keep.ply" --stats-json "$tmp/./keep.ply" 2>"$tmp/err" >/dev/null \
+  && fail "--stats-json = -o accepted"
+one_error "--stats-json = -o" "name the same file"; unchanged "--stats-json = -o"
+"$snapmc" mesh "$in" --iso 80 -o "$tmp/keep.ply" --stats-json "$tmp/no/such/dir/s.json" 2>"$tmp/err" >/dev/null \
+  && fail "--stats-json in a missing directory accepted"
+one_error "--stats-json in a missing directory" "does not exist"; unchanged "--stats-json in a missing directory"
+ln -s "$in" "$tmp/link.ply"
+"$snapmc" mesh "$in" --iso 80 -o "$tmp/link.ply" 2>"$tmp/err" >/dev/null && fail "-o = symlink to the input accepted"
+one_error "-o = symlink to the input" "would overwrite the input"; unchanged "-o = symlink to the input"
+"$snapmc" mesh "$in" --iso 80 -o "$tmp/keep.ply" --stats-json "$tmp/fuel_64x64x64_uint8.raw" 2>"$tmp/err" >/dev/null \
+  && fail "--stats-json = the NRRD data file accepted"
+one_error "--stats-json = the NRRD data file" "data file"; cmp -s "$tmp/fuel_64x64x64_uint8.raw" "$data/volumes/fuel_64x64x64_uint8.raw" \
+  || fail "NRRD data file changed"; unchanged "--stats-json = the NRRD data file"
+"$snapmc" mesh "$in" --iso 80 -o "$tmp" 2>"$tmp/err" >/dev/null && fail "-o = a directory accepted"
+"$snapmc" mesh "$in" --iso 80 -o "$tmp/$(printf 'x%.0s' $(seq 300)).ply" 2>"$tmp/err" >/dev/null && fail "over-long name accepted"
+one_error "over-long -o name" "file name longer"
+# a write that fails after validation (file size limit): the other output is not committed either
+python3 - "$tmp/blob_8x8x8_uint8.raw" <<'PY'
+import sys
+d = bytearray(8 * 8 * 8); d[3 + 8 * (3 + 8 * 3)] = 10
+open(sys.argv[1], "wb").write(bytes(d))
+PY
+(trap '' XFSZ; ulimit -f 2; "$snapmc" mesh "$tmp/blob_8x8x8_uint8.raw" --iso 5 -o "$tmp/keep.ply" --stats-json "$tmp/keep.json") \
+  2>"$tmp/err" >/dev/null && fail "failed --stats-json write accepted"
+one_error "failed --stats-json write" "keep.json: write failed"; unchanged "failed --stats-json write"
+"$snapmc" mesh "$tmp/blob_8x8x8_uint8.raw" --iso 5 -o "$tmp/b.ply" --stats-json "$tmp/b.json" >/dev/null \
+  && [ -s "$tmp/b.ply" ] && [ -s "$tmp/b.json" ] || fail "both outputs written"
+"$snapmc" repair "$tmp/b.ply" -o "$tmp/./b.ply" 2>"$tmp/err" >/dev/null && fail "repair -o = input accepted"
+one_error "repair -o = input" "would overwrite the input"
+ln "$tmp/b.ply" "$tmp/hard.ply"
+"$snapmc" repair "$tmp/b.ply" -o "$tmp/hard.ply" 2>"$tmp/err" >/dev/null && fail "repair -o = hard link to input accepted"
+one_error "repair -o = hard link" "would overwrite the input"
+"$snapmc" quality "$tmp/b.ply" --svg "$tmp/b.ply" 2>"$tmp/err" >/dev/null && fail "quality --svg = input accepted"
+one_error "quality --svg = input" "would overwrite the input"
+"$snapmc" quality "$tmp/b.ply" --svg "$tmp/no/dir/h.svg" 2>"$tmp/err" >/dev/null && fail "quality --svg in a missing directory accepted"
+one_error "quality --svg in a missing directory" "does not exist"
+cp "$data/cells/pentagonal_prism.txt" "$tmp/cell.txt"
+"$snapmc" table gen --cell-file "$tmp/cell.txt" -o "$tmp/cell.txt" 2>"$tmp/err" >/dev/null && fail "table gen -o = --cell-file accepted"
+one_error "table gen -o = --cell-file" "would overwrite the --cell-file"
+"$snapmc" table gen --cell cube -o "$tmp/no/dir/c.xit" 2>"$tmp/err" >/dev/null && fail "table gen in a missing directory accepted"
+one_error "table gen in a missing directory" "does not exist"
+ok "outputs checked before the run, committed together"
 echo "all CLI checks passed"
