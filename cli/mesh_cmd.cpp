@@ -166,6 +166,13 @@ SurfaceMesh mesh_cells(const MeshArgs& a, Report& r, Progress& progress) {
   if (a.classic || !a.table_file.empty() || a.normals)
     throw std::invalid_argument("--classic, --table and --normals apply to regular volumes only");
   const UnstructuredGrid grid = formats::read_unstructured(a.input);
+  if (!a.field.empty() && std::none_of(grid.point_fields.begin(), grid.point_fields.end(),
+                                       [&](const PointField& f) { return f.name == a.field; })) {
+    std::string have;
+    for (const auto& f : grid.point_fields) have += fmt::format("{}'{}'", have.empty() ? "" : ", ", f.name);
+    throw std::invalid_argument(fmt::format("{}: --field: no point field named '{}' (point fields: {})", a.input, a.field,
+                                            have.empty() ? "none" : have));
+  }
   tablecache::GeneratingTableProvider tables(a.table_cache, a.threads);
   mesher::UnstructuredMeshOptions o;
   o.isovalue = a.iso;

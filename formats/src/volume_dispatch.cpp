@@ -50,8 +50,22 @@ std::optional<ScalarType> parse_scalar_type(std::string_view name) {
 Volume read_volume(const std::filesystem::path& path, const RawOptions& raw, const std::string& field) {
   std::string ext = path.extension().string();
   for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  if (ext == ".raw") return read_raw(path, raw);
-  if (ext == ".nrrd" || ext == ".nhdr") return read_nrrd(path);
+  // A raw or NRRD volume holds one scalar field: a `field` asked for is an error unless it names
+  // that one (NRRD: its "content"), never silently ignored.
+  if (ext == ".raw") {
+    if (!field.empty())
+      throw FormatError(fmt::format("{}: no field named '{}': a raw volume has one unnamed scalar field", path.string(),
+                                    field));
+    return read_raw(path, raw);
+  }
+  if (ext == ".nrrd" || ext == ".nhdr") {
+    Volume v = read_nrrd(path);
+    if (!field.empty() && field != v.field_name)
+      throw FormatError(fmt::format("{}: no field named '{}': a NRRD volume has one scalar field{}", path.string(), field,
+                                    v.field_name.empty() ? std::string(", unnamed")
+                                                         : fmt::format(" (content '{}')", v.field_name)));
+    return v;
+  }
   if (ext == ".vtk") return read_vtk_structured_points(path, field);
   if (ext == ".vti") return read_vti(path, field);
   throw FormatError(fmt::format("{}: unknown volume extension '{}' (supported: .raw .nrrd .nhdr .vtk .vti)",

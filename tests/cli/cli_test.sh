@@ -98,6 +98,20 @@ grep -q "bytes" "$tmp/err" || fail "truncated raw message names the sizes"
 grep -q "outside the data range" "$tmp/err" || fail "out-of-range warning"
 ok "errors"
 
+# --field naming no field of the input is an error listing what the file has
+"$snapmc" mesh "$fuel" --iso 80 --field density -o "$tmp/bad.ply" 2>"$tmp/err" && fail "--field on NRRD accepted"
+grep -q "^snapmc: error: .*fuel_64x64x64_uint8.nhdr: no field named 'density': a NRRD volume has one scalar field, unnamed" \
+  "$tmp/err" || fail "--field on NRRD message ($(cat "$tmp/err"))"; [ ! -e "$tmp/bad.ply" ] || fail "written for bad --field"
+"$snapmc" mesh "$tmp/plate.raw" --dims 8 8 8 --type uint8 --iso 2 --field density -o "$tmp/bad.ply" 2>"$tmp/err" \
+  && fail "--field on raw accepted"
+grep -q "plate.raw: no field named 'density': a raw volume has one unnamed scalar field" "$tmp/err" || fail "--field on raw message"
+"$snapmc" mesh "$data/formats_xml/vti_ascii.vti" --iso 1 --field nope -o "$tmp/bad.ply" 2>"$tmp/err" && fail "--field on vti accepted"
+grep -q "vti_ascii.vti: .*no DataArray named 'nope' (arrays: 'density'" "$tmp/err" || fail "--field on vti message"
+"$snapmc" mesh "$data/formats_xml/vtu_ascii.vtu" --iso 1 --field nope -o "$tmp/bad.ply" 2>"$tmp/err" && fail "--field on vtu accepted"
+grep -q "vtu_ascii.vtu: --field: no point field named 'nope' (point fields: 'f', 'vec')" "$tmp/err" || fail "--field on vtu message"
+[ "$(wc -l < "$tmp/err")" -eq 1 ] && [ ! -e "$tmp/bad.ply" ] || fail "--field error: one line, nothing written"
+ok "--field that the input lacks"
+
 # outputs: every output checked against every input and the others before anything is read or
 # written; all outputs of a run committed together or not at all
 cp "$fuel" "$data/volumes/fuel_64x64x64_uint8.raw" "$tmp/"

@@ -395,3 +395,23 @@ TEST(Nrrd, TruncatedAndCorruptedHeadersThrowOnlyFormatError) {
     }
   EXPECT_EQ(failures, 0);
 }
+
+// ---------------------------------------------------------------------------- read_volume field
+
+TEST(ReadVolume, FieldOnRawOrNrrdIsAnErrorUnlessItNamesTheOneField) {
+  const auto dir = scratch_dir();
+  const auto v = ramp16(2 * 2 * 2);
+  write_file(dir / "v_2x2x2_uint16.raw", bytes_of(v));
+  expect_format_error([&] { (void)read_volume(dir / "v_2x2x2_uint16.raw", {}, "density"); },
+                      {"v_2x2x2_uint16.raw", "'density'", "one unnamed scalar field"});
+  write_file(dir / "plain.nrrd", "NRRD0004\ntype: uint16\ndimension: 3\nsizes: 2 2 2\nendian: little\nencoding: raw\n\n" +
+                                     bytes_of(v));
+  expect_format_error([&] { (void)read_volume(dir / "plain.nrrd", {}, "density"); },
+                      {"plain.nrrd", "'density'", "one scalar field, unnamed"});
+  write_file(dir / "named.nrrd", "NRRD0004\ntype: uint16\ncontent: temperature\ndimension: 3\nsizes: 2 2 2\n"
+                                 "endian: little\nencoding: raw\n\n" + bytes_of(v));
+  expect_format_error([&] { (void)read_volume(dir / "named.nrrd", {}, "density"); },
+                      {"named.nrrd", "'density'", "content 'temperature'"});
+  EXPECT_EQ(std::get<std::vector<std::uint16_t>>(read_volume(dir / "named.nrrd", {}, "temperature").values), v);
+  EXPECT_EQ(std::get<std::vector<std::uint16_t>>(read_volume(dir / "plain.nrrd").values), v);
+}

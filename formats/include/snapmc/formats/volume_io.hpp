@@ -36,8 +36,9 @@ struct RawOptions {
 [[nodiscard]] Volume read_vti(const std::filesystem::path& path, const std::string& field = {});
 
 /// Chooses the reader by extension (.raw .nrrd .nhdr .vtk .vti); `field` picks a named point array
-/// (default: the first scalar one); `raw` is used for .raw files (and any unknown extension is an
-/// error naming the supported ones).
+/// (default: the first scalar one) and is an error naming what the file has if there is no such
+/// array (a raw volume has one unnamed field, a NRRD volume one named by its "content" if any);
+/// `raw` is used for .raw files (and any unknown extension is an error naming the supported ones).
 [[nodiscard]] Volume read_volume(const std::filesystem::path& path, const RawOptions& raw = {},
                                  const std::string& field = {});
 
