@@ -210,8 +210,15 @@ SurfaceMesh mesh_cells(const MeshArgs& a, Report& r, Progress& progress) {
   return mesh;
 }
 
+/// Every check that needs no file: run before anything is read, so a bad argument fails at once
+/// (and never after a warning about the data it would have been applied to).
+void check_mesh_args(const MeshArgs& a) {
+  if (!std::isfinite(a.iso)) throw std::invalid_argument(fmt::format("--iso must be a finite number, got {}", a.iso));
+}
+
 void run_mesh(const MeshArgs& a) {
   // Inputs are checked before any work; errors are thrown and become one line; nothing is written.
+  check_mesh_args(a);
   (void)formats::surface_format_from_path(a.output);  // an unknown output extension fails first
   if (a.separate < 0) throw std::invalid_argument("--separate must be >= 0");
   RunFiles files;

@@ -98,6 +98,15 @@ grep -q "bytes" "$tmp/err" || fail "truncated raw message names the sizes"
 grep -q "outside the data range" "$tmp/err" || fail "out-of-range warning"
 ok "errors"
 
+# a non-finite isovalue is an argument error, reported alone (no "mesh is empty" warning first)
+for v in inf -inf nan; do
+  "$snapmc" mesh "$fuel" --iso "$v" -o "$tmp/bad.ply" 2>"$tmp/err" >/dev/null && fail "--iso $v accepted"
+  [ "$(wc -l < "$tmp/err")" -eq 1 ] || fail "--iso $v: one line ($(cat "$tmp/err"))"
+  grep -q "^snapmc: error: --iso must be a finite number" "$tmp/err" || fail "--iso $v message ($(cat "$tmp/err"))"
+  [ ! -e "$tmp/bad.ply" ] || fail "--iso $v: output written"
+done
+ok "non-finite --iso"
+
 # --field naming no field of the input is an error listing what the file has
 "$snapmc" mesh "$fuel" --iso 80 --field density -o "$tmp/bad.ply" 2>"$tmp/err" && fail "--field on NRRD accepted"
 grep -q "^snapmc: error: .*fuel_64x64x64_uint8.nhdr: no field named 'density': a NRRD volume has one scalar field, unnamed" \
