@@ -118,23 +118,24 @@ void warn_if_outside(double iso, std::optional<std::pair<double, double>> range,
 SurfaceMesh mesh_volume(const MeshArgs& a, Report& r, Progress& progress) {
   formats::RawOptions raw;
   if (!a.dims.empty()) raw.dims = std::array<std::int64_t, 3>{a.dims[0], a.dims[1], a.dims[2]};
-  if (!a.type.empty()) {
-    raw.type = formats::parse_scalar_type(a.type);
-    if (!raw.type) throw std::invalid_argument("--type: unknown scalar type '" + a.type + "'");
-  }
+  if (!a.type.empty()) raw.type = formats::parse_scalar_type(a.type);  // checked in check_mesh_args
   raw.endian = a.endian == "big" ? formats::Endian::Big : formats::Endian::Little;
   if (!a.spacing.empty()) raw.spacing = {a.spacing[0], a.spacing[1], a.spacing[2]};
   if (!a.origin.empty()) raw.origin = {a.origin[0], a.origin[1], a.origin[2]};
-  const Volume vol = formats::read_volume(a.input, raw, a.field);
 
+  // The table (small) before the volume (large), so a table that cannot serve fails at once.
   tablegen::IsoTable file_table;
   const tablegen::IsoTable* table = nullptr;
   if (!a.table_file.empty()) {
     file_table = formats::read_xit(std::filesystem::path(a.table_file));
+    if (a.snap > 0 && file_table.labels != tablegen::Labels::Ternary)
+      throw std::invalid_argument(fmt::format("{}: --snap needs a ternary ('-','=','+') table; this one is binary",
+                                              a.table_file));
     table = &file_table;
   } else {
     table = &mesher::cube_table(a.classic ? tablegen::Labels::Binary : tablegen::Labels::Ternary);
   }
+  const Volume vol = formats::read_volume(a.input, raw, a.field);
   mesher::GridMeshOptions o;
   o.isovalue = a.iso;
   o.snap = a.snap;
@@ -163,8 +164,6 @@ SurfaceMesh mesh_volume(const MeshArgs& a, Report& r, Progress& progress) {
 }
 
 SurfaceMesh mesh_cells(const MeshArgs& a, Report& r, Progress& progress) {
-  if (a.classic || !a.table_file.empty() || a.normals)
-    throw std::invalid_argument("--classic, --table and --normals apply to regular volumes only");
   const UnstructuredGrid grid = formats::read_unstructured(a.input);
   if (!a.field.empty() && std::none_of(grid.point_fields.begin(), grid.point_fields.end(),
                                        [&](const PointField& f) { return f.name == a.field; })) {
@@ -214,25 +213,45 @@ SurfaceMesh mesh_cells(const MeshArgs& a, Report& r, Progress& progress) {
 /// (and never after a warning about the data it would have been applied to).
 void check_mesh_args(const MeshArgs& a) {
   if (!std::isfinite(a.iso)) throw std::invalid_argument(fmt::format("--iso must be a finite number, got {}", a.iso));
+  if (!(a.snap >= 0 && a.snap <= 0.5)) throw std::invalid_argument(fmt::format("--snap must be in [0, 0.5], got {}", a.snap));
+  if (a.snap > 0 && a.classic)
+    throw std::invalid_argument("--snap needs the extended table ('=' labels); it cannot be combined with --classic");
+  if (!(a.separate >= 0) || !std::isfinite(a.separate))
+    throw std::invalid_argument(fmt::format("--separate must be a distance >= 0, got {}", a.separate));
+  if (a.separate > 0 && !a.manifold) throw std::invalid_argument("--separate applies with --manifold only");
+  if (!a.type.empty() && !formats::parse_scalar_type(a.type))
+    throw std::invalid_argument("--type: unknown scalar type '" + a.type + "'");
+  for (const auto d : a.dims)
+    if (d <= 0) throw std::invalid_argument(fmt::format("--dims must be positive, got {}", d));
+  for (const double x : a.spacing)
+    if (!(x > 0) || !std::isfinite(x)) throw std::invalid_argument(fmt::format("--spacing must be positive, got {}", x));
+  for (const double x : a.origin)
+    if (!std::isfinite(x)) throw std::invalid_argument(fmt::format("--origin must be finite, got {}", x));
+  const bool raw_options = !a.dims.empty() || !a.type.empty() || !a.spacing.empty() || !a.origin.empty();
+  if (raw_options && lower_extension(a.input) != ".raw")
+    throw std::invalid_argument(fmt::format("{}: --dims, --type, --spacing and --origin apply to .raw input only",
+                                            a.input));
+  (void)formats::surface_format_from_path(a.output);  // an unknown output extension
 }
 
 void run_mesh(const MeshArgs& a) {
   // Inputs are checked before any work; errors are thrown and become one line; nothing is written.
   check_mesh_args(a);
-  (void)formats::surface_format_from_path(a.output);  // an unknown output extension fails first
-  if (a.separate < 0) throw std::invalid_argument("--separate must be >= 0");
   RunFiles files;
   files.input("input", a.input);
   files.input("--table", a.table_file);
   files.output("-o", a.output);
   files.output("--stats-json", a.stats_json);
   files.validate();
+  const bool unstructured = is_unstructured_input(a.input);  // from the name (.vtk: its first lines)
+  if (unstructured && (a.classic || !a.table_file.empty() || a.normals))
+    throw std::invalid_argument("--classic, --table and --normals apply to regular volumes only");
   std::optional<tbb::global_control> limit;
   if (a.threads > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(a.threads));
 
   Report r;
   Progress progress;
-  SurfaceMesh mesh = is_unstructured_input(a.input) ? mesh_cells(a, r, progress) : mesh_volume(a, r, progress);
+  SurfaceMesh mesh = unstructured ? mesh_cells(a, r, progress) : mesh_volume(a, r, progress);
   if (progress.printed) fmt::print(stderr, "\n");
   if (a.manifold) {
     const auto t0 = std::chrono::steady_clock::now();

@@ -107,6 +107,30 @@ for v in inf -inf nan; do
 done
 ok "non-finite --iso"
 
+# every argument is checked before any input is read: on a truncated volume the argument error wins
+bad_arg() {  # $1 = expected message part; the rest = mesh arguments after the input
+  local want="$1"; shift
+  "$snapmc" mesh "$tmp/fuel_64x64x64_uint8.raw" "$@" -o "$tmp/bad.ply" 2>"$tmp/err" >/dev/null && fail "accepted: $*"
+  [ "$(wc -l < "$tmp/err")" -eq 1 ] || fail "$*: one line ($(cat "$tmp/err"))"
+  grep -q "^snapmc: error: .*$want" "$tmp/err" || fail "$*: argument error expected before reading ($(cat "$tmp/err"))"
+  [ ! -e "$tmp/bad.ply" ] || fail "$*: output written"
+}
+bad_arg "--snap must be in \[0, 0.5\], got 0.7" --iso 80 --snap 0.7
+bad_arg "--snap must be in" --iso 80 --snap -0.1
+bad_arg "cannot be combined with --classic" --iso 80 --snap 0.3 --classic
+bad_arg "--separate must be a distance" --iso 80 --manifold --separate -1
+bad_arg "--separate applies with --manifold only" --iso 80 --separate 0.1
+bad_arg "--type: unknown scalar type 'uint7'" --iso 80 --type uint7
+bad_arg "--dims must be positive" --iso 80 --dims 0 64 64
+bad_arg "--spacing must be positive" --iso 80 --spacing 1 0 1
+"$snapmc" table gen --cell cube --labels binary -o "$tmp/bin.xit" >/dev/null || fail "binary cube table"
+bad_arg "bin.xit: --snap needs a ternary" --iso 80 --snap 0.3 --table "$tmp/bin.xit"
+"$snapmc" mesh "$fuel" --iso 80 --dims 64 64 64 -o "$tmp/bad.ply" 2>"$tmp/err" && fail "--dims on NRRD accepted"
+grep -q "apply to .raw input only" "$tmp/err" || fail "--dims on NRRD message"
+"$snapmc" mesh "$data/formats_xml/vtu_ascii.vtu" --iso 1 --normals -o "$tmp/bad.ply" 2>"$tmp/err" && fail "--normals on vtu"
+grep -q "apply to regular volumes only" "$tmp/err" || fail "--normals on vtu message"
+ok "arguments checked before any input is read"
+
 # --field naming no field of the input is an error listing what the file has
 "$snapmc" mesh "$fuel" --iso 80 --field density -o "$tmp/bad.ply" 2>"$tmp/err" && fail "--field on NRRD accepted"
 grep -q "^snapmc: error: .*fuel_64x64x64_uint8.nhdr: no field named 'density': a NRRD volume has one scalar field, unnamed" \
