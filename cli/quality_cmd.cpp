@@ -13,6 +13,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <stdexcept>
@@ -45,9 +46,23 @@ std::string distance_json(const quality::DistanceStats& d) {
                      json_number(d.mean), json_number(d.rms), d.total_samples);
 }
 
+/// Distances between surfaces with NaN or infinite points would be meaningless numbers (the
+/// quality figures instead leave those triangles out and say so): refuse them.
+void reject_nonfinite_for_distance(const SurfaceMesh& m, const std::string& file) {
+  const auto bad = std::count_if(m.points.begin(), m.points.end(), [](const Point3& p) {
+    return !(std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]));
+  });
+  if (bad > 0)
+    throw std::invalid_argument(fmt::format(
+        "{}: {} point{} with NaN or infinite coordinates; --ref distances need finite points", file, bad,
+        bad == 1 ? "" : "s"));
+}
+
 void run_quality(const QualityArgs& a) {
   if (!(a.unit > 0) || !std::isfinite(a.unit))
     throw std::invalid_argument(fmt::format("--unit must be a positive length, got {}", a.unit));
+  if (!(a.samples_per_triangle >= 0) || !std::isfinite(a.samples_per_triangle))
+    throw std::invalid_argument(fmt::format("--samples-per-triangle must be >= 0, got {}", a.samples_per_triangle));
   quality::AnalyzeOptions aopt;
   aopt.length_unit = a.unit;
   quality::DistanceOptions dopt;
@@ -60,10 +75,13 @@ void run_quality(const QualityArgs& a) {
   files.validate();
 
   SurfaceMesh ref;
-  if (!a.ref.empty()) ref = formats::read_surface(a.ref);
+  if (!a.ref.empty()) {
+    ref = formats::read_surface(a.ref);
+    reject_nonfinite_for_distance(ref, a.ref);
+  }
 
   std::vector<quality::NamedHistograms> hists;
-  std::string json = "{\"meshes\": [\n";
+  std::string json = "{\"meshes\": [\n", text;  // printed once every mesh is done
   for (std::size_t i = 0; i < a.meshes.size(); ++i) {
     const std::string& file = a.meshes[i];
     const SurfaceMesh mesh = formats::read_surface(file);
@@ -72,6 +90,7 @@ void run_quality(const QualityArgs& a) {
     std::string dist_json;
     std::string dist_text;
     if (!a.ref.empty()) {
+      reject_nonfinite_for_distance(mesh, file);
       const auto to_ref = quality::directed_distance(mesh, ref, dopt);
       const auto from_ref = quality::directed_distance(ref, mesh, dopt);
       dist_json = fmt::format(",\n \"reference\": {{\"file\": {}, \"to_reference\": {}, \"from_reference\": {}, "
@@ -88,14 +107,14 @@ void run_quality(const QualityArgs& a) {
       if (i) json += ",\n";
       json += fmt::format("{{\"file\": {},\n \"quality\": {}{}}}", json_string(file), quality::to_json(q), dist_json);
     } else {
-      fmt::print("{}{}", quality::to_text(q, file), dist_text);
+      text += quality::to_text(q, file) + dist_text;
     }
   }
   json += "\n]}\n";
   if (!a.svg.empty())
     files.write("--svg", [&](const std::filesystem::path& tmp) { quality::write_angle_histogram_svg(tmp, hists); });
   files.commit();
-  if (a.json) fmt::print("{}", json);
+  fmt::print("{}", a.json ? json : text);
   if (!a.svg.empty() && !a.json) fmt::print("angle histograms written to {}\n", a.svg);
 }
 

@@ -55,7 +55,7 @@ struct HalfEdge {
 };
 
 struct ShapeAcc {
-  std::uint64_t measured = 0, repeated = 0, collinear = 0;
+  std::uint64_t measured = 0, repeated = 0, collinear = 0, nonfinite = 0;
   double min_angle = std::numeric_limits<double>::infinity();
   double max_angle = -std::numeric_limits<double>::infinity();
   double min_len2 = std::numeric_limits<double>::infinity();
@@ -71,6 +71,7 @@ struct ShapeAcc {
     measured += o.measured;
     repeated += o.repeated;
     collinear += o.collinear;
+    nonfinite += o.nonfinite;
     min_angle = std::min(min_angle, o.min_angle);
     max_angle = std::max(max_angle, o.max_angle);
     min_len2 = std::min(min_len2, o.min_len2);
@@ -118,6 +119,14 @@ MeshQuality analyze(const SurfaceMesh& mesh, const AnalyzeOptions& options) {
   const auto& P = mesh.points;
   const auto& T = mesh.triangles;
 
+  // ---- non-finite points: their triangles have no shape (and must not reach the predicates)
+  std::vector<std::uint8_t> nonfinite(np, 0);
+  for (std::size_t i = 0; i < np; ++i) {
+    const auto& p = P[i];
+    nonfinite[i] = !(std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]));
+    q.nonfinite_points += nonfinite[i];
+  }
+
   // ---- shape figures, parallel over triangles
   const double rad2deg = 180.0 / std::numbers::pi;
   ShapeAcc shape = tbb::parallel_deterministic_reduce(
@@ -127,6 +136,10 @@ MeshQuality analyze(const SurfaceMesh& mesh, const AnalyzeOptions& options) {
           const auto& tri = T[t];
           if (tri[0] == tri[1] || tri[1] == tri[2] || tri[2] == tri[0]) {
             ++acc.repeated;
+            continue;
+          }
+          if (q.nonfinite_points > 0 && (nonfinite[tri[0]] || nonfinite[tri[1]] || nonfinite[tri[2]])) {
+            ++acc.nonfinite;
             continue;
           }
           const Point3& a = P[tri[0]];
@@ -181,6 +194,7 @@ MeshQuality analyze(const SurfaceMesh& mesh, const AnalyzeOptions& options) {
   q.measured_triangles = shape.measured;
   q.repeated_index_triangles = shape.repeated;
   q.collinear_triangles = shape.collinear;
+  q.nonfinite_triangles = shape.nonfinite;
   q.degenerate_triangles = shape.repeated + shape.collinear;
   q.min_angle_histogram = {binw, std::move(shape.hmin)};
   q.max_angle_histogram = {binw, std::move(shape.hmax)};
@@ -363,6 +377,8 @@ std::string to_json(const MeshQuality& q) {
   u("triangles", q.triangles);
   u("unreferenced_points", q.unreferenced_points);
   u("edges", q.edges);
+  u("nonfinite_points", q.nonfinite_points);
+  u("nonfinite_triangles", q.nonfinite_triangles);
   u("measured_triangles", q.measured_triangles);
   d("min_angle_deg", q.min_angle_deg);
   d("max_angle_deg", q.max_angle_deg);
@@ -405,6 +421,10 @@ std::string to_text(const MeshQuality& q, const std::string& name) {
   if (!name.empty()) o << name << '\n';
   line("  points %llu (unreferenced %llu), triangles %llu, edges %llu", ull(q.points), ull(q.unreferenced_points),
        ull(q.triangles), ull(q.edges));
+  if (q.nonfinite_points > 0)
+    line("  NON-FINITE POINTS %llu (NaN or infinite coordinates): their %llu triangles are left out of the shape "
+         "figures below (%llu triangles measured)",
+         ull(q.nonfinite_points), ull(q.nonfinite_triangles), ull(q.measured_triangles));
   line("  angles      min %.3f deg   max %.3f deg", q.min_angle_deg, q.max_angle_deg);
   line("  edge length min %.6g   max %.6g", q.min_edge_length, q.max_edge_length);
   line("  area        min %.6g   total %.6g", q.min_area, q.total_area);

@@ -82,6 +82,21 @@ PY
 ok "mesh --manifold --drop-pillows has no duplicates"
 "$snapmc" info "$fuel" | grep -q "64 x 64 x 64" || fail "info volume"
 ok "quality/repair/info"
+# NaN coordinates: counted, their triangles left out of the shape figures, never "min inf max -inf"
+printf 'ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\nelement face 2\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\nnan 0 0\n3 0 1 2\n3 1 3 2\n' \
+  > "$tmp/nan.ply"
+"$snapmc" quality "$tmp/nan.ply" > "$tmp/nq.txt" || fail "quality of a mesh with NaN points"
+grep -q "NON-FINITE POINTS 1 .*their 1 triangles are left out" "$tmp/nq.txt" || fail "quality names the NaN points"
+grep -q "angles      min 45.000 deg   max 90.000 deg" "$tmp/nq.txt" || fail "quality angles of the finite triangle"
+grep -v NON-FINITE "$tmp/nq.txt" | grep -q inf && fail "quality prints inf"
+"$snapmc" quality "$tmp/nan.ply" --json | python3 -c '
+import json, sys
+q = json.load(sys.stdin)["meshes"][0]["quality"]
+assert q["nonfinite_points"] == 1 and q["nonfinite_triangles"] == 1 and q["measured_triangles"] == 1, q
+assert q["min_angle_deg"] == 45 and q["max_angle_deg"] == 90, q' || fail "quality --json nonfinite_points"
+"$snapmc" quality "$tmp/f.ply" --ref "$tmp/nan.ply" >/dev/null 2>"$tmp/err" && fail "--ref with NaN points accepted"
+grep -q "^snapmc: error: .*nan.ply: 1 point with NaN or infinite coordinates" "$tmp/err" || fail "--ref NaN message"
+ok "quality of a mesh with NaN points"
 for fmt in ply off obj stl vtp; do "$snapmc" mesh "$fuel" --iso 80 -o "$tmp/o.$fmt" >/dev/null || fail "write .$fmt"; done
 ok "every output format"
 

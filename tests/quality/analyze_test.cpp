@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
 #include <stdexcept>
 
@@ -218,4 +219,47 @@ TEST(Analyze, LargePlaneGridTopology) {
   EXPECT_EQ(q.euler_characteristic, 1);
   EXPECT_EQ(q.boundary_edges, 4u * 300u);
   EXPECT_EQ(q.non_manifold_vertices, 0u);
+}
+
+TEST(Analyze, NonFinitePointsAreCountedAndTheirTrianglesLeftOutOfTheShapeFigures) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  SurfaceMesh m;
+  // an equilateral triangle 0-1-2, and two triangles sharing its edge 1-2 through a NaN / Inf point
+  m.points = {{0, 0, 0}, {2, 0, 0}, {1, std::sqrt(3.0), 0}, {nan, 0, 0}, {1, inf, 0}, {nan, nan, nan}};
+  m.triangles = {{0, 1, 2}, {2, 1, 3}, {1, 4, 2}, {3, 3, 4}};
+  const auto q = analyze(m);
+  EXPECT_EQ(q.nonfinite_points, 3u);  // point 5 is unreferenced, still counted
+  EXPECT_EQ(q.nonfinite_triangles, 2u);
+  EXPECT_EQ(q.repeated_index_triangles, 1u);  // a repeated index is degenerate whatever its points
+  EXPECT_EQ(q.collinear_triangles, 0u);
+  EXPECT_EQ(q.measured_triangles, 1u);
+  EXPECT_NEAR(q.min_angle_deg, 60.0, 1e-9);
+  EXPECT_NEAR(q.max_angle_deg, 60.0, 1e-9);
+  EXPECT_NEAR(q.min_edge_length, 2.0, 1e-12);
+  EXPECT_NEAR(q.max_edge_length, 2.0, 1e-12);
+  EXPECT_NEAR(q.total_area, std::sqrt(3.0), 1e-12);
+  EXPECT_EQ(q.min_angle_histogram.total(), 1u);
+  EXPECT_EQ(q.non_manifold_edges, 1u);  // topology is by index: edge 1-2 has three triangles
+  const std::string j = quality::to_json(q);
+  EXPECT_NE(j.find("\"nonfinite_points\": 3"), std::string::npos) << j;
+  EXPECT_NE(j.find("\"nonfinite_triangles\": 2"), std::string::npos) << j;
+  EXPECT_EQ(j.find("inf"), std::string::npos) << j;
+  const std::string t = quality::to_text(q, "m");
+  EXPECT_NE(t.find("NON-FINITE POINTS 3"), std::string::npos) << t;
+  EXPECT_EQ(t.find(" inf "), std::string::npos) << t;
+  EXPECT_EQ(t.find("-inf"), std::string::npos) << t;
+  EXPECT_NE(t.find("min 60.000 deg"), std::string::npos) << t;
+
+  // only non-finite triangles: nothing measured, the shape figures stay 0 (never inf / -inf)
+  m.triangles = {{2, 1, 3}};
+  const auto e = analyze(m);
+  EXPECT_EQ(e.measured_triangles, 0u);
+  EXPECT_EQ(e.nonfinite_triangles, 1u);
+  EXPECT_EQ(e.min_angle_deg, 0.0);
+  EXPECT_EQ(e.max_angle_deg, 0.0);
+  EXPECT_EQ(e.min_edge_length, 0.0);
+
+  // a finite mesh says nothing about non-finite points
+  EXPECT_EQ(quality::to_text(analyze(testmesh::cube())).find("NON-FINITE"), std::string::npos);
 }

@@ -11,6 +11,10 @@
 ///  - angle, edge-length, area and radius-ratio figures are taken over every triangle that has
 ///    three distinct indices (collinear ones included, so a Marching Cubes mesh with zero-area
 ///    triangles reports min angle 0), unless `AnalyzeOptions::skip_degenerate`.
+///  - *non-finite point*: a point with a NaN or infinite coordinate. A triangle with three
+///    distinct indices that uses one is a *non-finite triangle*: it has no shape, so it is left out
+///    of the shape figures (and is not counted as collinear); the topology figures, which only
+///    look at indices, still count it.
 ///  - *radius ratio* = 2 · inradius / circumradius = 16·A² / ((a+b+c)·a·b·c), normalised so an
 ///    equilateral triangle has 1 and a collinear one has 0.
 ///  - edges are the undirected index pairs {a,b}, a≠b, used by at least one triangle;
@@ -63,6 +67,8 @@ struct MeshQuality {
   std::uint64_t triangles = 0;
   std::uint64_t unreferenced_points = 0;
   std::uint64_t edges = 0;
+  std::uint64_t nonfinite_points = 0;     ///< a NaN or infinite coordinate
+  std::uint64_t nonfinite_triangles = 0;  ///< three distinct indices, a non-finite point among them
   // shape figures (over measured triangles, see file comment); 0 when no triangle is measured
   std::uint64_t measured_triangles = 0;
   double min_angle_deg = 0;
