@@ -4,8 +4,8 @@
 
 #include "patch_geometry.hpp"
 
-#include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <memory>
@@ -140,17 +140,25 @@ IsoTable generate_table(const cells::Cell& cell, const GenerateOptions& options)
 
   const std::size_t entries = num_entries(options.labels, n);
   std::vector<std::vector<Triangle>> per(entries);
-  std::optional<tbb::global_control> limit;
-  if (options.threads > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(options.threads));
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, entries, 64), [&](const tbb::blocked_range<std::size_t>& r) {
-    for (std::size_t e = r.begin(); e != r.end(); ++e) {
-      const auto labels = entry_labels(options.labels, e, n);
-      per[e] = detail::patch(geo, labels, options.orientation);
-      if (options.labels == Labels::Binary)
-        for (auto& tri : per[e])
-          for (auto& id : tri) id = static_cast<std::uint8_t>(id - n);  // binary: edge iso-vertices only
-    }
-  });
+  const auto run = [&] {
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, entries, 64), [&](const tbb::blocked_range<std::size_t>& r) {
+      for (std::size_t e = r.begin(); e != r.end(); ++e) {
+        const auto labels = entry_labels(options.labels, e, n);
+        per[e] = detail::patch(geo, labels, options.orientation);
+        if (options.labels == Labels::Binary)
+          for (auto& tri : per[e])
+            for (auto& id : tri) id = static_cast<std::uint8_t>(id - n);  // binary: edge iso-vertices only
+      }
+    });
+  };
+  // A thread count goes through an arena of its own, as in the mesher: never a process-wide
+  // limit (tbb::global_control) that would change every other TBB user of the process.
+  if (options.threads > 0) {
+    tbb::task_arena arena(options.threads);
+    arena.execute(run);
+  } else {
+    run();
+  }
   t.offsets.resize(entries + 1, 0);
   for (std::size_t e = 0; e < entries; ++e) t.offsets[e + 1] = t.offsets[e] + static_cast<std::uint32_t>(per[e].size());
   t.triangles.reserve(t.offsets.back());

@@ -8,7 +8,7 @@
 #include <CGAL/intersections.h>
 
 #include <fmt/format.h>
-#include <tbb/global_control.h>
+#include <tbb/task_arena.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -237,14 +237,20 @@ VerifyReport verify_table(const IsoTable& table, const VerifyOptions& options) {
   const Checker checker(table, options);
   std::vector<std::vector<VerifyIssue>> per(expected);
   std::vector<std::size_t> tri_counts(expected, 0);
-  std::optional<tbb::global_control> limit;
-  if (options.threads > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(options.threads));
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, expected, 32), [&](const tbb::blocked_range<std::size_t>& r) {
-    for (std::size_t e = r.begin(); e != r.end(); ++e) {
-      std::mt19937_64 rng(options.seed * 0x9E3779B97F4A7C15ull + e);  // per entry: thread-independent
-      checker.check(e, per[e], tri_counts[e], rng);
-    }
-  });
+  const auto run = [&] {
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, expected, 32), [&](const tbb::blocked_range<std::size_t>& r) {
+      for (std::size_t e = r.begin(); e != r.end(); ++e) {
+        std::mt19937_64 rng(options.seed * 0x9E3779B97F4A7C15ull + e);  // per entry: thread-independent
+        checker.check(e, per[e], tri_counts[e], rng);
+      }
+    });
+  };
+  if (options.threads > 0) {  // an arena of its own, never a process-wide limit
+    tbb::task_arena arena(options.threads);
+    arena.execute(run);
+  } else {
+    run();
+  }
   report.entries_checked = expected;
   for (std::size_t e = 0; e < expected; ++e) {
     report.triangles_checked += tri_counts[e];

@@ -4,10 +4,15 @@
 
 #include <gtest/gtest.h>
 
+#include <tbb/global_control.h>
+#include <tbb/task_arena.h>
+
 #include <algorithm>
+#include <atomic>
 #include <map>
 #include <optional>
 #include <set>
+#include <thread>
 
 using namespace snapmc;
 using tablegen::IsoTable;
@@ -253,4 +258,41 @@ TEST(Tablegen, SharedFacetsMeetWithoutCracksAcrossCellTypes) {
           }
     }
   }
+}
+
+// The thread count goes through a task_arena: no process-wide TBB limit changes, not even while
+// the table is being generated (another thread of the process watches), and the table is the
+// same for any count.
+TEST(GenerateTable, ThreadCountChangesNoProcessWideLimit) {
+  using tbb::global_control;
+  const std::size_t global_before = global_control::active_value(global_control::max_allowed_parallelism);
+  const int arena_before = tbb::this_task_arena::max_concurrency();
+  std::atomic<bool> started{false}, done{false};
+  std::atomic<std::size_t> lowest{global_before};
+  std::thread watcher([&] {
+    started = true;
+    while (!done) {
+      const std::size_t v = global_control::active_value(global_control::max_allowed_parallelism);
+      if (v < lowest) lowest = v;
+    }
+  });
+  while (!started) std::this_thread::yield();
+  const cells::Cell cube = cells::reference_cell(cells::CellKind::Cube);
+  tablegen::GenerateOptions one;
+  one.threads = 1;
+  IsoTable t1 = tablegen::generate_table(cube, one);
+  for (int i = 0; i < 2; ++i) t1 = tablegen::generate_table(cube, one);
+  const auto r1 = tablegen::verify_table(t1, {.threads = 1});
+  done = true;
+  watcher.join();
+  EXPECT_EQ(lowest.load(), global_before) << "generate_table / verify_table changed the process-wide TBB limit";
+  EXPECT_EQ(global_control::active_value(global_control::max_allowed_parallelism), global_before);
+  EXPECT_EQ(tbb::this_task_arena::max_concurrency(), arena_before);
+  EXPECT_TRUE(r1.ok());
+
+  tablegen::GenerateOptions two;
+  two.threads = 2;
+  EXPECT_EQ(tablegen::generate_table(cube, two), t1);
+  EXPECT_EQ(tablegen::generate_table(cube), t1);
+  EXPECT_EQ(tbb::this_task_arena::max_concurrency(), arena_before);
 }
