@@ -354,7 +354,7 @@ void add_mesh_command(CLI::App& app) {
   cmd->add_option("--table-cache", a->table_cache, "Unstructured input: directory caching generated tables as .xit");
   cmd->add_flag("--normals", a->normals, "Per-vertex normals (gradient), pointing to the '-' side");
   cmd->add_flag("--ascii", a->ascii, "ASCII output (PLY, STL, VTP)");
-  cmd->add_option("--threads", a->threads, "Worker threads (0 = all)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--threads", a->threads, "Worker threads (0 = all)")->check(CLI::Range(0, 1 << 20));
   cmd->add_flag("--progress", a->progress, "Show progress on stderr even when it is not a terminal");
   cmd->add_flag("--stats", a->stats, "Print counts, quality figures and phase times");
   cmd->add_option("--stats-json", a->stats_json, "Write the statistics as JSON to FILE");

@@ -82,7 +82,7 @@ void add_table_commands(CLI::App& app) {
       ->check(CLI::IsMember({"neg", "pos"}))
       ->capture_default_str();
   gen->add_option("-o,--output", args->out, "Output .xit file")->required();
-  gen->add_option("--threads", args->threads, "Threads (0 = all cores)")->capture_default_str();
+  gen->add_option("--threads", args->threads, "Threads (0 = all cores)")->capture_default_str()->check(CLI::Range(0, 1 << 20));
   gen->add_flag("--verify", args->verify, "Verify the table before writing it (nothing is written if it fails)");
   gen->callback([args] {
     RunFiles files;

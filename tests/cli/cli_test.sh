@@ -32,6 +32,18 @@ ok "broken table rejected"
 "$snapmc" table gen --cell dodecahedron -o "$tmp/x.xit" 2>"$tmp/err" && fail "unknown cell accepted"
 grep -q "unknown cell" "$tmp/err" || fail "unknown cell message"; [ ! -e "$tmp/x.xit" ] || fail "file written on error"
 ok "bad cell"
+# command-line errors: one "snapmc: error:" line naming the flag, non-zero exit, nothing written
+for args in "table gen --cell tet --threads -1 -o $tmp/x.xit" "table gen --cell-file $tmp/nope.txt -o $tmp/x.xit" \
+            "table gen --cell cube --labels foo -o $tmp/x.xit" "table gen --cell cube" "mesh $tmp/nope.nhdr --iso 1 -o $tmp/x.ply" \
+            "mesh $data/volumes/fuel_64x64x64_uint8.nhdr --iso abc -o $tmp/x.ply" "quality $tmp/nope.ply" "info $tmp/nope" \
+            "repair $tmp/nope.ply -o $tmp/x.ply"; do
+  # shellcheck disable=SC2086
+  "$snapmc" $args >/dev/null 2>"$tmp/err" && fail "accepted: $args"
+  [ "$(wc -l < "$tmp/err")" -eq 1 ] && grep -q "^snapmc: error: " "$tmp/err" || fail "$args: one-line error ($(cat "$tmp/err"))"
+  [ ! -e "$tmp/x.xit" ] && [ ! -e "$tmp/x.ply" ] || fail "$args: output written"
+done
+grep -q "^snapmc: error: .*nope.ply" "$tmp/err" || fail "error names the file"
+ok "command-line errors"
 
 # meshing a volume
 fuel="$data/volumes/fuel_64x64x64_uint8.nhdr"
