@@ -3,6 +3,7 @@
 #include "commands.hpp"
 #include "json.hpp"
 #include "input_kind.hpp"
+#include "outputs.hpp"
 
 #include <snapmc/formats/surface_io.hpp>
 #include <snapmc/formats/volume_io.hpp>
@@ -25,7 +26,6 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <functional>
 #include <limits>
 #include <memory>
@@ -118,23 +118,24 @@ void warn_if_outside(double iso, std::optional<std::pair<double, double>> range,
 SurfaceMesh mesh_volume(const MeshArgs& a, Report& r, Progress& progress) {
   formats::RawOptions raw;
   if (!a.dims.empty()) raw.dims = std::array<std::int64_t, 3>{a.dims[0], a.dims[1], a.dims[2]};
-  if (!a.type.empty()) {
-    raw.type = formats::parse_scalar_type(a.type);
-    if (!raw.type) throw std::invalid_argument("--type: unknown scalar type '" + a.type + "'");
-  }
+  if (!a.type.empty()) raw.type = formats::parse_scalar_type(a.type);  // checked in check_mesh_args
   raw.endian = a.endian == "big" ? formats::Endian::Big : formats::Endian::Little;
   if (!a.spacing.empty()) raw.spacing = {a.spacing[0], a.spacing[1], a.spacing[2]};
   if (!a.origin.empty()) raw.origin = {a.origin[0], a.origin[1], a.origin[2]};
-  const Volume vol = formats::read_volume(a.input, raw, a.field);
 
+  // The table (small) before the volume (large), so a table that cannot serve fails at once.
   tablegen::IsoTable file_table;
   const tablegen::IsoTable* table = nullptr;
   if (!a.table_file.empty()) {
     file_table = formats::read_xit(std::filesystem::path(a.table_file));
+    if (a.snap > 0 && file_table.labels != tablegen::Labels::Ternary)
+      throw std::invalid_argument(fmt::format("{}: --snap needs a ternary ('-','=','+') table; this one is binary",
+                                              a.table_file));
     table = &file_table;
   } else {
     table = &mesher::cube_table(a.classic ? tablegen::Labels::Binary : tablegen::Labels::Ternary);
   }
+  const Volume vol = formats::read_volume(a.input, raw, a.field);
   mesher::GridMeshOptions o;
   o.isovalue = a.iso;
   o.snap = a.snap;
@@ -163,9 +164,14 @@ SurfaceMesh mesh_volume(const MeshArgs& a, Report& r, Progress& progress) {
 }
 
 SurfaceMesh mesh_cells(const MeshArgs& a, Report& r, Progress& progress) {
-  if (a.classic || !a.table_file.empty() || a.normals)
-    throw std::invalid_argument("--classic, --table and --normals apply to regular volumes only");
   const UnstructuredGrid grid = formats::read_unstructured(a.input);
+  if (!a.field.empty() && std::none_of(grid.point_fields.begin(), grid.point_fields.end(),
+                                       [&](const PointField& f) { return f.name == a.field; })) {
+    std::string have;
+    for (const auto& f : grid.point_fields) have += fmt::format("{}'{}'", have.empty() ? "" : ", ", f.name);
+    throw std::invalid_argument(fmt::format("{}: --field: no point field named '{}' (point fields: {})", a.input, a.field,
+                                            have.empty() ? "none" : have));
+  }
   tablecache::GeneratingTableProvider tables(a.table_cache, a.threads);
   mesher::UnstructuredMeshOptions o;
   o.isovalue = a.iso;
@@ -203,17 +209,49 @@ SurfaceMesh mesh_cells(const MeshArgs& a, Report& r, Progress& progress) {
   return mesh;
 }
 
+/// Every check that needs no file: run before anything is read, so a bad argument fails at once
+/// (and never after a warning about the data it would have been applied to).
+void check_mesh_args(const MeshArgs& a) {
+  if (!std::isfinite(a.iso)) throw std::invalid_argument(fmt::format("--iso must be a finite number, got {}", a.iso));
+  if (!(a.snap >= 0 && a.snap <= 0.5)) throw std::invalid_argument(fmt::format("--snap must be in [0, 0.5], got {}", a.snap));
+  if (a.snap > 0 && a.classic)
+    throw std::invalid_argument("--snap needs the extended table ('=' labels); it cannot be combined with --classic");
+  if (!(a.separate >= 0) || !std::isfinite(a.separate))
+    throw std::invalid_argument(fmt::format("--separate must be a distance >= 0, got {}", a.separate));
+  if (a.separate > 0 && !a.manifold) throw std::invalid_argument("--separate applies with --manifold only");
+  if (!a.type.empty() && !formats::parse_scalar_type(a.type))
+    throw std::invalid_argument("--type: unknown scalar type '" + a.type + "'");
+  for (const auto d : a.dims)
+    if (d <= 0) throw std::invalid_argument(fmt::format("--dims must be positive, got {}", d));
+  for (const double x : a.spacing)
+    if (!(x > 0) || !std::isfinite(x)) throw std::invalid_argument(fmt::format("--spacing must be positive, got {}", x));
+  for (const double x : a.origin)
+    if (!std::isfinite(x)) throw std::invalid_argument(fmt::format("--origin must be finite, got {}", x));
+  const bool raw_options = !a.dims.empty() || !a.type.empty() || !a.spacing.empty() || !a.origin.empty();
+  if (raw_options && lower_extension(a.input) != ".raw")
+    throw std::invalid_argument(fmt::format("{}: --dims, --type, --spacing and --origin apply to .raw input only",
+                                            a.input));
+  (void)formats::surface_format_from_path(a.output);  // an unknown output extension
+}
+
 void run_mesh(const MeshArgs& a) {
   // Inputs are checked before any work; errors are thrown and become one line; nothing is written.
-  if (!std::filesystem::exists(a.input)) throw std::runtime_error(a.input + ": no such file");
-  (void)formats::surface_format_from_path(a.output);  // an unknown output extension fails first
-  if (a.separate < 0) throw std::invalid_argument("--separate must be >= 0");
+  check_mesh_args(a);
+  RunFiles files;
+  files.input("input", a.input);
+  files.input("--table", a.table_file);
+  files.output("-o", a.output);
+  files.output("--stats-json", a.stats_json);
+  files.validate();
+  const bool unstructured = is_unstructured_input(a.input);  // from the name (.vtk: its first lines)
+  if (unstructured && (a.classic || !a.table_file.empty() || a.normals))
+    throw std::invalid_argument("--classic, --table and --normals apply to regular volumes only");
   std::optional<tbb::global_control> limit;
   if (a.threads > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(a.threads));
 
   Report r;
   Progress progress;
-  SurfaceMesh mesh = is_unstructured_input(a.input) ? mesh_cells(a, r, progress) : mesh_volume(a, r, progress);
+  SurfaceMesh mesh = unstructured ? mesh_cells(a, r, progress) : mesh_volume(a, r, progress);
   if (progress.printed) fmt::print(stderr, "\n");
   if (a.manifold) {
     const auto t0 = std::chrono::steady_clock::now();
@@ -244,29 +282,18 @@ void run_mesh(const MeshArgs& a) {
     }
   }
 
+  // Every output goes to its temporary first; the targets change only once all are written.
   formats::WriteOptions wo;
   wo.ascii = a.ascii;
-  formats::write_surface(a.output, mesh, wo);
+  files.write("-o", [&](const std::filesystem::path& tmp) { formats::write_surface(tmp, mesh, wo); });
 
-  if (!a.stats && a.stats_json.empty()) return;
+  if (!a.stats && a.stats_json.empty()) {
+    files.commit();
+    return;
+  }
   quality::AnalyzeOptions qo;
   qo.length_unit = r.grid_unit;
   const quality::MeshQuality q = quality::analyze(mesh, qo);
-  if (a.stats) {
-    for (const auto& [k, v] : r.counts) fmt::print("{:<32} {}\n", k, v);
-    fmt::print("{:<32} {:.4f} deg\n", "min_angle", q.min_angle_deg);
-    fmt::print("{:<32} {:.4f} deg\n", "max_angle", q.max_angle_deg);
-    fmt::print("{:<32} {:.6g}{}\n", "min_edge_length", q.min_edge_length, r.grid_unit != 1 || !is_unstructured_input(a.input) ? " (grid units)" : "");
-    fmt::print("{:<32} {:.6g}\n", "min_area", q.min_area);
-    fmt::print("{:<32} {:.6g} (1 = equilateral)\n", "min_radius_ratio", q.min_radius_ratio);
-    fmt::print("{:<32} {}\n", "degenerate_triangles", q.degenerate_triangles);
-    fmt::print("{:<32} {}\n", "duplicate_triangles", q.duplicate_triangles);
-    fmt::print("{:<32} {}\n", "non_manifold_edges", q.non_manifold_edges);
-    fmt::print("{:<32} {}\n", "non_manifold_vertices", q.non_manifold_vertices);
-    std::string times;
-    for (const auto& [k, v] : r.phases) times += fmt::format("{} {:.3f} s, ", k, v);
-    fmt::print("time: {}mesh total {:.3f} s\n", times, r.mesh_s);
-  }
   if (!a.stats_json.empty()) {
     std::string j = "{\n";
     j += fmt::format("  \"input\": {},\n  \"isovalue\": {},\n  \"snap\": {},\n  \"classic\": {},\n  \"manifold\": {},\n",
@@ -282,10 +309,23 @@ void run_mesh(const MeshArgs& a) {
     for (const auto& [k, v] : r.phases) j += fmt::format("  \"{}_s\": {},\n", k, json_number(v));
     j += fmt::format("  \"mesh_s\": {},\n", json_number(r.mesh_s));
     j += "  \"quality\": " + quality::to_json(q) + "\n}\n";
-    std::ofstream out(a.stats_json, std::ios::binary);
-    if (!out) throw std::runtime_error(a.stats_json + ": cannot open for writing");
-    out << j;
-    if (!out) throw std::runtime_error(a.stats_json + ": write failed");
+    files.write_text("--stats-json", j);
+  }
+  files.commit();
+  if (a.stats) {
+    for (const auto& [k, v] : r.counts) fmt::print("{:<32} {}\n", k, v);
+    fmt::print("{:<32} {:.4f} deg\n", "min_angle", q.min_angle_deg);
+    fmt::print("{:<32} {:.4f} deg\n", "max_angle", q.max_angle_deg);
+    fmt::print("{:<32} {:.6g}{}\n", "min_edge_length", q.min_edge_length, r.grid_unit != 1 || !is_unstructured_input(a.input) ? " (grid units)" : "");
+    fmt::print("{:<32} {:.6g}\n", "min_area", q.min_area);
+    fmt::print("{:<32} {:.6g} (1 = equilateral)\n", "min_radius_ratio", q.min_radius_ratio);
+    fmt::print("{:<32} {}\n", "degenerate_triangles", q.degenerate_triangles);
+    fmt::print("{:<32} {}\n", "duplicate_triangles", q.duplicate_triangles);
+    fmt::print("{:<32} {}\n", "non_manifold_edges", q.non_manifold_edges);
+    fmt::print("{:<32} {}\n", "non_manifold_vertices", q.non_manifold_vertices);
+    std::string times;
+    for (const auto& [k, v] : r.phases) times += fmt::format("{} {:.3f} s, ", k, v);
+    fmt::print("time: {}mesh total {:.3f} s\n", times, r.mesh_s);
   }
 }
 
@@ -314,7 +354,7 @@ void add_mesh_command(CLI::App& app) {
   cmd->add_option("--table-cache", a->table_cache, "Unstructured input: directory caching generated tables as .xit");
   cmd->add_flag("--normals", a->normals, "Per-vertex normals (gradient), pointing to the '-' side");
   cmd->add_flag("--ascii", a->ascii, "ASCII output (PLY, STL, VTP)");
-  cmd->add_option("--threads", a->threads, "Worker threads (0 = all)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--threads", a->threads, "Worker threads (0 = all)")->check(CLI::Range(0, 1 << 20));
   cmd->add_flag("--progress", a->progress, "Show progress on stderr even when it is not a terminal");
   cmd->add_flag("--stats", a->stats, "Print counts, quality figures and phase times");
   cmd->add_option("--stats-json", a->stats_json, "Write the statistics as JSON to FILE");

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # snapmc CLI end to end: each check prints its name and fails the test on the first error.
 set -u
-snapmc="$1"; data="$2"
+snapmc="$(realpath "$1")"; data="$(realpath "$2")"
 tmp="$(mktemp -d)"; trap 'rm -rf "$tmp"' EXIT
 fail() { echo "FAIL: $*"; exit 1; }
 ok() { echo "ok: $*"; }
@@ -32,6 +32,18 @@ ok "broken table rejected"
 "$snapmc" table gen --cell dodecahedron -o "$tmp/x.xit" 2>"$tmp/err" && fail "unknown cell accepted"
 grep -q "unknown cell" "$tmp/err" || fail "unknown cell message"; [ ! -e "$tmp/x.xit" ] || fail "file written on error"
 ok "bad cell"
+# command-line errors: one "snapmc: error:" line naming the flag, non-zero exit, nothing written
+for args in "table gen --cell tet --threads -1 -o $tmp/x.xit" "table gen --cell-file $tmp/nope.txt -o $tmp/x.xit" \
+            "table gen --cell cube --labels foo -o $tmp/x.xit" "table gen --cell cube" "mesh $tmp/nope.nhdr --iso 1 -o $tmp/x.ply" \
+            "mesh $data/volumes/fuel_64x64x64_uint8.nhdr --iso abc -o $tmp/x.ply" "quality $tmp/nope.ply" "info $tmp/nope" \
+            "repair $tmp/nope.ply -o $tmp/x.ply"; do
+  # shellcheck disable=SC2086
+  "$snapmc" $args >/dev/null 2>"$tmp/err" && fail "accepted: $args"
+  [ "$(wc -l < "$tmp/err")" -eq 1 ] && grep -q "^snapmc: error: " "$tmp/err" || fail "$args: one-line error ($(cat "$tmp/err"))"
+  [ ! -e "$tmp/x.xit" ] && [ ! -e "$tmp/x.ply" ] || fail "$args: output written"
+done
+grep -q "^snapmc: error: .*nope.ply" "$tmp/err" || fail "error names the file"
+ok "command-line errors"
 
 # meshing a volume
 fuel="$data/volumes/fuel_64x64x64_uint8.nhdr"
@@ -82,6 +94,21 @@ PY
 ok "mesh --manifold --drop-pillows has no duplicates"
 "$snapmc" info "$fuel" | grep -q "64 x 64 x 64" || fail "info volume"
 ok "quality/repair/info"
+# NaN coordinates: counted, their triangles left out of the shape figures, never "min inf max -inf"
+printf 'ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\nelement face 2\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\nnan 0 0\n3 0 1 2\n3 1 3 2\n' \
+  > "$tmp/nan.ply"
+"$snapmc" quality "$tmp/nan.ply" > "$tmp/nq.txt" || fail "quality of a mesh with NaN points"
+grep -q "NON-FINITE POINTS 1 .*their 1 triangles are left out" "$tmp/nq.txt" || fail "quality names the NaN points"
+grep -q "angles      min 45.000 deg   max 90.000 deg" "$tmp/nq.txt" || fail "quality angles of the finite triangle"
+grep -v NON-FINITE "$tmp/nq.txt" | grep -q inf && fail "quality prints inf"
+"$snapmc" quality "$tmp/nan.ply" --json | python3 -c '
+import json, sys
+q = json.load(sys.stdin)["meshes"][0]["quality"]
+assert q["nonfinite_points"] == 1 and q["nonfinite_triangles"] == 1 and q["measured_triangles"] == 1, q
+assert q["min_angle_deg"] == 45 and q["max_angle_deg"] == 90, q' || fail "quality --json nonfinite_points"
+"$snapmc" quality "$tmp/f.ply" --ref "$tmp/nan.ply" >/dev/null 2>"$tmp/err" && fail "--ref with NaN points accepted"
+grep -q "^snapmc: error: .*nan.ply: 1 point with NaN or infinite coordinates" "$tmp/err" || fail "--ref NaN message"
+ok "quality of a mesh with NaN points"
 for fmt in ply off obj stl vtp; do "$snapmc" mesh "$fuel" --iso 80 -o "$tmp/o.$fmt" >/dev/null || fail "write .$fmt"; done
 ok "every output format"
 
@@ -97,4 +124,113 @@ grep -q "bytes" "$tmp/err" || fail "truncated raw message names the sizes"
 "$snapmc" mesh "$fuel" --iso 1000 -o "$tmp/empty.ply" 2>"$tmp/err" >/dev/null || fail "out-of-range isovalue must exit 0"
 grep -q "outside the data range" "$tmp/err" || fail "out-of-range warning"
 ok "errors"
+
+# a non-finite isovalue is an argument error, reported alone (no "mesh is empty" warning first)
+for v in inf -inf nan; do
+  "$snapmc" mesh "$fuel" --iso "$v" -o "$tmp/bad.ply" 2>"$tmp/err" >/dev/null && fail "--iso $v accepted"
+  [ "$(wc -l < "$tmp/err")" -eq 1 ] || fail "--iso $v: one line ($(cat "$tmp/err"))"
+  grep -q "^snapmc: error: --iso must be a finite number" "$tmp/err" || fail "--iso $v message ($(cat "$tmp/err"))"
+  [ ! -e "$tmp/bad.ply" ] || fail "--iso $v: output written"
+done
+ok "non-finite --iso"
+
+# every argument is checked before any input is read: on a truncated volume the argument error wins
+bad_arg() {  # $1 = expected message part; the rest = mesh arguments after the input
+  local want="$1"; shift
+  "$snapmc" mesh "$tmp/fuel_64x64x64_uint8.raw" "$@" -o "$tmp/bad.ply" 2>"$tmp/err" >/dev/null && fail "accepted: $*"
+  [ "$(wc -l < "$tmp/err")" -eq 1 ] || fail "$*: one line ($(cat "$tmp/err"))"
+  grep -q "^snapmc: error: .*$want" "$tmp/err" || fail "$*: argument error expected before reading ($(cat "$tmp/err"))"
+  [ ! -e "$tmp/bad.ply" ] || fail "$*: output written"
+}
+bad_arg "--snap must be in \[0, 0.5\], got 0.7" --iso 80 --snap 0.7
+bad_arg "--snap must be in" --iso 80 --snap -0.1
+bad_arg "cannot be combined with --classic" --iso 80 --snap 0.3 --classic
+bad_arg "--separate must be a distance" --iso 80 --manifold --separate -1
+bad_arg "--separate applies with --manifold only" --iso 80 --separate 0.1
+bad_arg "--type: unknown scalar type 'uint7'" --iso 80 --type uint7
+bad_arg "--dims must be positive" --iso 80 --dims 0 64 64
+bad_arg "--spacing must be positive" --iso 80 --spacing 1 0 1
+"$snapmc" table gen --cell cube --labels binary -o "$tmp/bin.xit" >/dev/null || fail "binary cube table"
+bad_arg "bin.xit: --snap needs a ternary" --iso 80 --snap 0.3 --table "$tmp/bin.xit"
+"$snapmc" mesh "$fuel" --iso 80 --dims 64 64 64 -o "$tmp/bad.ply" 2>"$tmp/err" && fail "--dims on NRRD accepted"
+grep -q "apply to .raw input only" "$tmp/err" || fail "--dims on NRRD message"
+"$snapmc" mesh "$data/formats_xml/vtu_ascii.vtu" --iso 1 --normals -o "$tmp/bad.ply" 2>"$tmp/err" && fail "--normals on vtu"
+grep -q "apply to regular volumes only" "$tmp/err" || fail "--normals on vtu message"
+ok "arguments checked before any input is read"
+
+# --field naming no field of the input is an error listing what the file has
+"$snapmc" mesh "$fuel" --iso 80 --field density -o "$tmp/bad.ply" 2>"$tmp/err" && fail "--field on NRRD accepted"
+grep -q "^snapmc: error: .*fuel_64x64x64_uint8.nhdr: no field named 'density': a NRRD volume has one scalar field, unnamed" \
+  "$tmp/err" || fail "--field on NRRD message ($(cat "$tmp/err"))"; [ ! -e "$tmp/bad.ply" ] || fail "written for bad --field"
+"$snapmc" mesh "$tmp/plate.raw" --dims 8 8 8 --type uint8 --iso 2 --field density -o "$tmp/bad.ply" 2>"$tmp/err" \
+  && fail "--field on raw accepted"
+grep -q "plate.raw: no field named 'density': a raw volume has one unnamed scalar field" "$tmp/err" || fail "--field on raw message"
+"$snapmc" mesh "$data/formats_xml/vti_ascii.vti" --iso 1 --field nope -o "$tmp/bad.ply" 2>"$tmp/err" && fail "--field on vti accepted"
+grep -q "vti_ascii.vti: .*no DataArray named 'nope' (arrays: 'density'" "$tmp/err" || fail "--field on vti message"
+"$snapmc" mesh "$data/formats_xml/vtu_ascii.vtu" --iso 1 --field nope -o "$tmp/bad.ply" 2>"$tmp/err" && fail "--field on vtu accepted"
+grep -q "vtu_ascii.vtu: --field: no point field named 'nope' (point fields: 'f', 'vec')" "$tmp/err" || fail "--field on vtu message"
+[ "$(wc -l < "$tmp/err")" -eq 1 ] && [ ! -e "$tmp/bad.ply" ] || fail "--field error: one line, nothing written"
+ok "--field that the input lacks"
+
+# outputs: every output checked against every input and the others before anything is read or
+# written; all outputs of a run committed together or not at all
+cp "$fuel" "$data/volumes/fuel_64x64x64_uint8.raw" "$tmp/"
+in="$tmp/fuel_64x64x64_uint8.nhdr"
+cp "$in" "$tmp/in.before"
+echo old > "$tmp/keep.ply"; echo old > "$tmp/keep.json"
+one_error() {  # $1 = what; the command failed with one "snapmc: error:" line naming $2
+  [ "$(wc -l < "$tmp/err")" -eq 1 ] || fail "$1: one-line error ($(cat "$tmp/err"))"
+  grep -q "^snapmc: error: .*$2" "$tmp/err" || fail "$1: error names $2 ($(cat "$tmp/err"))"
+}
+unchanged() {  # $1 = what
+  cmp -s "$in" "$tmp/in.before" || fail "$1: input changed"
+  [ "$(cat "$tmp/keep.ply")" = old ] && [ "$(cat "$tmp/keep.json")" = old ] || fail "$1: an existing output changed"
+  ls -A "$tmp" | grep -q '^\.snapmc-' && fail "$1: temporary left behind"
+  return 0
+}
+(cd "$tmp" && "$snapmc" mesh fuel_64x64x64_uint8.nhdr --iso 80 -o keep.ply --stats-json ./fuel_64x64x64_uint8.nhdr) \
+  2>"$tmp/err" >/dev/null && fail "--stats-json = input accepted"
+one_error "--stats-json = input" "would overwrite the input"; unchanged "--stats-json = input"
+"$snapmc" mesh "$in" --iso 80 -o "$tmp/keep.ply" --stats-json "$tmp/./keep.ply" 2>"$tmp/err" >/dev/null \
+  && fail "--stats-json = -o accepted"
+one_error "--stats-json = -o" "name the same file"; unchanged "--stats-json = -o"
+"$snapmc" mesh "$in" --iso 80 -o "$tmp/keep.ply" --stats-json "$tmp/no/such/dir/s.json" 2>"$tmp/err" >/dev/null \
+  && fail "--stats-json in a missing directory accepted"
+one_error "--stats-json in a missing directory" "does not exist"; unchanged "--stats-json in a missing directory"
+ln -s "$in" "$tmp/link.ply"
+"$snapmc" mesh "$in" --iso 80 -o "$tmp/link.ply" 2>"$tmp/err" >/dev/null && fail "-o = symlink to the input accepted"
+one_error "-o = symlink to the input" "would overwrite the input"; unchanged "-o = symlink to the input"
+"$snapmc" mesh "$in" --iso 80 -o "$tmp/keep.ply" --stats-json "$tmp/fuel_64x64x64_uint8.raw" 2>"$tmp/err" >/dev/null \
+  && fail "--stats-json = the NRRD data file accepted"
+one_error "--stats-json = the NRRD data file" "data file"; cmp -s "$tmp/fuel_64x64x64_uint8.raw" "$data/volumes/fuel_64x64x64_uint8.raw" \
+  || fail "NRRD data file changed"; unchanged "--stats-json = the NRRD data file"
+"$snapmc" mesh "$in" --iso 80 -o "$tmp" 2>"$tmp/err" >/dev/null && fail "-o = a directory accepted"
+"$snapmc" mesh "$in" --iso 80 -o "$tmp/$(printf 'x%.0s' $(seq 300)).ply" 2>"$tmp/err" >/dev/null && fail "over-long name accepted"
+one_error "over-long -o name" "file name longer"
+# a write that fails after validation (file size limit): the other output is not committed either
+python3 - "$tmp/blob_8x8x8_uint8.raw" <<'PY'
+import sys
+d = bytearray(8 * 8 * 8); d[3 + 8 * (3 + 8 * 3)] = 10
+open(sys.argv[1], "wb").write(bytes(d))
+PY
+(trap '' XFSZ; ulimit -f 2; "$snapmc" mesh "$tmp/blob_8x8x8_uint8.raw" --iso 5 -o "$tmp/keep.ply" --stats-json "$tmp/keep.json") \
+  2>"$tmp/err" >/dev/null && fail "failed --stats-json write accepted"
+one_error "failed --stats-json write" "keep.json: write failed"; unchanged "failed --stats-json write"
+"$snapmc" mesh "$tmp/blob_8x8x8_uint8.raw" --iso 5 -o "$tmp/b.ply" --stats-json "$tmp/b.json" >/dev/null \
+  && [ -s "$tmp/b.ply" ] && [ -s "$tmp/b.json" ] || fail "both outputs written"
+"$snapmc" repair "$tmp/b.ply" -o "$tmp/./b.ply" 2>"$tmp/err" >/dev/null && fail "repair -o = input accepted"
+one_error "repair -o = input" "would overwrite the input"
+ln "$tmp/b.ply" "$tmp/hard.ply"
+"$snapmc" repair "$tmp/b.ply" -o "$tmp/hard.ply" 2>"$tmp/err" >/dev/null && fail "repair -o = hard link to input accepted"
+one_error "repair -o = hard link" "would overwrite the input"
+"$snapmc" quality "$tmp/b.ply" --svg "$tmp/b.ply" 2>"$tmp/err" >/dev/null && fail "quality --svg = input accepted"
+one_error "quality --svg = input" "would overwrite the input"
+"$snapmc" quality "$tmp/b.ply" --svg "$tmp/no/dir/h.svg" 2>"$tmp/err" >/dev/null && fail "quality --svg in a missing directory accepted"
+one_error "quality --svg in a missing directory" "does not exist"
+cp "$data/cells/pentagonal_prism.txt" "$tmp/cell.txt"
+"$snapmc" table gen --cell-file "$tmp/cell.txt" -o "$tmp/cell.txt" 2>"$tmp/err" >/dev/null && fail "table gen -o = --cell-file accepted"
+one_error "table gen -o = --cell-file" "would overwrite the --cell-file"
+"$snapmc" table gen --cell cube -o "$tmp/no/dir/c.xit" 2>"$tmp/err" >/dev/null && fail "table gen in a missing directory accepted"
+one_error "table gen in a missing directory" "does not exist"
+ok "outputs checked before the run, committed together"
 echo "all CLI checks passed"
