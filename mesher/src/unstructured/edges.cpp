@@ -59,8 +59,8 @@ Incidence edge_incidence(const Ctx& X) {
   I.edge.resize(I.off[P]);
   std::vector<i64> cur(I.off.begin(), I.off.end() - 1);
   for (std::size_t e = 0; e < E; ++e) {
-    I.edge[cur[X.elo(e)]++] = static_cast<i64>(e);
-    I.edge[cur[X.ehi(e)]++] = static_cast<i64>(e);
+    I.edge[cur[X.elo(e)]++] = e;
+    I.edge[cur[X.ehi(e)]++] = e;
   }
   return I;
 }

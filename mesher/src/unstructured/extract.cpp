@@ -146,10 +146,11 @@ int boundary_faces(const Ctx& X, const TypeInfo& T, i64 c, const i64* ids, int f
   for (int f = 0; f < static_cast<int>(T.facets.size()); ++f) {
     bool plus = false;
     const std::uint32_t bcode = facet_code(X, T, ids, f, &plus);
-    if (!detail::boundary_facet_has_triangles(plus, T.flat[bcode] == f)) continue;
+    const bool flat_here = !plus && T.flat[bcode] == f;  // (no table look-up when a '+' decides)
+    if (!detail::boundary_facet_has_triangles(plus, flat_here)) continue;
     if (X.neighbour(c, f) != -1) continue;  // not a boundary face
     if (f == fl) {
-      cnt.dup += static_cast<u64>(emit_polygon(X, T, ids, f, 1, false, nullptr));
+      cnt.dup += emit_polygon(X, T, ids, f, 1, false, nullptr);
       if (!detail::keep_flat_copy(X.opt.duplicates, true)) keep_cell = false;
       if (!detail::keep_flat_copy(X.opt.duplicates, false)) continue;
     }
@@ -168,7 +169,7 @@ bool keep_against_neighbour(const Ctx& X, const TypeInfo& T, i64 c, const i64* i
   bool nbad = false;
   const std::uint32_t ncode = X.code_of(nc, &nbad);
   if (nbad || X.type_of(nc).flat[ncode] != nf) return true;
-  if (c < nc) cnt.dup += static_cast<u64>(emit_polygon(X, T, ids, fl, 1, false, nullptr));
+  if (c < nc) cnt.dup += emit_polygon(X, T, ids, fl, 1, false, nullptr);
   return detail::keep_flat_copy(X.opt.duplicates, c < nc);
 }
 
@@ -200,7 +201,7 @@ int emit_cell(const Ctx& X, i64 c, TriKeys* out, Counts& cnt) {
     bool plus = false;
     const std::uint32_t bcode = facet_code(X, T, ids, f, &plus);
     const int m = emit_polygon(X, T, ids, f, T.flat_dir[bcode], !flip, out ? out + k : nullptr);  // reversed: faces out
-    cnt.bnd += static_cast<u64>(m);
+    cnt.bnd += m;
     k += m;
   }
   return k;
@@ -236,7 +237,7 @@ std::vector<TriKeys> extract_triangles(const Ctx& X, UnstructuredMeshStats& st) 
   std::atomic<u64> a_nonfinite{0}, a_dup{0}, a_bnd{0};
   par(C, [&](i64 b, i64 e) {
     Counts cnt;
-    for (i64 c = b; c < e; ++c) toff[c + 1] = static_cast<u64>(emit_cell(X, c, nullptr, cnt));
+    for (i64 c = b; c < e; ++c) toff[c + 1] = emit_cell(X, c, nullptr, cnt);
     a_nonfinite += cnt.nonfinite;
     a_dup += cnt.dup;
     a_bnd += cnt.bnd;
