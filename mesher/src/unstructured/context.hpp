@@ -45,7 +45,7 @@ using P3 = std::array<double, 3>;
 using TriKeys = std::array<u64, 3>;  ///< a triangle by iso-vertex keys: 2·point or 2·edge + 1
 
 constexpr int kMaxVertices = 12;  // 3^12 table entries; also fits the 32-bit vertex masks
-constexpr int kMaxFacets = 64;    // polyhedra with more faces are skipped (degenerate)
+constexpr int kMaxFacets = 64;    // polyhedra with more faces are skipped (degenerate); a u64 mask per cell
 constexpr std::size_t kMaxFacetCorners = 64;  // scratch per facet (real facets have <= kMaxVertices)
 /// Per-cell flags: a Skip reason in the low bits, kMirrored on top.
 constexpr std::uint8_t kMirrored = 0x80;

@@ -8,6 +8,7 @@
 #include <tbb/parallel_sort.h>
 
 #include <atomic>
+#include <bit>
 
 namespace snapmc::mesher::unstructured {
 namespace {
@@ -126,37 +127,40 @@ int emit_entry(const Ctx& X, const TypeInfo& T, const i64* ids, std::uint32_t co
   return static_cast<int>(tris.size());
 }
 
-/// Entry index of facet f's labels with the cell's other corners '-'.
-std::uint32_t facet_code(const Ctx& X, const TypeInfo& T, const i64* ids, int f, bool* plus) {
+/// Entry index of facet f's labels with the cell's other corners '-', and whether a corner is '+'.
+struct FacetCode {
+  std::uint32_t code;
+  bool plus;
+};
+FacetCode facet_code(const Ctx& X, const TypeInfo& T, const i64* ids, int f) {
   std::uint32_t bcode = 0;
+  bool plus = false;
   for (int v : T.facets[f]) {
     const auto l = X.lab[ids[v]];
-    *plus |= l == kPosCode;
+    plus |= l == kPosCode;
     bcode += l * T.pow3[v];
   }
-  return bcode;
+  return {bcode, plus};
 }
 
-/// The boundary faces of cell c that get §5 triangles (into `bfaces`, returned count). A boundary
-/// face that is also the cell's flat facet is a duplicate pair: the policy may drop the boundary
-/// copy or clear `keep_cell`.
-int boundary_faces(const Ctx& X, const TypeInfo& T, i64 c, const i64* ids, int fl, int* bfaces, bool& keep_cell,
-                   Counts& cnt) {
-  int nb = 0;
+/// The boundary faces of cell c that get §5 triangles (a bit per facet). A boundary face that is
+/// also the cell's flat facet is a duplicate pair: the policy may drop the boundary copy or clear
+/// `keep_cell`.
+u64 boundary_faces(const Ctx& X, const TypeInfo& T, i64 c, const i64* ids, int fl, bool& keep_cell, Counts& cnt) {
+  u64 faces = 0;
   for (int f = 0; f < static_cast<int>(T.facets.size()); ++f) {
-    bool plus = false;
-    const std::uint32_t bcode = facet_code(X, T, ids, f, &plus);
-    const bool flat_here = !plus && T.flat[bcode] == f;  // (no table look-up when a '+' decides)
-    if (!detail::boundary_facet_has_triangles(plus, flat_here)) continue;
+    const FacetCode fc = facet_code(X, T, ids, f);
+    const bool flat_here = !fc.plus && T.flat[fc.code] == f;  // (no table look-up when a '+' decides)
+    if (!detail::boundary_facet_has_triangles(fc.plus, flat_here)) continue;
     if (X.neighbour(c, f) != -1) continue;  // not a boundary face
     if (f == fl) {
       cnt.dup += emit_polygon(X, T, ids, f, 1, false, nullptr);
       if (!detail::keep_flat_copy(X.opt.duplicates, true)) keep_cell = false;
       if (!detail::keep_flat_copy(X.opt.duplicates, false)) continue;
     }
-    bfaces[nb++] = f;
+    faces |= u64{1} << f;
   }
-  return nb;
+  return faces;
 }
 
 /// Whether the cell's flat piece on facet fl survives the duplicate policy against the cell
@@ -188,19 +192,17 @@ int emit_cell(const Ctx& X, i64 c, TriKeys* out, Counts& cnt) {
   const int fl = T.flat[code];
   // boundary faces first decide whether the cell's own flat piece is kept; emitted after it
   bool keep_cell = true;
-  int bfaces[kMaxFacets];
-  assert(T.facets.size() <= kMaxFacets);
-  const int nb = X.opt.boundary_triangles ? boundary_faces(X, T, c, ids, fl, bfaces, keep_cell, cnt) : 0;
+  assert(T.facets.size() <= kMaxFacets);  // one bit per facet
+  const u64 bfaces = X.opt.boundary_triangles ? boundary_faces(X, T, c, ids, fl, keep_cell, cnt) : 0;
   // a flat facet on the boundary has no neighbour, so at most one of the two rules applies
   if (fl >= 0) keep_cell = keep_cell && keep_against_neighbour(X, T, c, ids, fl, cnt);
   int k = 0;
   if (keep_cell)
     k += fl >= 0 ? emit_polygon(X, T, ids, fl, T.flat_dir[code], flip, out) : emit_entry(X, T, ids, code, flip, out);
-  for (int i = 0; i < nb; ++i) {
-    const int f = bfaces[i];
-    bool plus = false;
-    const std::uint32_t bcode = facet_code(X, T, ids, f, &plus);
-    const int m = emit_polygon(X, T, ids, f, T.flat_dir[bcode], !flip, out ? out + k : nullptr);  // reversed: faces out
+  for (u64 rest = bfaces; rest; rest &= rest - 1) {
+    const int f = std::countr_zero(rest);  // in facet order, as they were found
+    const int dir = T.flat_dir[facet_code(X, T, ids, f).code];
+    const int m = emit_polygon(X, T, ids, f, dir, !flip, out ? out + k : nullptr);  // reversed: faces out
     cnt.bnd += m;
     k += m;
   }
