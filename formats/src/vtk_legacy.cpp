@@ -504,25 +504,44 @@ std::optional<CellRule> cell_rule(int t) {
   }
 }
 
-}  // namespace
+// ---- keyword loop shared by both datasets --------------------------------------------------
+
+/// Calls step(kw, kw_at) for each keyword up to the end of the file.
+template <class F>
+void for_each_keyword(Legacy& r, F&& step) {
+  while (true) {
+    r.c_.skip_space();
+    if (r.c_.at_end()) break;
+    const char* kw_at = r.c_.pos();
+    const std::string_view kw = r.c_.token();
+    step(kw, kw_at);
+  }
+}
+
+/// The keywords after a dataset's own: METADATA, the attributes (each array to `handler`), else
+/// an unknown keyword.
+template <class H>
+void common_keyword(Legacy& r, std::string_view kw, const char* kw_at, Assoc assoc, std::size_t assoc_count,
+                    H&& handler) {
+  if (scan::iequals(kw, "METADATA")) {
+    r.c_.seek(kw_at);
+    r.skip_metadata();
+  } else if (!r.attribute(kw, kw_at, assoc, assoc_count, handler)) {
+    r.begin_section("keyword", kw_at);
+    r.fail_at(kw_at, fmt::format("unknown keyword {}", scan::show(kw)));
+  }
+}
 
 // =============================================================================================
 // UNSTRUCTURED_GRID
 // =============================================================================================
 
-UnstructuredGrid read_vtk_unstructured(const std::filesystem::path& path) {
-  Legacy r(path);
-  const char* dataset_at = r.c_.pos();
-  const std::string dataset = r.header();
-  if (!scan::iequals(dataset, "UNSTRUCTURED_GRID"))
-    r.fail_at(dataset_at, fmt::format("expected DATASET UNSTRUCTURED_GRID, found {}{}", scan::show(dataset),
-                                      scan::iequals(dataset, "STRUCTURED_POINTS") ? " (a volume: read it as one)" : ""));
-
-  UnstructuredGrid g;
+/// The UNSTRUCTURED_GRID sections as read, before assembly. Cells: `raw` holds the point
+/// stream; `raw_offsets` (size ncells+1) the start of each cell's point ids in it. For the pre-5
+/// layout the count is skipped over (raw_offsets point past it).
+struct UgridSections {
   bool have_points = false;
   std::vector<double> coords;
-  // Cells: `raw` holds the point stream; `raw_offsets` (size ncells+1) the start of each cell's
-  // point ids in it. For the pre-5 layout the count is skipped over (raw_offsets point past it).
   bool have_cells = false;
   bool have_types = false;
   const char* cells_at = nullptr;
@@ -540,239 +559,319 @@ UnstructuredGrid read_vtk_unstructured(const std::filesystem::path& path) {
   std::size_t cell_data_count = 0;
   bool have_cell_data = false;
   const char* cell_data_at = nullptr;
+};
 
-  const auto handler = [&](const ArrayInfo& a) {
-    if (a.kind == "LOOKUP_TABLE") {
-      r.skip(a);
-      return;
-    }
-    if (a.assoc == Assoc::Point && a.tuples == assoc_count) {
-      PointField f;
-      f.name = a.name;
-      f.components = static_cast<int>(a.components);
-      f.values = r.read_vector<double>(a.type, a.tuples * a.components, a.name);
-      if (a.color_binary)
-        for (double& v : f.values) v /= 255.0;
-      g.point_fields.push_back(std::move(f));
-    } else {
-      r.skip(a);
-      g.other_arrays.push_back(a.assoc == Assoc::Cell ? "cell:" + a.name
-                               : a.assoc == Assoc::Point ? "point:" + a.name
-                                                         : "field:" + a.name);
-    }
-  };
+void read_points(Legacy& r, UgridSections& sec, const char* kw_at) {
+  r.begin_section("POINTS", kw_at);
+  if (sec.have_points) r.fail_at(kw_at, "second POINTS section");
+  const std::size_t n = r.read_count("the number of points");
+  const VType t = r.read_type();
+  if (t == VType::Bit) r.fail("bit points are not supported");
+  sec.coords = r.read_vector<double>(t, 3 * n, "POINTS");
+  sec.have_points = true;
+}
 
-  while (true) {
-    r.c_.skip_space();
-    if (r.c_.at_end()) break;
-    const char* kw_at = r.c_.pos();
-    const std::string_view kw = r.c_.token();
-    if (scan::iequals(kw, "POINTS")) {
-      r.begin_section("POINTS", kw_at);
-      if (have_points) r.fail_at(kw_at, "second POINTS section");
-      const std::size_t n = r.read_count("the number of points");
-      const VType t = r.read_type();
-      if (t == VType::Bit) r.fail("bit points are not supported");
-      coords = r.read_vector<double>(t, 3 * n, "POINTS");
-      have_points = true;
-    } else if (scan::iequals(kw, "CELLS")) {
-      r.begin_section("CELLS", kw_at);
-      if (have_cells) r.fail_at(kw_at, "second CELLS section");
-      cells_at = kw_at;
-      const std::size_t a = r.read_count("the number of cells");
-      const std::size_t b = r.read_count("the CELLS size");
-      have_cells = true;
-      if (scan::iequals(r.c_.peek_token(), "OFFSETS")) {
-        // Version 5.x: CELLS <offsets count> <connectivity count>, then two typed arrays.
-        inline_counts = false;
-        const char* off_at = r.c_.pos();
-        (void)r.c_.token();
-        r.begin_section("CELLS/OFFSETS", off_at);
-        const VType ot = r.read_type();
-        if (!is_integer(ot)) r.fail_at(off_at, fmt::format("OFFSETS must be an integer type, found {}", vtype_label(ot)));
-        raw_offsets = r.read_vector<std::int64_t>(ot, a, "OFFSETS");
-        r.c_.skip_space();
-        const char* conn_at = r.c_.pos();
-        const std::string_view ck = r.c_.token();
-        r.begin_section("CELLS/CONNECTIVITY", conn_at);
-        if (!scan::iequals(ck, "CONNECTIVITY"))
-          r.fail_at(conn_at, fmt::format("expected CONNECTIVITY after OFFSETS, found {}", scan::show(ck)));
-        const VType ct = r.read_type();
-        if (!is_integer(ct))
-          r.fail_at(conn_at, fmt::format("CONNECTIVITY must be an integer type, found {}", vtype_label(ct)));
-        raw = r.read_vector<std::int64_t>(ct, b, "CONNECTIVITY");
-        r.begin_section("CELLS/OFFSETS", off_at);
-        if (a == 0) raw_offsets.push_back(0);
-        if (raw_offsets.front() != 0) r.fail_at(off_at, fmt::format("first offset is {}, expected 0", raw_offsets.front()));
-        for (std::size_t i = 1; i < raw_offsets.size(); ++i)
-          if (raw_offsets[i] < raw_offsets[i - 1])
-            r.fail_at(off_at, fmt::format("offsets decrease at cell {} ({} after {})", i - 1, raw_offsets[i],
-                                          raw_offsets[i - 1]));
-        if (static_cast<std::size_t>(raw_offsets.back()) != b)
-          r.fail_at(off_at, fmt::format("last offset is {} but CONNECTIVITY has {} values", raw_offsets.back(), b));
+/// Version 5.x OFFSETS: start at 0, never decrease, end at the CONNECTIVITY size `b`.
+void check_v5_offsets(Legacy& r, std::vector<std::int64_t>& raw_offsets, const char* off_at, std::size_t a,
+                      std::size_t b) {
+  r.begin_section("CELLS/OFFSETS", off_at);
+  if (a == 0) raw_offsets.push_back(0);
+  if (raw_offsets.front() != 0) r.fail_at(off_at, fmt::format("first offset is {}, expected 0", raw_offsets.front()));
+  for (std::size_t i = 1; i < raw_offsets.size(); ++i)
+    if (raw_offsets[i] < raw_offsets[i - 1])
+      r.fail_at(off_at, fmt::format("offsets decrease at cell {} ({} after {})", i - 1, raw_offsets[i],
+                                    raw_offsets[i - 1]));
+  if (static_cast<std::size_t>(raw_offsets.back()) != b)
+    r.fail_at(off_at, fmt::format("last offset is {} but CONNECTIVITY has {} values", raw_offsets.back(), b));
+}
+
+/// Version 5.x: CELLS <offsets count> <connectivity count>, then two typed arrays.
+void read_cells_v5(Legacy& r, UgridSections& sec, std::size_t a, std::size_t b) {
+  sec.inline_counts = false;
+  const char* off_at = r.c_.pos();
+  (void)r.c_.token();
+  r.begin_section("CELLS/OFFSETS", off_at);
+  const VType ot = r.read_type();
+  if (!is_integer(ot)) r.fail_at(off_at, fmt::format("OFFSETS must be an integer type, found {}", vtype_label(ot)));
+  sec.raw_offsets = r.read_vector<std::int64_t>(ot, a, "OFFSETS");
+  r.c_.skip_space();
+  const char* conn_at = r.c_.pos();
+  const std::string_view ck = r.c_.token();
+  r.begin_section("CELLS/CONNECTIVITY", conn_at);
+  if (!scan::iequals(ck, "CONNECTIVITY"))
+    r.fail_at(conn_at, fmt::format("expected CONNECTIVITY after OFFSETS, found {}", scan::show(ck)));
+  const VType ct = r.read_type();
+  if (!is_integer(ct))
+    r.fail_at(conn_at, fmt::format("CONNECTIVITY must be an integer type, found {}", vtype_label(ct)));
+  sec.raw = r.read_vector<std::int64_t>(ct, b, "CONNECTIVITY");
+  check_v5_offsets(r, sec.raw_offsets, off_at, a, b);
+}
+
+/// Versions up to 4.2: CELLS <cells> <size>, each cell as "count id id ...".
+void read_cells_inline(Legacy& r, UgridSections& sec, const char* kw_at, std::size_t a, std::size_t b) {
+  if (a > b) r.fail_at(kw_at, fmt::format("{} cells cannot fit in CELLS size {} (wrong counts?)", a, b));
+  sec.raw = r.read_vector<std::int64_t>(VType::Int32, b, "CELLS");
+  const std::vector<std::int64_t>& raw = sec.raw;
+  std::vector<std::int64_t>& raw_offsets = sec.raw_offsets;
+  raw_offsets.resize(a + 1);
+  std::size_t pos = 0;
+  for (std::size_t i = 0; i < a; ++i) {
+    if (pos >= b) r.fail_at(kw_at, fmt::format("CELLS size {} is used up after {} of {} cells (wrong counts?)", b, i, a));
+    const std::int64_t k = raw[pos];
+    if (k < 0 || static_cast<std::size_t>(k) > b - pos - 1)
+      r.fail_at(kw_at, fmt::format("cell {} announces {} points but only {} values remain of CELLS size {}", i, k,
+                                   b - pos - 1, b));
+    raw_offsets[i] = static_cast<std::int64_t>(pos + 1);
+    pos += 1 + static_cast<std::size_t>(k);
+  }
+  if (pos != b) r.fail_at(kw_at, fmt::format("CELLS size is {} but its {} cells use {} values (wrong counts?)", b, a, pos));
+  raw_offsets[a] = static_cast<std::int64_t>(b + 1);  // end of last cell's ids, +1 for its count
+}
+
+void read_cells(Legacy& r, UgridSections& sec, const char* kw_at) {
+  r.begin_section("CELLS", kw_at);
+  if (sec.have_cells) r.fail_at(kw_at, "second CELLS section");
+  sec.cells_at = kw_at;
+  const std::size_t a = r.read_count("the number of cells");
+  const std::size_t b = r.read_count("the CELLS size");
+  sec.have_cells = true;
+  if (scan::iequals(r.c_.peek_token(), "OFFSETS")) {
+    read_cells_v5(r, sec, a, b);
+  } else {
+    read_cells_inline(r, sec, kw_at, a, b);
+  }
+}
+
+void read_cell_types(Legacy& r, UgridSections& sec, const char* kw_at) {
+  r.begin_section("CELL_TYPES", kw_at);
+  if (sec.have_types) r.fail_at(kw_at, "second CELL_TYPES section");
+  sec.types_at = kw_at;
+  const std::size_t n = r.read_count("the number of cell types");
+  sec.types = r.read_vector<std::int32_t>(VType::Int32, n, "CELL_TYPES");
+  sec.have_types = true;
+}
+
+void read_point_data(Legacy& r, UgridSections& sec, const char* kw_at) {
+  r.begin_section("POINT_DATA", kw_at);
+  sec.assoc = Assoc::Point;
+  sec.assoc_count = r.read_count("the number of points with data");
+  if (sec.have_points && sec.assoc_count != sec.coords.size() / 3)
+    r.fail_at(kw_at, fmt::format("POINT_DATA {} but the file has {} points", sec.assoc_count, sec.coords.size() / 3));
+  sec.point_data_count = sec.assoc_count;
+  sec.point_data_at = kw_at;
+  sec.have_point_data = true;
+}
+
+void read_cell_data(Legacy& r, UgridSections& sec, const char* kw_at) {
+  r.begin_section("CELL_DATA", kw_at);
+  sec.assoc = Assoc::Cell;
+  sec.assoc_count = r.read_count("the number of cells with data");
+  if (sec.have_cells && sec.assoc_count + 1 != sec.raw_offsets.size())
+    r.fail_at(kw_at, fmt::format("CELL_DATA {} but the file has {} cells", sec.assoc_count, sec.raw_offsets.size() - 1));
+  sec.cell_data_count = sec.assoc_count;
+  sec.cell_data_at = kw_at;
+  sec.have_cell_data = true;
+}
+
+/// A point array with one tuple per point becomes a field; any other array is skipped and named
+/// in other_arrays (lookup tables are just skipped).
+void take_ugrid_array(Legacy& r, UnstructuredGrid& g, std::size_t assoc_count, const ArrayInfo& a) {
+  if (a.kind == "LOOKUP_TABLE") {
+    r.skip(a);
+    return;
+  }
+  if (a.assoc == Assoc::Point && a.tuples == assoc_count) {
+    PointField f;
+    f.name = a.name;
+    f.components = static_cast<int>(a.components);
+    f.values = r.read_vector<double>(a.type, a.tuples * a.components, a.name);
+    if (a.color_binary)
+      for (double& v : f.values) v /= 255.0;
+    g.point_fields.push_back(std::move(f));
+  } else {
+    r.skip(a);
+    g.other_arrays.push_back(a.assoc == Assoc::Cell ? "cell:" + a.name
+                             : a.assoc == Assoc::Point ? "point:" + a.name
+                                                       : "field:" + a.name);
+  }
+}
+
+void ugrid_keyword(Legacy& r, UgridSections& sec, UnstructuredGrid& g, std::string_view kw, const char* kw_at) {
+  if (scan::iequals(kw, "POINTS")) {
+    read_points(r, sec, kw_at);
+  } else if (scan::iequals(kw, "CELLS")) {
+    read_cells(r, sec, kw_at);
+  } else if (scan::iequals(kw, "CELL_TYPES")) {
+    read_cell_types(r, sec, kw_at);
+  } else if (scan::iequals(kw, "POINT_DATA")) {
+    read_point_data(r, sec, kw_at);
+  } else if (scan::iequals(kw, "CELL_DATA")) {
+    read_cell_data(r, sec, kw_at);
+  } else {
+    common_keyword(r, kw, kw_at, sec.assoc, sec.assoc_count,
+                   [&](const ArrayInfo& a) { take_ugrid_array(r, g, sec.assoc_count, a); });
+  }
+}
+
+/// The checks between sections once all are read; returns the number of cells.
+std::size_t check_ugrid_sections(Legacy& r, const UgridSections& sec, std::size_t npoints) {
+  if (sec.have_point_data && sec.point_data_count != npoints) {
+    r.begin_section("POINT_DATA", sec.point_data_at);
+    r.fail_at(sec.point_data_at, fmt::format("POINT_DATA {} but the file has {} points", sec.point_data_count, npoints));
+  }
+  if (sec.have_cells != sec.have_types) {
+    r.begin_section(sec.have_cells ? "CELL_TYPES" : "CELLS", sec.have_cells ? sec.cells_at : sec.types_at);
+    r.fail_at(sec.have_cells ? sec.cells_at : sec.types_at,
+              sec.have_cells ? "missing CELL_TYPES section (CELLS given)" : "missing CELLS section (CELL_TYPES given)");
+  }
+  const std::size_t ncells = sec.have_cells ? sec.raw_offsets.size() - 1 : 0;
+  if (sec.have_types && sec.types.size() != ncells) {
+    r.begin_section("CELL_TYPES", sec.types_at);
+    r.fail_at(sec.types_at, fmt::format("CELL_TYPES has {} entries but CELLS has {} cells", sec.types.size(), ncells));
+  }
+  if (sec.have_cell_data && sec.cell_data_count != ncells) {
+    r.begin_section("CELL_DATA", sec.cell_data_at);
+    r.fail_at(sec.cell_data_at, fmt::format("CELL_DATA {} but the file has {} cells", sec.cell_data_count, ncells));
+  }
+  if (ncells > 0 && !sec.have_points) {
+    r.begin_section("POINTS", sec.cells_at);
+    r.fail_at(sec.cells_at, "missing POINTS section (cells given)");
+  }
+  return ncells;
+}
+
+/// Converts the cells read into the grid's cell arrays: corners in snapmc's orders, leading
+/// nodes of higher-order cells, polyhedron face streams.
+class UgridCells {
+ public:
+  UgridCells(Legacy& r, const UgridSections& sec, std::size_t npoints, UnstructuredGrid& g)
+      : r_(r), sec_(sec), npoints_(npoints), g_(g) {}
+
+  void convert(std::size_t ncells) {
+    g_.cell_types.resize(ncells);
+    g_.offsets.assign(ncells + 1, 0);
+    g_.connectivity.reserve(sec_.raw.size());
+    for (std::size_t i = 0; i < ncells; ++i) {
+      // In the pre-5 layout raw_offsets[i] points past the count and the next cell starts one further.
+      const std::size_t s = static_cast<std::size_t>(sec_.raw_offsets[i]);
+      const std::size_t e = static_cast<std::size_t>(sec_.raw_offsets[i + 1]) - (sec_.inline_counts ? 1 : 0);
+      if (sec_.types[i] == cells::kVtkPolyhedron) {
+        polyhedron(i, s, e);
       } else {
-        // Versions up to 4.2: CELLS <cells> <size>, each cell as "count id id ...".
-        if (a > b) r.fail_at(kw_at, fmt::format("{} cells cannot fit in CELLS size {} (wrong counts?)", a, b));
-        raw = r.read_vector<std::int64_t>(VType::Int32, b, "CELLS");
-        raw_offsets.resize(a + 1);
-        std::size_t pos = 0;
-        for (std::size_t i = 0; i < a; ++i) {
-          if (pos >= b)
-            r.fail_at(kw_at, fmt::format("CELLS size {} is used up after {} of {} cells (wrong counts?)", b, i, a));
-          const std::int64_t k = raw[pos];
-          if (k < 0 || static_cast<std::size_t>(k) > b - pos - 1)
-            r.fail_at(kw_at, fmt::format("cell {} announces {} points but only {} values remain of CELLS size {}", i, k,
-                                         b - pos - 1, b));
-          raw_offsets[i] = static_cast<std::int64_t>(pos + 1);
-          pos += 1 + static_cast<std::size_t>(k);
-        }
-        if (pos != b)
-          r.fail_at(kw_at, fmt::format("CELLS size is {} but its {} cells use {} values (wrong counts?)", b, a, pos));
-        raw_offsets[a] = static_cast<std::int64_t>(b + 1);  // end of last cell's ids, +1 for its count
+        cell(i, s, e);
       }
-    } else if (scan::iequals(kw, "CELL_TYPES")) {
-      r.begin_section("CELL_TYPES", kw_at);
-      if (have_types) r.fail_at(kw_at, "second CELL_TYPES section");
-      types_at = kw_at;
-      const std::size_t n = r.read_count("the number of cell types");
-      types = r.read_vector<std::int32_t>(VType::Int32, n, "CELL_TYPES");
-      have_types = true;
-    } else if (scan::iequals(kw, "POINT_DATA")) {
-      r.begin_section("POINT_DATA", kw_at);
-      assoc = Assoc::Point;
-      assoc_count = r.read_count("the number of points with data");
-      if (have_points && assoc_count != coords.size() / 3)
-        r.fail_at(kw_at, fmt::format("POINT_DATA {} but the file has {} points", assoc_count, coords.size() / 3));
-      point_data_count = assoc_count;
-      point_data_at = kw_at;
-      have_point_data = true;
-    } else if (scan::iequals(kw, "CELL_DATA")) {
-      r.begin_section("CELL_DATA", kw_at);
-      assoc = Assoc::Cell;
-      assoc_count = r.read_count("the number of cells with data");
-      if (have_cells && assoc_count + 1 != raw_offsets.size())
-        r.fail_at(kw_at, fmt::format("CELL_DATA {} but the file has {} cells", assoc_count, raw_offsets.size() - 1));
-      cell_data_count = assoc_count;
-      cell_data_at = kw_at;
-      have_cell_data = true;
-    } else if (scan::iequals(kw, "METADATA")) {
-      r.c_.seek(kw_at);
-      r.skip_metadata();
-    } else if (!r.attribute(kw, kw_at, assoc, assoc_count, handler)) {
-      r.begin_section("keyword", kw_at);
-      r.fail_at(kw_at, fmt::format("unknown keyword {}", scan::show(kw)));
     }
   }
 
-  // ---- assemble ------------------------------------------------------------------------------
-  const std::size_t npoints = coords.size() / 3;
-  g.points.resize(npoints);
-  for (std::size_t i = 0; i < npoints; ++i) g.points[i] = {coords[3 * i], coords[3 * i + 1], coords[3 * i + 2]};
-  if (have_point_data && point_data_count != npoints) {
-    r.begin_section("POINT_DATA", point_data_at);
-    r.fail_at(point_data_at, fmt::format("POINT_DATA {} but the file has {} points", point_data_count, npoints));
-  }
-  if (have_cells != have_types) {
-    r.begin_section(have_cells ? "CELL_TYPES" : "CELLS", have_cells ? cells_at : types_at);
-    r.fail_at(have_cells ? cells_at : types_at,
-              have_cells ? "missing CELL_TYPES section (CELLS given)" : "missing CELLS section (CELL_TYPES given)");
-  }
-  const std::size_t ncells = have_cells ? raw_offsets.size() - 1 : 0;
-  if (have_types && types.size() != ncells) {
-    r.begin_section("CELL_TYPES", types_at);
-    r.fail_at(types_at, fmt::format("CELL_TYPES has {} entries but CELLS has {} cells", types.size(), ncells));
-  }
-  if (have_cell_data && cell_data_count != ncells) {
-    r.begin_section("CELL_DATA", cell_data_at);
-    r.fail_at(cell_data_at, fmt::format("CELL_DATA {} but the file has {} cells", cell_data_count, ncells));
-  }
-  if (ncells > 0 && !have_points) {
-    r.begin_section("POINTS", cells_at);
-    r.fail_at(cells_at, "missing POINTS section (cells given)");
+ private:
+  void check_id(std::size_t cell, std::int64_t id) const {
+    if (id < 0 || static_cast<std::size_t>(id) >= npoints_) {
+      r_.begin_section("CELLS", sec_.cells_at);
+      r_.fail_at(sec_.cells_at, fmt::format("cell {} (VTK type {}) has point id {}, but there are {} points", cell,
+                                            sec_.types[cell], id, npoints_));
+    }
   }
 
-  g.cell_types.resize(ncells);
-  g.offsets.assign(ncells + 1, 0);
-  g.connectivity.reserve(raw.size());
-  bool any_poly = false;
-  std::vector<std::int64_t> cell_faces;  // per polyhedron: start in g.faces
-  const auto check_id = [&](std::size_t cell, std::int64_t id) {
-    if (id < 0 || static_cast<std::size_t>(id) >= npoints) {
-      r.begin_section("CELLS", cells_at);
-      r.fail_at(cells_at, fmt::format("cell {} (VTK type {}) has point id {}, but there are {} points", cell,
-                                      types[cell], id, npoints));
-    }
-  };
-  std::vector<std::int64_t> poly_points;
-  for (std::size_t i = 0; i < ncells; ++i) {
-    // In the pre-5 layout raw_offsets[i] points past the count and the next cell starts one further.
-    const std::size_t s = static_cast<std::size_t>(raw_offsets[i]);
-    const std::size_t e = static_cast<std::size_t>(raw_offsets[i + 1]) - (inline_counts ? 1 : 0);
+  /// Cell i of a fixed or minimum node count, its ids in raw[s, e).
+  void cell(std::size_t i, std::size_t s, std::size_t e) {
+    const std::vector<std::int64_t>& raw = sec_.raw;
     const std::size_t k = e - s;
-    const int t = types[i];
-    if (t == cells::kVtkPolyhedron) {
-      if (!inline_counts) {
-        r.begin_section("CELL_TYPES", types_at);
-        r.fail_at(types_at, fmt::format("cell {}: VTK_POLYHEDRON in a legacy 5.x file is not supported", i));
-      }
-      // Face stream: nfaces, then per face: npts, ids...
-      if (!any_poly) {
-        any_poly = true;
-        g.face_offsets.assign(ncells, -1);
-      }
-      g.face_offsets[i] = static_cast<std::int64_t>(g.faces.size());
-      std::size_t p = s;
-      const auto bad = [&](const std::string& what) {
-        r.begin_section("CELLS", cells_at);
-        r.fail_at(cells_at, fmt::format("polyhedron cell {}: {}", i, what));
-      };
-      if (k < 1) bad("empty face stream");
-      const std::int64_t nf = raw[p++];
-      if (nf < 1) bad(fmt::format("{} faces", nf));
-      g.faces.push_back(nf);
-      poly_points.clear();
-      for (std::int64_t f = 0; f < nf; ++f) {
-        if (p >= e) bad("face stream ends early");
-        const std::int64_t np = raw[p++];
-        if (np < 3 || static_cast<std::size_t>(np) > e - p) bad(fmt::format("face {} has a bad point count {}", f, np));
-        g.faces.push_back(np);
-        for (std::int64_t q = 0; q < np; ++q) {
-          const std::int64_t id = raw[p++];
-          check_id(i, id);
-          g.faces.push_back(id);
-          if (std::find(poly_points.begin(), poly_points.end(), id) == poly_points.end()) poly_points.push_back(id);
-        }
-      }
-      if (p != e) bad(fmt::format("face stream has {} values but the cell has {}", p - s, k));
-      g.connectivity.insert(g.connectivity.end(), poly_points.begin(), poly_points.end());
-      g.cell_types[i] = cells::kVtkPolyhedron;
-      g.offsets[i + 1] = static_cast<std::int64_t>(g.connectivity.size());
-      continue;
-    }
+    const int t = sec_.types[i];
     const auto rule = cell_rule(t);
     if (!rule) {
-      r.begin_section("CELL_TYPES", types_at);
-      r.fail_at(types_at, fmt::format("cell {} has unknown VTK cell type {}", i, t));
+      r_.begin_section("CELL_TYPES", sec_.types_at);
+      r_.fail_at(sec_.types_at, fmt::format("cell {} has unknown VTK cell type {}", i, t));
     }
     const bool alt = rule->alt >= 0 && k == static_cast<std::size_t>(rule->alt);
     if (!alt && ((rule->nodes >= 0 && k != static_cast<std::size_t>(rule->nodes)) ||
                  (rule->nodes < 0 && k < static_cast<std::size_t>(rule->min_nodes)))) {
-      r.begin_section("CELLS", cells_at);
-      r.fail_at(cells_at, fmt::format("cell {} of VTK type {} has {} points, expected {}{}", i, t, k,
-                                      rule->nodes >= 0 ? "" : "at least ",
-                                      rule->nodes >= 0 ? rule->nodes : rule->min_nodes));
+      r_.begin_section("CELLS", sec_.cells_at);
+      r_.fail_at(sec_.cells_at, fmt::format("cell {} of VTK type {} has {} points, expected {}{}", i, t, k,
+                                            rule->nodes >= 0 ? "" : "at least ",
+                                            rule->nodes >= 0 ? rule->nodes : rule->min_nodes));
     }
     for (std::size_t j = s; j < e; ++j) check_id(i, raw[j]);
     const std::size_t keep = rule->keep < 0 ? k : static_cast<std::size_t>(rule->keep);
     if (rule->hex) {
-      for (std::size_t j = 0; j < 8; ++j) g.connectivity.push_back(raw[s + static_cast<std::size_t>(cells::kHexFromVtk[j])]);
+      for (std::size_t j = 0; j < 8; ++j)
+        g_.connectivity.push_back(raw[s + static_cast<std::size_t>(cells::kHexFromVtk[j])]);
     } else {
-      g.connectivity.insert(g.connectivity.end(), raw.begin() + static_cast<std::ptrdiff_t>(s),
-                            raw.begin() + static_cast<std::ptrdiff_t>(s + keep));
+      g_.connectivity.insert(g_.connectivity.end(), raw.begin() + static_cast<std::ptrdiff_t>(s),
+                             raw.begin() + static_cast<std::ptrdiff_t>(s + keep));
     }
-    g.cell_types[i] = rule->out_type;
-    g.offsets[i + 1] = static_cast<std::int64_t>(g.connectivity.size());
+    g_.cell_types[i] = rule->out_type;
+    g_.offsets[i + 1] = static_cast<std::int64_t>(g_.connectivity.size());
   }
+
+  /// Cell i, a VTK_POLYHEDRON: raw[s, e) is its face stream: nfaces, then per face npts, ids...
+  void polyhedron(std::size_t i, std::size_t s, std::size_t e) {
+    const std::vector<std::int64_t>& raw = sec_.raw;
+    const std::size_t k = e - s;
+    if (!sec_.inline_counts) {
+      r_.begin_section("CELL_TYPES", sec_.types_at);
+      r_.fail_at(sec_.types_at, fmt::format("cell {}: VTK_POLYHEDRON in a legacy 5.x file is not supported", i));
+    }
+    if (!any_poly_) {
+      any_poly_ = true;
+      g_.face_offsets.assign(g_.cell_types.size(), -1);
+    }
+    g_.face_offsets[i] = static_cast<std::int64_t>(g_.faces.size());
+    std::size_t p = s;
+    const auto bad = [&](const std::string& what) {
+      r_.begin_section("CELLS", sec_.cells_at);
+      r_.fail_at(sec_.cells_at, fmt::format("polyhedron cell {}: {}", i, what));
+    };
+    if (k < 1) bad("empty face stream");
+    const std::int64_t nf = raw[p++];
+    if (nf < 1) bad(fmt::format("{} faces", nf));
+    g_.faces.push_back(nf);
+    poly_points_.clear();
+    for (std::int64_t f = 0; f < nf; ++f) {
+      if (p >= e) bad("face stream ends early");
+      const std::int64_t np = raw[p++];
+      if (np < 3 || static_cast<std::size_t>(np) > e - p) bad(fmt::format("face {} has a bad point count {}", f, np));
+      g_.faces.push_back(np);
+      for (std::int64_t q = 0; q < np; ++q) {
+        const std::int64_t id = raw[p++];
+        check_id(i, id);
+        g_.faces.push_back(id);
+        if (std::find(poly_points_.begin(), poly_points_.end(), id) == poly_points_.end()) poly_points_.push_back(id);
+      }
+    }
+    if (p != e) bad(fmt::format("face stream has {} values but the cell has {}", p - s, k));
+    g_.connectivity.insert(g_.connectivity.end(), poly_points_.begin(), poly_points_.end());
+    g_.cell_types[i] = cells::kVtkPolyhedron;
+    g_.offsets[i + 1] = static_cast<std::int64_t>(g_.connectivity.size());
+  }
+
+  Legacy& r_;
+  const UgridSections& sec_;
+  std::size_t npoints_;
+  UnstructuredGrid& g_;
+  bool any_poly_ = false;
+  std::vector<std::int64_t> poly_points_;  // a polyhedron's distinct point ids, in first-use order
+};
+
+}  // namespace
+
+UnstructuredGrid read_vtk_unstructured(const std::filesystem::path& path) {
+  Legacy r(path);
+  const char* dataset_at = r.c_.pos();
+  const std::string dataset = r.header();
+  if (!scan::iequals(dataset, "UNSTRUCTURED_GRID"))
+    r.fail_at(dataset_at, fmt::format("expected DATASET UNSTRUCTURED_GRID, found {}{}", scan::show(dataset),
+                                      scan::iequals(dataset, "STRUCTURED_POINTS") ? " (a volume: read it as one)" : ""));
+
+  UnstructuredGrid g;
+  UgridSections sec;
+  for_each_keyword(r, [&](std::string_view kw, const char* kw_at) { ugrid_keyword(r, sec, g, kw, kw_at); });
+
+  const std::size_t npoints = sec.coords.size() / 3;
+  g.points.resize(npoints);
+  for (std::size_t i = 0; i < npoints; ++i)
+    g.points[i] = {sec.coords[3 * i], sec.coords[3 * i + 1], sec.coords[3 * i + 2]};
+  const std::size_t ncells = check_ugrid_sections(r, sec, npoints);
+  UgridCells(r, sec, npoints, g).convert(ncells);
   return g;
 }
 
@@ -780,13 +879,10 @@ UnstructuredGrid read_vtk_unstructured(const std::filesystem::path& path) {
 // STRUCTURED_POINTS
 // =============================================================================================
 
-Volume read_vtk_structured_points(const std::filesystem::path& path, const std::string& field) {
-  Legacy r(path);
-  const char* dataset_at = r.c_.pos();
-  const std::string dataset = r.header();
-  if (!scan::iequals(dataset, "STRUCTURED_POINTS"))
-    r.fail_at(dataset_at, fmt::format("expected DATASET STRUCTURED_POINTS, found {}", scan::show(dataset)));
+namespace {
 
+/// What a STRUCTURED_POINTS read has found so far.
+struct SpState {
   Volume vol;
   bool have_dims = false;
   Assoc assoc = Assoc::Dataset;
@@ -796,93 +892,114 @@ Volume read_vtk_structured_points(const std::filesystem::path& path, const std::
   // The default array: the first one-component SCALARS, else the first one-component point
   // FIELD array.
   bool found_is_scalars = false;
+};
 
-  const auto handler = [&](const ArrayInfo& a) {
-    if (a.kind == "LOOKUP_TABLE" || a.assoc != Assoc::Point) {
-      r.skip(a);
-      return;
-    }
-    present.push_back(fmt::format("{} ({} {}, {} component{})", a.name, a.kind, vtype_label(a.type), a.components,
-                                  a.components == 1 ? "" : "s"));
-    bool take = false;
-    if (!field.empty()) {
-      take = !found && a.name == field;
-      if (take && a.components != 1)
-        r.fail_at(r.section_at_, fmt::format("array '{}' has {} components; a volume needs one scalar per point",
-                                             a.name, a.components));
-    } else if (a.components == 1 && a.tuples == assoc_count) {
-      take = !found || (!found_is_scalars && a.kind == "SCALARS");
-    }
-    if (take && a.tuples != assoc_count)
-      r.fail_at(r.section_at_, fmt::format("array '{}' has {} tuples but POINT_DATA is {}", a.name, a.tuples,
-                                           assoc_count));
-    if (!take) {
-      r.skip(a);
-      return;
-    }
-    visit_vtype(a.type, [&]<class T>(std::type_identity<T>) {
-      vol.values = r.read_vector<T>(a.type, a.tuples, a.name);
-    });
-    vol.field_name = a.name;
-    found = true;
-    found_is_scalars = a.kind == "SCALARS";
-  };
-
-  while (true) {
-    r.c_.skip_space();
-    if (r.c_.at_end()) break;
-    const char* kw_at = r.c_.pos();
-    const std::string_view kw = r.c_.token();
-    if (scan::iequals(kw, "DIMENSIONS")) {
-      r.begin_section("DIMENSIONS", kw_at);
-      for (auto& d : vol.dims) {
-        const std::size_t v = r.read_count("a dimension");
-        if (v < 1 || v > (std::size_t{1} << 31)) r.fail_at(kw_at, fmt::format("dimension {} out of range", v));
-        d = static_cast<std::int64_t>(v);
-      }
-      if (vol.dims[0] * vol.dims[1] > (std::int64_t{1} << 48) / vol.dims[2])
-        r.fail_at(kw_at, fmt::format("DIMENSIONS {} {} {} are too large", vol.dims[0], vol.dims[1], vol.dims[2]));
-      have_dims = true;
-    } else if (scan::iequals(kw, "SPACING") || scan::iequals(kw, "ASPECT_RATIO")) {
-      r.begin_section(scan::iequals(kw, "SPACING") ? "SPACING" : "ASPECT_RATIO", kw_at);
-      for (auto& s : vol.spacing) s = r.read_real("a spacing");
-    } else if (scan::iequals(kw, "ORIGIN")) {
-      r.begin_section("ORIGIN", kw_at);
-      for (auto& o : vol.origin) o = r.read_real("an origin coordinate");
-    } else if (scan::iequals(kw, "POINT_DATA")) {
-      r.begin_section("POINT_DATA", kw_at);
-      if (!have_dims) r.fail_at(kw_at, "POINT_DATA before DIMENSIONS");
-      assoc = Assoc::Point;
-      assoc_count = r.read_count("the number of points with data");
-      if (static_cast<std::int64_t>(assoc_count) != vol.num_points())
-        r.fail_at(kw_at, fmt::format("POINT_DATA {} but DIMENSIONS {} {} {} make {} points", assoc_count, vol.dims[0],
-                                     vol.dims[1], vol.dims[2], vol.num_points()));
-    } else if (scan::iequals(kw, "CELL_DATA")) {
-      r.begin_section("CELL_DATA", kw_at);
-      assoc = Assoc::Cell;
-      assoc_count = r.read_count("the number of cells with data");
-    } else if (scan::iequals(kw, "METADATA")) {
-      r.c_.seek(kw_at);
-      r.skip_metadata();
-    } else if (!r.attribute(kw, kw_at, assoc, assoc_count, handler)) {
-      r.begin_section("keyword", kw_at);
-      r.fail_at(kw_at, fmt::format("unknown keyword {}", scan::show(kw)));
-    }
+/// Reads the point array the volume takes (`field` by name, else the default) into st.vol and
+/// skips every other array.
+void take_volume_array(Legacy& r, SpState& st, const std::string& field, const ArrayInfo& a) {
+  if (a.kind == "LOOKUP_TABLE" || a.assoc != Assoc::Point) {
+    r.skip(a);
+    return;
   }
-  if (!have_dims) {
+  st.present.push_back(fmt::format("{} ({} {}, {} component{})", a.name, a.kind, vtype_label(a.type), a.components,
+                                   a.components == 1 ? "" : "s"));
+  bool take = false;
+  if (!field.empty()) {
+    take = !st.found && a.name == field;
+    if (take && a.components != 1)
+      r.fail_at(r.section_at_, fmt::format("array '{}' has {} components; a volume needs one scalar per point",
+                                           a.name, a.components));
+  } else if (a.components == 1 && a.tuples == st.assoc_count) {
+    take = !st.found || (!st.found_is_scalars && a.kind == "SCALARS");
+  }
+  if (take && a.tuples != st.assoc_count)
+    r.fail_at(r.section_at_, fmt::format("array '{}' has {} tuples but POINT_DATA is {}", a.name, a.tuples,
+                                         st.assoc_count));
+  if (!take) {
+    r.skip(a);
+    return;
+  }
+  visit_vtype(a.type, [&]<class T>(std::type_identity<T>) {
+    st.vol.values = r.read_vector<T>(a.type, a.tuples, a.name);
+  });
+  st.vol.field_name = a.name;
+  st.found = true;
+  st.found_is_scalars = a.kind == "SCALARS";
+}
+
+void read_dimensions(Legacy& r, SpState& st, const char* kw_at) {
+  Volume& vol = st.vol;
+  r.begin_section("DIMENSIONS", kw_at);
+  for (auto& d : vol.dims) {
+    const std::size_t v = r.read_count("a dimension");
+    if (v < 1 || v > (std::size_t{1} << 31)) r.fail_at(kw_at, fmt::format("dimension {} out of range", v));
+    d = static_cast<std::int64_t>(v);
+  }
+  if (vol.dims[0] * vol.dims[1] > (std::int64_t{1} << 48) / vol.dims[2])
+    r.fail_at(kw_at, fmt::format("DIMENSIONS {} {} {} are too large", vol.dims[0], vol.dims[1], vol.dims[2]));
+  st.have_dims = true;
+}
+
+void read_volume_point_data(Legacy& r, SpState& st, const char* kw_at) {
+  const Volume& vol = st.vol;
+  r.begin_section("POINT_DATA", kw_at);
+  if (!st.have_dims) r.fail_at(kw_at, "POINT_DATA before DIMENSIONS");
+  st.assoc = Assoc::Point;
+  st.assoc_count = r.read_count("the number of points with data");
+  if (static_cast<std::int64_t>(st.assoc_count) != vol.num_points())
+    r.fail_at(kw_at, fmt::format("POINT_DATA {} but DIMENSIONS {} {} {} make {} points", st.assoc_count, vol.dims[0],
+                                 vol.dims[1], vol.dims[2], vol.num_points()));
+}
+
+void volume_keyword(Legacy& r, SpState& st, const std::string& field, std::string_view kw, const char* kw_at) {
+  if (scan::iequals(kw, "DIMENSIONS")) {
+    read_dimensions(r, st, kw_at);
+  } else if (scan::iequals(kw, "SPACING") || scan::iequals(kw, "ASPECT_RATIO")) {
+    r.begin_section(scan::iequals(kw, "SPACING") ? "SPACING" : "ASPECT_RATIO", kw_at);
+    for (auto& s : st.vol.spacing) s = r.read_real("a spacing");
+  } else if (scan::iequals(kw, "ORIGIN")) {
+    r.begin_section("ORIGIN", kw_at);
+    for (auto& o : st.vol.origin) o = r.read_real("an origin coordinate");
+  } else if (scan::iequals(kw, "POINT_DATA")) {
+    read_volume_point_data(r, st, kw_at);
+  } else if (scan::iequals(kw, "CELL_DATA")) {
+    r.begin_section("CELL_DATA", kw_at);
+    st.assoc = Assoc::Cell;
+    st.assoc_count = r.read_count("the number of cells with data");
+  } else {
+    common_keyword(r, kw, kw_at, st.assoc, st.assoc_count,
+                   [&](const ArrayInfo& a) { take_volume_array(r, st, field, a); });
+  }
+}
+
+/// No array was taken: names what was wanted and the point arrays there are.
+[[noreturn]] void fail_no_volume_array(const Legacy& r, const SpState& st, const std::string& field) {
+  std::string list;
+  for (const auto& p : st.present) list += (list.empty() ? "" : ", ") + p;
+  if (list.empty()) list = "none";
+  throw FormatError(fmt::format("{}: POINT_DATA: {}; point arrays present: {}", r.path_,
+                                field.empty() ? std::string("no one-component point array")
+                                              : fmt::format("no point array named '{}'", field),
+                                list));
+}
+
+}  // namespace
+
+Volume read_vtk_structured_points(const std::filesystem::path& path, const std::string& field) {
+  Legacy r(path);
+  const char* dataset_at = r.c_.pos();
+  const std::string dataset = r.header();
+  if (!scan::iequals(dataset, "STRUCTURED_POINTS"))
+    r.fail_at(dataset_at, fmt::format("expected DATASET STRUCTURED_POINTS, found {}", scan::show(dataset)));
+
+  SpState st;
+  for_each_keyword(r, [&](std::string_view kw, const char* kw_at) { volume_keyword(r, st, field, kw, kw_at); });
+  if (!st.have_dims) {
     r.begin_section("DIMENSIONS", r.c_.pos());
     throw FormatError(fmt::format("{}: DIMENSIONS: missing (a STRUCTURED_POINTS file needs DIMENSIONS nx ny nz)", r.path_));
   }
-  if (!found) {
-    std::string list;
-    for (const auto& p : present) list += (list.empty() ? "" : ", ") + p;
-    if (list.empty()) list = "none";
-    throw FormatError(fmt::format("{}: POINT_DATA: {}; point arrays present: {}", r.path_,
-                                  field.empty() ? std::string("no one-component point array")
-                                                : fmt::format("no point array named '{}'", field),
-                                  list));
-  }
-  return vol;
+  if (!st.found) fail_no_volume_array(r, st, field);
+  return std::move(st.vol);
 }
 
 }  // namespace snapmc::formats
