@@ -175,116 +175,119 @@ std::vector<std::string> pattern_files(const Header& h, const std::vector<std::s
   return out;
 }
 
-// Reads `want` decoded bytes (after `byte_skip` decoded bytes) of one data stream into `dst`.
-void decode_stream(const Header& h, const std::string& dfile, std::ifstream& in, std::streamoff start,
-                   std::int64_t line_skip, std::int64_t byte_skip, Encoding enc, ScalarType type, std::uint8_t* dst,
-                   std::size_t want, ScalarArray* ascii_dst, std::size_t ascii_offset, std::size_t ascii_count) {
-  in.clear();
-  in.seekg(0, std::ios::end);
-  const std::streamoff fsize = in.tellg();
-  in.seekg(start);
-  for (std::int64_t l = 0; l < line_skip; ++l) {
-    in.ignore(std::numeric_limits<std::streamsize>::max(), '\n');
-    if (!in) fail(h, "line skip", fmt::format("{}: file ends before skipping {} lines", dfile, line_skip));
+// How every data stream of the volume is encoded and where its data starts.
+struct StreamFormat {
+  Encoding enc = Encoding::Raw;
+  ScalarType type = ScalarType::UInt8;
+  std::int64_t line_skip = 0;
+  std::int64_t byte_skip = 0;
+};
+
+// Raw data: the `want` bytes after `byte_skip` bytes from `pos` (byte skip -1: the last `want`
+// bytes of the file), which must end the file.
+void read_raw_stream(const Header& h, const std::string& dfile, std::ifstream& in, std::streamoff pos,
+                     std::streamoff fsize, const StreamFormat& sf, std::uint8_t* dst, std::size_t want) {
+  std::streamoff begin = pos;
+  if (sf.byte_skip == -1) {
+    begin = fsize - static_cast<std::streamoff>(want);
+    if (begin < pos)
+      fail(h, "sizes", fmt::format("{}: data truncated: {} bytes needed, the file holds {}", dfile, want, fsize - pos));
+  } else {
+    begin = pos + sf.byte_skip;
   }
-  const std::streamoff pos = in.tellg();
-  if (enc == Encoding::Raw) {
-    std::streamoff begin = pos;
-    if (byte_skip == -1) {
-      begin = fsize - static_cast<std::streamoff>(want);
-      if (begin < pos)
-        fail(h, "sizes", fmt::format("{}: data truncated: {} bytes needed, the file holds {}", dfile, want, fsize - pos));
+  const std::streamoff avail = fsize - begin;
+  if (avail != static_cast<std::streamoff>(want))
+    fail(h, "sizes", fmt::format("{}: expected {} bytes of {} data (sizes x type size) after {} skipped bytes, the "
+                                 "file has {} ({})",
+                                 dfile, want, scalar_type_name(sf.type), begin, avail < 0 ? 0 : avail,
+                                 avail < static_cast<std::streamoff>(want) ? "truncated" : "too large; check byte skip"));
+  in.seekg(begin);
+  in.read(reinterpret_cast<char*>(dst), static_cast<std::streamsize>(want));
+  if (in.gcount() != static_cast<std::streamsize>(want)) fail(h, "data file", fmt::format("{}: read error", dfile));
+}
+
+// Gzip data: inflates `rest` (concatenated members continue the stream), drops the first
+// `byte_skip` decoded bytes and needs exactly `want` more.
+void inflate_stream(const Header& h, const std::string& dfile, std::string& rest, std::int64_t byte_skip,
+                    std::uint8_t* dst, std::size_t want) {
+  if (byte_skip < 0) fail(h, "byte skip", "-1 is only allowed with raw encoding");
+  z_stream zs{};
+  if (inflateInit2(&zs, 15 + 32) != Z_OK) fail(h, "encoding", "zlib initialisation failed");
+  zs.next_in = reinterpret_cast<Bytef*>(rest.data());
+  zs.avail_in = static_cast<uInt>(rest.size());  // NRRD files here are < 4 GiB compressed
+  std::vector<std::uint8_t> skipbuf(static_cast<std::size_t>(std::min<std::int64_t>(byte_skip, 1 << 16)));
+  std::int64_t to_skip = byte_skip;
+  std::size_t done = 0;
+  std::uint8_t probe[64];
+  bool ended = false;
+  while (true) {
+    std::uint8_t* out;
+    std::size_t room;
+    if (to_skip > 0) {
+      out = skipbuf.data();
+      room = static_cast<std::size_t>(std::min<std::int64_t>(to_skip, static_cast<std::int64_t>(skipbuf.size())));
+    } else if (done < want) {
+      out = dst + done;
+      room = std::min<std::size_t>(want - done, 1u << 30);
     } else {
-      begin = pos + byte_skip;
+      out = probe;  // anything beyond `want` is an error
+      room = sizeof probe;
     }
-    const std::streamoff avail = fsize - begin;
-    if (avail != static_cast<std::streamoff>(want))
-      fail(h, "sizes", fmt::format("{}: expected {} bytes of {} data (sizes x type size) after {} skipped bytes, the "
-                                   "file has {} ({})",
-                                   dfile, want, scalar_type_name(type), begin, avail < 0 ? 0 : avail,
-                                   avail < static_cast<std::streamoff>(want) ? "truncated" : "too large; check byte skip"));
-    in.seekg(begin);
-    in.read(reinterpret_cast<char*>(dst), static_cast<std::streamsize>(want));
-    if (in.gcount() != static_cast<std::streamsize>(want)) fail(h, "data file", fmt::format("{}: read error", dfile));
-    return;
-  }
-  std::string rest(static_cast<std::size_t>(fsize - pos), '\0');
-  in.read(rest.data(), static_cast<std::streamsize>(rest.size()));
-  if (enc == Encoding::Gzip) {
-    if (byte_skip < 0) fail(h, "byte skip", "-1 is only allowed with raw encoding");
-    z_stream zs{};
-    if (inflateInit2(&zs, 15 + 32) != Z_OK) fail(h, "encoding", "zlib initialisation failed");
-    zs.next_in = reinterpret_cast<Bytef*>(rest.data());
-    zs.avail_in = static_cast<uInt>(rest.size());  // NRRD files here are < 4 GiB compressed
-    std::vector<std::uint8_t> skipbuf(static_cast<std::size_t>(std::min<std::int64_t>(byte_skip, 1 << 16)));
-    std::int64_t to_skip = byte_skip;
-    std::size_t done = 0;
-    std::uint8_t probe[64];
-    bool ended = false;
-    while (true) {
-      std::uint8_t* out;
-      std::size_t room;
-      if (to_skip > 0) {
-        out = skipbuf.data();
-        room = static_cast<std::size_t>(std::min<std::int64_t>(to_skip, static_cast<std::int64_t>(skipbuf.size())));
-      } else if (done < want) {
-        out = dst + done;
-        room = std::min<std::size_t>(want - done, 1u << 30);
-      } else {
-        out = probe;  // anything beyond `want` is an error
-        room = sizeof probe;
-      }
-      zs.next_out = out;
-      zs.avail_out = static_cast<uInt>(room);
-      int rc = inflate(&zs, Z_NO_FLUSH);
-      const std::size_t got = room - zs.avail_out;
-      if (to_skip > 0) to_skip -= static_cast<std::int64_t>(got);
-      else if (out != probe) done += got;
-      else if (got > 0) {
-        inflateEnd(&zs);
-        fail(h, "sizes", fmt::format("{}: gzip data holds more than the {} bytes the header's sizes need", dfile, want));
-      }
-      if (rc == Z_STREAM_END) {
-        // Concatenated gzip members continue the stream.
-        if (zs.avail_in > 0 && inflateReset(&zs) == Z_OK) continue;
-        ended = true;
-        break;
-      }
-      if (rc == Z_BUF_ERROR && zs.avail_in == 0) break;
-      if (rc != Z_OK) {
-        const std::string msg = zs.msg ? zs.msg : zError(rc);
-        inflateEnd(&zs);
-        fail(h, "encoding", fmt::format("{}: corrupt gzip data: {}", dfile, msg));
-      }
+    zs.next_out = out;
+    zs.avail_out = static_cast<uInt>(room);
+    int rc = inflate(&zs, Z_NO_FLUSH);
+    const std::size_t got = room - zs.avail_out;
+    if (to_skip > 0) to_skip -= static_cast<std::int64_t>(got);
+    else if (out != probe) done += got;
+    else if (got > 0) {
+      inflateEnd(&zs);
+      fail(h, "sizes", fmt::format("{}: gzip data holds more than the {} bytes the header's sizes need", dfile, want));
     }
-    inflateEnd(&zs);
-    if (done < want || to_skip > 0)
-      fail(h, "sizes", fmt::format("{}: gzip data {}: {} of {} bytes decoded", dfile, ended ? "too short" : "truncated",
-                                   done, want));
-    return;
-  }
-  if (enc == Encoding::Hex) {
-    std::size_t done = 0;
-    int nib = -1;
-    for (char c : rest) {
-      if (std::isspace(static_cast<unsigned char>(c))) continue;
-      int v;
-      if (c >= '0' && c <= '9') v = c - '0';
-      else if (c >= 'a' && c <= 'f') v = c - 'a' + 10;
-      else if (c >= 'A' && c <= 'F') v = c - 'A' + 10;
-      else fail(h, "encoding", fmt::format("{}: '{}' is not a hex digit", dfile, c));
-      if (nib < 0) {
-        nib = v;
-        continue;
-      }
-      if (done >= want) fail(h, "sizes", fmt::format("{}: more hex data than the {} bytes expected", dfile, want));
-      dst[done++] = static_cast<std::uint8_t>(nib * 16 + v);
-      nib = -1;
+    if (rc == Z_STREAM_END) {
+      // Concatenated gzip members continue the stream.
+      if (zs.avail_in > 0 && inflateReset(&zs) == Z_OK) continue;
+      ended = true;
+      break;
     }
-    if (done < want) fail(h, "sizes", fmt::format("{}: hex data truncated: {} of {} bytes", dfile, done, want));
-    return;
+    if (rc == Z_BUF_ERROR && zs.avail_in == 0) break;
+    if (rc != Z_OK) {
+      const std::string msg = zs.msg ? zs.msg : zError(rc);
+      inflateEnd(&zs);
+      fail(h, "encoding", fmt::format("{}: corrupt gzip data: {}", dfile, msg));
+    }
   }
-  // ascii: parse into a temporary of the right type, then copy into place.
+  inflateEnd(&zs);
+  if (done < want || to_skip > 0)
+    fail(h, "sizes", fmt::format("{}: gzip data {}: {} of {} bytes decoded", dfile, ended ? "too short" : "truncated",
+                                 done, want));
+}
+
+// Hex data: two digits a byte, whitespace anywhere; exactly `want` bytes.
+void decode_hex(const Header& h, const std::string& dfile, const std::string& rest, std::uint8_t* dst,
+                std::size_t want) {
+  std::size_t done = 0;
+  int nib = -1;
+  for (char c : rest) {
+    if (std::isspace(static_cast<unsigned char>(c))) continue;
+    int v;
+    if (c >= '0' && c <= '9') v = c - '0';
+    else if (c >= 'a' && c <= 'f') v = c - 'a' + 10;
+    else if (c >= 'A' && c <= 'F') v = c - 'A' + 10;
+    else fail(h, "encoding", fmt::format("{}: '{}' is not a hex digit", dfile, c));
+    if (nib < 0) {
+      nib = v;
+      continue;
+    }
+    if (done >= want) fail(h, "sizes", fmt::format("{}: more hex data than the {} bytes expected", dfile, want));
+    dst[done++] = static_cast<std::uint8_t>(nib * 16 + v);
+    nib = -1;
+  }
+  if (done < want) fail(h, "sizes", fmt::format("{}: hex data truncated: {} of {} bytes", dfile, done, want));
+}
+
+// Ascii data: parsed into a temporary of the right type, then copied into place.
+void decode_ascii(const Header& h, const std::string& dfile, const std::string& rest, ScalarType type,
+                  ScalarArray* ascii_dst, std::size_t ascii_offset, std::size_t ascii_count) {
   ScalarArray tmp = detail::make_scalar_array(type, ascii_count);
   bool extra = false;
   const std::int64_t bad = detail::parse_ascii_values(rest, tmp, extra);
@@ -294,6 +297,33 @@ void decode_stream(const Header& h, const std::string& dfile, std::ifstream& in,
   std::memcpy(detail::scalar_bytes(*ascii_dst) + ascii_offset, detail::scalar_bytes(tmp), detail::scalar_byte_size(tmp));
 }
 
+// Reads `want` decoded bytes (after `byte_skip` decoded bytes) of one data stream into `dst`.
+void decode_stream(const Header& h, const std::string& dfile, std::ifstream& in, std::streamoff start,
+                   const StreamFormat& sf, std::uint8_t* dst, std::size_t want, ScalarArray* ascii_dst,
+                   std::size_t ascii_offset, std::size_t ascii_count) {
+  in.clear();
+  in.seekg(0, std::ios::end);
+  const std::streamoff fsize = in.tellg();
+  in.seekg(start);
+  for (std::int64_t l = 0; l < sf.line_skip; ++l) {
+    in.ignore(std::numeric_limits<std::streamsize>::max(), '\n');
+    if (!in) fail(h, "line skip", fmt::format("{}: file ends before skipping {} lines", dfile, sf.line_skip));
+  }
+  const std::streamoff pos = in.tellg();
+  if (sf.enc == Encoding::Raw) {
+    read_raw_stream(h, dfile, in, pos, fsize, sf, dst, want);
+    return;
+  }
+  std::string rest(static_cast<std::size_t>(fsize - pos), '\0');
+  in.read(rest.data(), static_cast<std::streamsize>(rest.size()));
+  if (sf.enc == Encoding::Gzip) {
+    inflate_stream(h, dfile, rest, sf.byte_skip, dst, want);
+  } else if (sf.enc == Encoding::Hex) {
+    decode_hex(h, dfile, rest, dst, want);
+  } else {
+    decode_ascii(h, dfile, rest, sf.type, ascii_dst, ascii_offset, ascii_count);
+  }
+}
 template <class T>
 void flip_axis(std::vector<T>& v, const std::array<std::int64_t, 3>& d, int axis) {
   const std::int64_t stride = axis == 0 ? 1 : axis == 1 ? d[0] : d[0] * d[1];
@@ -308,120 +338,158 @@ void flip_axis(std::vector<T>& v, const std::array<std::int64_t, 3>& d, int axis
       }
 }
 
-}  // namespace
+const std::string* get_field(const Header& h, const char* k) {
+  const auto it = h.fields.find(k);
+  return it == h.fields.end() ? nullptr : &it->second;
+}
 
-Volume read_nrrd(const std::filesystem::path& path) {
-  const Header h = read_header(path);
-  auto get = [&](const char* k) -> const std::string* {
-    const auto it = h.fields.find(k);
-    return it == h.fields.end() ? nullptr : &it->second;
-  };
-  auto need = [&](const char* k) -> const std::string& {
-    const std::string* v = get(k);
-    if (!v) throw FormatError(fmt::format("{}: NRRD field '{}' is missing", h.file, k));
-    return *v;
-  };
+const std::string& need_field(const Header& h, const char* k) {
+  const std::string* v = get_field(h, k);
+  if (!v) throw FormatError(fmt::format("{}: NRRD field '{}' is missing", h.file, k));
+  return *v;
+}
 
-  const std::string& tname = need("type");
+// What the data is and how much of it: type, dimension and sizes.
+struct Layout {
+  ScalarType type = ScalarType::UInt8;
+  std::int64_t dim = 0;
+  std::vector<std::string> size_toks;
+  std::size_t first = 0;  // the spatial axes start here
+  std::int64_t n = 1;     // number of values
+  std::int64_t tsize = 0;
+  std::int64_t nbytes = 0;
+};
+
+// Reads type, dimension and sizes; sets vol.dims.
+Layout read_layout(const Header& h, Volume& vol) {
+  Layout l;
+  const std::string& tname = need_field(h, "type");
   const auto type = parse_scalar_type(tname);
   if (!type) fail(h, "type", fmt::format("'{}' is not a supported scalar type", tname));
-  const std::int64_t dim = parse_int(h, "dimension", need("dimension"));
+  l.type = *type;
+  l.dim = parse_int(h, "dimension", need_field(h, "dimension"));
+  const std::int64_t dim = l.dim;
   if (dim != 3 && dim != 4) fail(h, "dimension", fmt::format("{}: only 3-D volumes (or 4-D with a first axis of size 1) are supported", dim));
-  const auto size_toks = split_ws(need("sizes"));
-  if (static_cast<std::int64_t>(size_toks.size()) != dim)
-    fail(h, "sizes", fmt::format("{} values for dimension {}", size_toks.size(), dim));
-  const std::size_t first = dim == 4 ? 1 : 0;  // the spatial axes start here
-  if (dim == 4 && parse_int(h, "sizes", size_toks[0]) != 1)
-    fail(h, "sizes", fmt::format("4-D data with {} values per sample; only a first axis of size 1 is supported", size_toks[0]));
-
-  Volume vol;
-  std::int64_t n = 1;
+  l.size_toks = split_ws(need_field(h, "sizes"));
+  if (static_cast<std::int64_t>(l.size_toks.size()) != dim)
+    fail(h, "sizes", fmt::format("{} values for dimension {}", l.size_toks.size(), dim));
+  l.first = dim == 4 ? 1 : 0;
+  if (dim == 4 && parse_int(h, "sizes", l.size_toks[0]) != 1)
+    fail(h, "sizes", fmt::format("4-D data with {} values per sample; only a first axis of size 1 is supported", l.size_toks[0]));
   for (std::size_t a = 0; a < 3; ++a) {
-    const std::int64_t s = parse_int(h, "sizes", size_toks[first + a]);
+    const std::int64_t s = parse_int(h, "sizes", l.size_toks[l.first + a]);
     if (s <= 0) fail(h, "sizes", fmt::format("size {} on axis {} must be positive", s, a));
     vol.dims[a] = s;
-    if (__builtin_mul_overflow(n, s, &n)) fail(h, "sizes", "the product of the sizes overflows");
+    if (__builtin_mul_overflow(l.n, s, &l.n)) fail(h, "sizes", "the product of the sizes overflows");
   }
-  const std::int64_t tsize = scalar_type_size(*type);
-  std::int64_t nbytes = 0;
-  if (__builtin_mul_overflow(n, tsize, &nbytes) || nbytes > (std::int64_t{1} << 42))
+  l.tsize = scalar_type_size(l.type);
+  if (__builtin_mul_overflow(l.n, l.tsize, &l.nbytes) || l.nbytes > (std::int64_t{1} << 42))
     fail(h, "sizes", "the data would be larger than 4 TiB");
+  return l;
+}
 
-  Encoding enc = Encoding::Raw;
-  {
-    const std::string& e = need("encoding");
-    if (e == "raw") enc = Encoding::Raw;
-    else if (e == "gzip" || e == "gz") enc = Encoding::Gzip;
-    else if (e == "ascii" || e == "text" || e == "txt") enc = Encoding::Ascii;
-    else if (e == "hex") enc = Encoding::Hex;
-    else fail(h, "encoding", fmt::format("'{}' is not supported (raw, gzip, ascii, hex)", e));
-  }
+Encoding read_encoding(const Header& h) {
+  const std::string& e = need_field(h, "encoding");
+  if (e == "raw") return Encoding::Raw;
+  if (e == "gzip" || e == "gz") return Encoding::Gzip;
+  if (e == "ascii" || e == "text" || e == "txt") return Encoding::Ascii;
+  if (e == "hex") return Encoding::Hex;
+  fail(h, "encoding", fmt::format("'{}' is not supported (raw, gzip, ascii, hex)", e));
+}
+
+// A missing endian field on multi-byte data is an error for teem; we read it as little-endian,
+// the order of every machine that writes such files today.
+bool read_big_endian(const Header& h) {
   bool big = false;
-  if (const std::string* e = get("endian")) {
+  if (const std::string* e = get_field(h, "endian")) {
     if (*e == "big") big = true;
     else if (*e != "little") fail(h, "endian", fmt::format("'{}': expected little or big", *e));
   }
-  // A missing endian field on multi-byte data is an error for teem; we read it as little-endian,
-  // the order of every machine that writes such files today.
+  return big;
+}
 
-  // Geometry: space directions win over spacings; space origin over axis mins.
+// "space directions": sets the spacings; returns which axes run backwards. Axis-aligned only.
+std::array<bool, 3> read_space_directions(const Header& h, const Layout& l, const std::string& sd, Volume& vol) {
   std::array<bool, 3> flip{false, false, false};
-  if (const std::string* sd = get("space directions")) {
-    const auto vecs = parse_vectors(h, "space directions", *sd);
-    if (static_cast<std::int64_t>(vecs.size()) != dim)
-      fail(h, "space directions", fmt::format("{} entries for dimension {}", vecs.size(), dim));
-    if (dim == 4 && !vecs[0].empty()) fail(h, "space directions", "the non-spatial first axis must be 'none'");
-    for (std::size_t a = 0; a < 3; ++a) {
-      const auto& v = vecs[first + a];
-      if (v.size() != 3) fail(h, "space directions", fmt::format("axis {} needs a 3-vector, found {} components", a, v.size()));
-      for (std::size_t c = 0; c < 3; ++c)
-        if (c != a && v[c] != 0.0)
-          fail(h, "space directions",
-               fmt::format("\"{}\" is not axis-aligned (axis {} has a component along world axis {}); only diagonal "
-                           "directions are supported", *sd, a, c));
-      if (!(v[a] != 0.0) || !std::isfinite(v[a])) fail(h, "space directions", fmt::format("axis {} has zero or non-finite length", a));
-      vol.spacing[a] = std::abs(v[a]);
-      flip[a] = v[a] < 0;
-    }
-  } else if (const std::string* sp = get("spacings")) {
-    const auto toks = split_ws(*sp);
-    if (static_cast<std::int64_t>(toks.size()) != dim) fail(h, "spacings", fmt::format("{} values for dimension {}", toks.size(), dim));
-    for (std::size_t a = 0; a < 3; ++a) {
-      const double s = parse_double(h, "spacings", toks[first + a]);
-      if (std::isnan(s)) continue;  // unknown spacing: keep 1
-      if (!(s > 0) || !std::isfinite(s)) fail(h, "spacings", fmt::format("spacing {} on axis {} must be positive", s, a));
-      vol.spacing[a] = s;
-    }
+  const auto vecs = parse_vectors(h, "space directions", sd);
+  if (static_cast<std::int64_t>(vecs.size()) != l.dim)
+    fail(h, "space directions", fmt::format("{} entries for dimension {}", vecs.size(), l.dim));
+  if (l.dim == 4 && !vecs[0].empty()) fail(h, "space directions", "the non-spatial first axis must be 'none'");
+  for (std::size_t a = 0; a < 3; ++a) {
+    const auto& v = vecs[l.first + a];
+    if (v.size() != 3) fail(h, "space directions", fmt::format("axis {} needs a 3-vector, found {} components", a, v.size()));
+    for (std::size_t c = 0; c < 3; ++c)
+      if (c != a && v[c] != 0.0)
+        fail(h, "space directions",
+             fmt::format("\"{}\" is not axis-aligned (axis {} has a component along world axis {}); only diagonal "
+                         "directions are supported", sd, a, c));
+    if (!(v[a] != 0.0) || !std::isfinite(v[a])) fail(h, "space directions", fmt::format("axis {} has zero or non-finite length", a));
+    vol.spacing[a] = std::abs(v[a]);
+    flip[a] = v[a] < 0;
   }
-  if (const std::string* so = get("space origin")) {
+  return flip;
+}
+
+void read_spacings(const Header& h, const Layout& l, const std::string& sp, Volume& vol) {
+  const auto toks = split_ws(sp);
+  if (static_cast<std::int64_t>(toks.size()) != l.dim) fail(h, "spacings", fmt::format("{} values for dimension {}", toks.size(), l.dim));
+  for (std::size_t a = 0; a < 3; ++a) {
+    const double s = parse_double(h, "spacings", toks[l.first + a]);
+    if (std::isnan(s)) continue;  // unknown spacing: keep 1
+    if (!(s > 0) || !std::isfinite(s)) fail(h, "spacings", fmt::format("spacing {} on axis {} must be positive", s, a));
+    vol.spacing[a] = s;
+  }
+}
+
+// Geometry: space directions win over spacings; space origin over axis mins. Returns which axes
+// run backwards.
+std::array<bool, 3> read_geometry(const Header& h, const Layout& l, Volume& vol) {
+  std::array<bool, 3> flip{false, false, false};
+  if (const std::string* sd = get_field(h, "space directions")) {
+    flip = read_space_directions(h, l, *sd, vol);
+  } else if (const std::string* sp = get_field(h, "spacings")) {
+    read_spacings(h, l, *sp, vol);
+  }
+  if (const std::string* so = get_field(h, "space origin")) {
     const auto v = parse_vectors(h, "space origin", *so);
     if (v.size() != 1 || v[0].size() != 3) fail(h, "space origin", fmt::format("expected one 3-vector, found \"{}\"", *so));
     vol.origin = {v[0][0], v[0][1], v[0][2]};
-  } else if (const std::string* am = get("axis mins")) {
+  } else if (const std::string* am = get_field(h, "axis mins")) {
     const auto toks = split_ws(*am);
-    if (static_cast<std::int64_t>(toks.size()) == dim)
+    if (static_cast<std::int64_t>(toks.size()) == l.dim)
       for (std::size_t a = 0; a < 3; ++a) {
-        const double m = parse_double(h, "axis mins", toks[first + a]);
+        const double m = parse_double(h, "axis mins", toks[l.first + a]);
         if (std::isfinite(m)) vol.origin[a] = m;
       }
   }
+  return flip;
+}
 
-  std::int64_t line_skip = 0, byte_skip = 0;
-  if (const std::string* s = get("line skip")) {
-    line_skip = parse_int(h, "line skip", *s);
-    if (line_skip < 0) fail(h, "line skip", "must not be negative");
+void read_skips(const Header& h, StreamFormat& sf) {
+  if (const std::string* s = get_field(h, "line skip")) {
+    sf.line_skip = parse_int(h, "line skip", *s);
+    if (sf.line_skip < 0) fail(h, "line skip", "must not be negative");
   }
-  if (const std::string* s = get("byte skip")) {
-    byte_skip = parse_int(h, "byte skip", *s);
-    if (byte_skip < -1) fail(h, "byte skip", "must be -1 or non-negative");
-    if (byte_skip == -1 && enc != Encoding::Raw) fail(h, "byte skip", "-1 is only allowed with raw encoding");
+  if (const std::string* s = get_field(h, "byte skip")) {
+    sf.byte_skip = parse_int(h, "byte skip", *s);
+    if (sf.byte_skip < -1) fail(h, "byte skip", "must be -1 or non-negative");
+    if (sf.byte_skip == -1 && sf.enc != Encoding::Raw) fail(h, "byte skip", "-1 is only allowed with raw encoding");
   }
+}
 
-  // Data files.
+// The detached data files (none: the data is attached) and the values each holds.
+struct DataFiles {
   std::vector<std::filesystem::path> files;
+  std::int64_t per_file = 0;
+};
+
+DataFiles data_files(const Header& h, const std::filesystem::path& path, const Layout& l) {
+  DataFiles d;
+  std::vector<std::filesystem::path>& files = d.files;
+  const std::int64_t dim = l.dim;
   std::int64_t subdim = dim - 1;
   const std::filesystem::path dir = path.parent_path();
-  if (const std::string* df = get("data file")) {
+  if (const std::string* df = get_field(h, "data file")) {
     const auto toks = split_ws(*df);
     if (toks.empty()) fail(h, "data file", "empty");
     if (toks[0] == "LIST") {
@@ -440,64 +508,90 @@ Volume read_nrrd(const std::filesystem::path& path) {
       throw FormatError(fmt::format("{}: NRRD header has neither a 'data file' field nor attached data after a blank line",
                                     h.file));
   }
-  if (files.empty() && get("data file")) fail(h, "data file", "lists no files");
+  if (files.empty() && get_field(h, "data file")) fail(h, "data file", "lists no files");
   if (subdim < 1 || subdim > dim) fail(h, "data file", fmt::format("sub-dimension {} is out of range 1..{}", subdim, dim));
   // Each file holds the product of the first `subdim` axes' sizes.
-  std::int64_t per_file = n;
+  d.per_file = l.n;
   if (!files.empty()) {
-    per_file = 1;
-    for (std::int64_t a = 0; a < subdim; ++a) per_file *= parse_int(h, "sizes", size_toks[static_cast<std::size_t>(a)]);
-    if (per_file * static_cast<std::int64_t>(files.size()) != n)
+    d.per_file = 1;
+    for (std::int64_t a = 0; a < subdim; ++a) d.per_file *= parse_int(h, "sizes", l.size_toks[static_cast<std::size_t>(a)]);
+    if (d.per_file * static_cast<std::int64_t>(files.size()) != l.n)
       fail(h, "data file", fmt::format("{} files of {} values each do not make the {} values of the sizes", files.size(),
-                                       per_file, n));
+                                       d.per_file, l.n));
   }
+  return d;
+}
 
-  // Refuse sizes the data cannot hold before allocating for them (a wrong header must not ask for
-  // terabytes). The exact checks come while decoding.
-  {
-    std::uintmax_t avail = 0;
-    std::error_code ec;
-    if (files.empty()) {
-      const auto s = std::filesystem::file_size(path, ec);
-      if (!ec) avail = s - std::min<std::uintmax_t>(s, static_cast<std::uintmax_t>(h.data_offset));
-    } else {
-      for (const auto& fp : files) {
-        const auto s = std::filesystem::file_size(fp, ec);
-        if (ec) fail(h, "data file", fmt::format("cannot open data file {}", fp.string()));
-        avail += s;
-      }
-    }
-    const double limit = enc == Encoding::Gzip ? 1100.0 * static_cast<double>(avail) + 65536.0
-                         : enc == Encoding::Raw ? static_cast<double>(avail)
-                                                : static_cast<double>(avail) / 2.0 * static_cast<double>(tsize) + 16;
-    if (static_cast<double>(nbytes) > limit)
-      fail(h, "sizes", fmt::format("{} values of {} ({} bytes) cannot fit in {} bytes of {} data: truncated?", n,
-                                   scalar_type_name(*type), nbytes, avail, enc == Encoding::Gzip ? "gzip" : "file"));
-  }
-  vol.values = detail::make_scalar_array(*type, static_cast<std::size_t>(n));
-  std::uint8_t* dst = detail::scalar_bytes(vol.values);
-  const std::size_t file_bytes = static_cast<std::size_t>(per_file * tsize);
-  if (files.empty()) {
-    std::ifstream in(path, std::ios::binary);
-    decode_stream(h, h.file, in, h.data_offset, line_skip, byte_skip, enc, *type, dst, file_bytes, &vol.values, 0,
-                  static_cast<std::size_t>(per_file));
+// Refuses sizes the data cannot hold before allocating for them (a wrong header must not ask for
+// terabytes). The exact checks come while decoding.
+void check_room(const Header& h, const std::filesystem::path& path, const DataFiles& d, const Layout& l, Encoding enc) {
+  std::uintmax_t avail = 0;
+  std::error_code ec;
+  if (d.files.empty()) {
+    const auto s = std::filesystem::file_size(path, ec);
+    if (!ec) avail = s - std::min<std::uintmax_t>(s, static_cast<std::uintmax_t>(h.data_offset));
   } else {
-    for (std::size_t i = 0; i < files.size(); ++i) {
-      std::ifstream in(files[i], std::ios::binary);
-      if (!in) fail(h, "data file", fmt::format("cannot open data file {}", files[i].string()));
-      decode_stream(h, files[i].string(), in, 0, line_skip, byte_skip, enc, *type, dst + i * file_bytes, file_bytes,
-                    &vol.values, i * file_bytes, static_cast<std::size_t>(per_file));
+    for (const auto& fp : d.files) {
+      const auto s = std::filesystem::file_size(fp, ec);
+      if (ec) fail(h, "data file", fmt::format("cannot open data file {}", fp.string()));
+      avail += s;
     }
   }
-  if (enc != Encoding::Ascii) detail::to_native(vol.values, big);
+  const double limit = enc == Encoding::Gzip ? 1100.0 * static_cast<double>(avail) + 65536.0
+                       : enc == Encoding::Raw ? static_cast<double>(avail)
+                                              : static_cast<double>(avail) / 2.0 * static_cast<double>(l.tsize) + 16;
+  if (static_cast<double>(l.nbytes) > limit)
+    fail(h, "sizes", fmt::format("{} values of {} ({} bytes) cannot fit in {} bytes of {} data: truncated?", l.n,
+                                 scalar_type_name(l.type), l.nbytes, avail, enc == Encoding::Gzip ? "gzip" : "file"));
+}
+
+// Allocates vol.values and decodes the attached data or each data file into it.
+void read_values(const Header& h, const std::filesystem::path& path, const DataFiles& d, const Layout& l,
+                 const StreamFormat& sf, Volume& vol) {
+  vol.values = detail::make_scalar_array(l.type, static_cast<std::size_t>(l.n));
+  std::uint8_t* dst = detail::scalar_bytes(vol.values);
+  const std::size_t file_bytes = static_cast<std::size_t>(d.per_file * l.tsize);
+  if (d.files.empty()) {
+    std::ifstream in(path, std::ios::binary);
+    decode_stream(h, h.file, in, h.data_offset, sf, dst, file_bytes, &vol.values, 0, static_cast<std::size_t>(d.per_file));
+  } else {
+    for (std::size_t i = 0; i < d.files.size(); ++i) {
+      std::ifstream in(d.files[i], std::ios::binary);
+      if (!in) fail(h, "data file", fmt::format("cannot open data file {}", d.files[i].string()));
+      decode_stream(h, d.files[i].string(), in, 0, sf, dst + i * file_bytes, file_bytes, &vol.values, i * file_bytes,
+                    static_cast<std::size_t>(d.per_file));
+    }
+  }
+}
+
+// A negative direction walks the axis backwards: store it forwards from the far end.
+void apply_flips(Volume& vol, const std::array<bool, 3>& flip) {
   for (int a = 0; a < 3; ++a)
     if (flip[static_cast<std::size_t>(a)]) {
-      // A negative direction walks the axis backwards: store it forwards from the far end.
       vol.origin[static_cast<std::size_t>(a)] -= static_cast<double>(vol.dims[static_cast<std::size_t>(a)] - 1) *
                                                  vol.spacing[static_cast<std::size_t>(a)];
       std::visit([&](auto& v) { flip_axis(v, vol.dims, a); }, vol.values);
     }
-  if (const std::string* c = get("content")) vol.field_name = *c;
+}
+
+}  // namespace
+
+Volume read_nrrd(const std::filesystem::path& path) {
+  const Header h = read_header(path);
+  Volume vol;
+  const Layout l = read_layout(h, vol);
+  StreamFormat sf;
+  sf.type = l.type;
+  sf.enc = read_encoding(h);
+  const bool big = read_big_endian(h);
+  const std::array<bool, 3> flip = read_geometry(h, l, vol);
+  read_skips(h, sf);
+  const DataFiles d = data_files(h, path, l);
+  check_room(h, path, d, l, sf.enc);
+  read_values(h, path, d, l, sf, vol);
+  if (sf.enc != Encoding::Ascii) detail::to_native(vol.values, big);
+  apply_flips(vol, flip);
+  if (const std::string* c = get_field(h, "content")) vol.field_name = *c;
   return vol;
 }
 
