@@ -314,111 +314,113 @@ class ByteSource {
   bool is_raw_;
 };
 
-}  // namespace
+// What a <DataArray>'s attributes announce, with the prefix that names it in messages.
+struct ArrayHead {
+  std::string ctx;    // "<file>: <where> DataArray '<name>'"
+  std::string tname;  // the type attribute as written
+  ScalarType type = ScalarType::UInt8;
+  std::size_t tsize = 1;
+  std::size_t ncomp = 1;
+  bool known = false;  // expected_tuples >= 0: the value count is checked against it
+  std::int64_t expected_tuples = -1;
+  std::size_t expected_values = 0;
+};
 
-DataArray decode_data_array(const VtkXmlFile& f, const XmlNode& node, std::int64_t expected_tuples,
-                            std::string_view where) {
-  DataArray out;
+// Reads Name, type and NumberOfComponents into `out` and the returned head.
+ArrayHead read_array_head(const VtkXmlFile& f, const XmlNode& node, std::int64_t expected_tuples,
+                          std::string_view where, DataArray& out) {
+  ArrayHead a;
   out.name = attribute(node, "Name").value_or("");
-  const std::string ctx = fmt::format("{}: {} DataArray '{}'", f.file, where, out.name);
-  const std::string tname = attribute(node, "type").value_or("");
-  const auto type = vtk_type_from_name(tname);
+  a.ctx = fmt::format("{}: {} DataArray '{}'", f.file, where, out.name);
+  a.tname = attribute(node, "type").value_or("");
+  const auto type = vtk_type_from_name(a.tname);
   if (!type)
     throw FormatError(fmt::format("{}: type=\"{}\" is not a supported numeric type (Int8..UInt64, Float32, Float64)",
-                                  ctx, tname));
+                                  a.ctx, a.tname));
+  a.type = *type;
   if (attribute(node, "NumberOfComponents")) {
     const std::int64_t nc = int_attribute(f, node, "NumberOfComponents", fmt::format("{} DataArray '{}'", where, out.name));
     if (nc < 1 || nc > 1 << 20)
-      throw FormatError(fmt::format("{}: NumberOfComponents={} is not a positive count", ctx, nc));
+      throw FormatError(fmt::format("{}: NumberOfComponents={} is not a positive count", a.ctx, nc));
     out.components = static_cast<int>(nc);
   }
-  const std::string format = attribute(node, "format").value_or("");
-  const std::size_t tsize = static_cast<std::size_t>(scalar_type_size(*type));
-  const std::size_t ncomp = static_cast<std::size_t>(out.components);
-
-  std::size_t expected_values = 0;
-  const bool known = expected_tuples >= 0;
-  if (known) {
-    if (static_cast<std::uint64_t>(expected_tuples) > std::numeric_limits<std::size_t>::max() / ncomp / tsize)
-      throw FormatError(fmt::format("{}: {} tuples overflow", ctx, expected_tuples));
-    expected_values = static_cast<std::size_t>(expected_tuples) * ncomp;
+  a.tsize = static_cast<std::size_t>(scalar_type_size(a.type));
+  a.ncomp = static_cast<std::size_t>(out.components);
+  a.expected_tuples = expected_tuples;
+  a.known = expected_tuples >= 0;
+  if (a.known) {
+    if (static_cast<std::uint64_t>(expected_tuples) > std::numeric_limits<std::size_t>::max() / a.ncomp / a.tsize)
+      throw FormatError(fmt::format("{}: {} tuples overflow", a.ctx, expected_tuples));
+    a.expected_values = static_cast<std::size_t>(expected_tuples) * a.ncomp;
   }
+  return a;
+}
 
-  if (format == "ascii") {
-    const std::string& text = node.data();
-    std::size_t n = expected_values;
-    // Every value takes at least one character and a separator: refuse a count the text cannot
-    // hold before allocating for it.
-    if (!known || expected_values > text.size() / 2 + 1) {
-      // Count tokens first: one pass, no reallocation while parsing.
-      n = 0;
-      bool in_tok = false;
-      for (char c : text) {
-        const bool s = is_space(c);
-        if (!s && !in_tok) ++n;
-        in_tok = !s;
-      }
-      if (known)
-        throw FormatError(fmt::format("{}: ascii data ends after {} values, expected {}", ctx, n, expected_values));
-      if (n % ncomp != 0)
-        throw FormatError(fmt::format("{}: {} values is not a multiple of NumberOfComponents={}", ctx, n, ncomp));
+// The whitespace-separated token number `index` of `text`, cut to 40 characters; empty if the
+// text has fewer tokens.
+std::string ascii_token(const std::string& text, std::int64_t index) {
+  std::size_t p = 0;
+  std::int64_t idx = 0;
+  while (p < text.size()) {
+    while (p < text.size() && is_space(text[p])) ++p;
+    if (p >= text.size()) break;
+    const std::size_t b = p;
+    while (p < text.size() && !is_space(text[p])) ++p;
+    if (idx++ == index) return text.substr(b, std::min<std::size_t>(p - b, 40));
+  }
+  return {};
+}
+
+// format="ascii": the element's text (ascii values are already native).
+void decode_ascii_array(const ArrayHead& a, const std::string& text, DataArray& out) {
+  std::size_t n = a.expected_values;
+  // Every value takes at least one character and a separator: refuse a count the text cannot
+  // hold before allocating for it.
+  if (!a.known || a.expected_values > text.size() / 2 + 1) {
+    // Count tokens first: one pass, no reallocation while parsing.
+    n = 0;
+    bool in_tok = false;
+    for (char c : text) {
+      const bool s = is_space(c);
+      if (!s && !in_tok) ++n;
+      in_tok = !s;
     }
-    out.values = make_scalar_array(*type, n);
-    bool extra = false;
-    const std::int64_t bad = parse_ascii_values(text, out.values, extra);
-    if (bad >= 0) {
-      // Find the offending token for the message.
-      std::size_t p = 0;
-      std::int64_t idx = 0;
-      std::string tok;
-      while (p < text.size()) {
-        while (p < text.size() && is_space(text[p])) ++p;
-        if (p >= text.size()) break;
-        const std::size_t b = p;
-        while (p < text.size() && !is_space(text[p])) ++p;
-        if (idx++ == bad) {
-          tok = text.substr(b, std::min<std::size_t>(p - b, 40));
-          break;
-        }
-      }
-      if (tok.empty())
-        throw FormatError(fmt::format("{}: ascii data ends after {} values, expected {}", ctx, bad, n));
-      throw FormatError(fmt::format("{}: value {}: '{}' is not a valid {} number", ctx, bad, tok, tname));
-    }
-    if (extra) throw FormatError(fmt::format("{}: more than the expected {} ascii values", ctx, n));
-    return out;  // ascii values are already native
+    if (a.known)
+      throw FormatError(fmt::format("{}: ascii data ends after {} values, expected {}", a.ctx, n, a.expected_values));
+    if (n % a.ncomp != 0)
+      throw FormatError(fmt::format("{}: {} values is not a multiple of NumberOfComponents={}", a.ctx, n, a.ncomp));
   }
-
-  std::string_view text;
-  std::optional<ByteSource> src;
-  if (format == "binary") {
-    text = node.data();
-    src.emplace(Base64Reader(text));
-  } else if (format == "appended") {
-    if (f.appended == std::string::npos)
-      throw FormatError(fmt::format("{}: format=\"appended\" but the file has no AppendedData section", ctx));
-    const std::int64_t off = int_attribute(f, node, "offset", fmt::format("{} DataArray '{}'", where, out.name));
-    if (off < 0 || static_cast<std::uint64_t>(off) > f.content.size() - f.appended)
-      throw FormatError(fmt::format("{}: offset={} lies outside the appended data ({} bytes)", ctx, off,
-                                    f.content.size() - f.appended));
-    text = std::string_view(f.content).substr(f.appended + static_cast<std::size_t>(off));
-    if (f.appended_raw) src.emplace(text);
-    else src.emplace(Base64Reader(text));
-  } else {
-    throw FormatError(fmt::format("{}: format=\"{}\": expected ascii, binary or appended", ctx, format));
+  out.values = make_scalar_array(a.type, n);
+  bool extra = false;
+  const std::int64_t bad = parse_ascii_values(text, out.values, extra);
+  if (bad >= 0) {
+    // Find the offending token for the message.
+    const std::string tok = ascii_token(text, bad);
+    if (tok.empty()) throw FormatError(fmt::format("{}: ascii data ends after {} values, expected {}", a.ctx, bad, n));
+    throw FormatError(fmt::format("{}: value {}: '{}' is not a valid {} number", a.ctx, bad, tok, a.tname));
   }
+  if (extra) throw FormatError(fmt::format("{}: more than the expected {} ascii values", a.ctx, n));
+}
 
-  const std::size_t hsize = f.header64 ? 8 : 4;
-  auto read_header_word = [&](const char* what) -> std::uint64_t {
+// Header words and payload of a binary or appended array, with short data and bad base64 turned
+// into messages naming the array.
+class BinaryArrayReader {
+ public:
+  BinaryArrayReader(const VtkXmlFile& f, const ArrayHead& a, ByteSource src, std::size_t text_size)
+      : a_(a), src_(src), text_size_(text_size), hsize_(f.header64 ? 8 : 4), big_endian_(f.big_endian) {}
+
+  [[nodiscard]] std::size_t hsize() const { return hsize_; }
+  [[nodiscard]] std::size_t max_remaining() const { return src_.max_remaining(text_size_); }
+
+  std::uint64_t header_word(const char* what) {
     std::uint8_t b[8];
     try {
-      if (!src->read(b, hsize))
-        throw FormatError(fmt::format("{}: data ends inside the {} header", ctx, what));
+      if (!src_.read(b, hsize_)) throw FormatError(fmt::format("{}: data ends inside the {} header", a_.ctx, what));
     } catch (const std::invalid_argument& e) {
-      throw FormatError(fmt::format("{}: bad base64 in the {} header: {}", ctx, what, e.what()));
+      throw FormatError(fmt::format("{}: bad base64 in the {} header: {}", a_.ctx, what, e.what()));
     }
-    if (f.big_endian != (std::endian::native == std::endian::big)) std::reverse(b, b + hsize);
-    if (hsize == 8) {
+    if (big_endian_ != (std::endian::native == std::endian::big)) std::reverse(b, b + hsize_);
+    if (hsize_ == 8) {
       std::uint64_t v;
       std::memcpy(&v, b, 8);
       return v;
@@ -426,71 +428,127 @@ DataArray decode_data_array(const VtkXmlFile& f, const XmlNode& node, std::int64
     std::uint32_t v;
     std::memcpy(&v, b, 4);
     return v;
-  };
-  auto read_payload = [&](void* dst, std::size_t n, const char* what) {
-    try {
-      if (!src->read(dst, n))
-        throw FormatError(fmt::format("{}: data ends early: {} of {} bytes expected are missing", ctx, what, n));
-    } catch (const std::invalid_argument& e) {
-      throw FormatError(fmt::format("{}: bad base64 data: {}", ctx, e.what()));
-    }
-  };
-  auto check_total = [&](std::uint64_t nbytes) -> std::size_t {
-    if (nbytes % tsize != 0)
-      throw FormatError(fmt::format("{}: {} bytes is not a whole number of {} values", ctx, nbytes, tname));
-    const std::uint64_t nvals = nbytes / tsize;
-    if (known && nvals != expected_values)
-      throw FormatError(fmt::format("{}: holds {} values, expected {} ({} tuples x {} components)", ctx, nvals,
-                                    expected_values, expected_tuples, ncomp));
-    if (!known && nvals % ncomp != 0)
-      throw FormatError(fmt::format("{}: {} values is not a multiple of NumberOfComponents={}", ctx, nvals, ncomp));
-    return static_cast<std::size_t>(nvals);
-  };
+  }
 
+  void payload(void* dst, std::size_t n, const char* what) {
+    try {
+      if (!src_.read(dst, n))
+        throw FormatError(fmt::format("{}: data ends early: {} of {} bytes expected are missing", a_.ctx, what, n));
+    } catch (const std::invalid_argument& e) {
+      throw FormatError(fmt::format("{}: bad base64 data: {}", a_.ctx, e.what()));
+    }
+  }
+
+  /// The value count of `nbytes` decoded bytes, checked against the head.
+  [[nodiscard]] std::size_t check_total(std::uint64_t nbytes) const {
+    if (nbytes % a_.tsize != 0)
+      throw FormatError(fmt::format("{}: {} bytes is not a whole number of {} values", a_.ctx, nbytes, a_.tname));
+    const std::uint64_t nvals = nbytes / a_.tsize;
+    if (a_.known && nvals != a_.expected_values)
+      throw FormatError(fmt::format("{}: holds {} values, expected {} ({} tuples x {} components)", a_.ctx, nvals,
+                                    a_.expected_values, a_.expected_tuples, a_.ncomp));
+    if (!a_.known && nvals % a_.ncomp != 0)
+      throw FormatError(fmt::format("{}: {} values is not a multiple of NumberOfComponents={}", a_.ctx, nvals, a_.ncomp));
+    return static_cast<std::size_t>(nvals);
+  }
+
+ private:
+  const ArrayHead& a_;
+  ByteSource src_;
+  std::size_t text_size_;
+  std::size_t hsize_;
+  bool big_endian_;
+};
+
+// format="binary" (base64 text) or "appended" (raw or base64 after <AppendedData>): the byte
+// stream of the array's header words and data.
+BinaryArrayReader open_binary_array(const VtkXmlFile& f, const XmlNode& node, const ArrayHead& a,
+                                    const std::string& format, std::string_view where, const std::string& name) {
+  if (format == "binary") {
+    const std::string_view text = node.data();
+    return BinaryArrayReader(f, a, ByteSource(Base64Reader(text)), text.size());
+  }
+  if (format == "appended") {
+    if (f.appended == std::string::npos)
+      throw FormatError(fmt::format("{}: format=\"appended\" but the file has no AppendedData section", a.ctx));
+    const std::int64_t off = int_attribute(f, node, "offset", fmt::format("{} DataArray '{}'", where, name));
+    if (off < 0 || static_cast<std::uint64_t>(off) > f.content.size() - f.appended)
+      throw FormatError(fmt::format("{}: offset={} lies outside the appended data ({} bytes)", a.ctx, off,
+                                    f.content.size() - f.appended));
+    const std::string_view text = std::string_view(f.content).substr(f.appended + static_cast<std::size_t>(off));
+    return BinaryArrayReader(f, a, f.appended_raw ? ByteSource(text) : ByteSource(Base64Reader(text)), text.size());
+  }
+  throw FormatError(fmt::format("{}: format=\"{}\": expected ascii, binary or appended", a.ctx, format));
+}
+
+// Uncompressed: one size word, then the values.
+void decode_uncompressed(BinaryArrayReader& rd, const ArrayHead& a, DataArray& out) {
+  const std::uint64_t nbytes = rd.header_word("size");
+  if (nbytes > rd.max_remaining())
+    throw FormatError(fmt::format("{}: header announces {} bytes but the data is shorter", a.ctx, nbytes));
+  const std::size_t n = rd.check_total(nbytes);
+  out.values = make_scalar_array(a.type, n);
+  rd.payload(scalar_bytes(out.values), static_cast<std::size_t>(nbytes), "array");
+}
+
+// vtkZLibDataCompressor: block count, block size, last block size, each compressed size, then
+// the compressed blocks.
+void decode_zlib(BinaryArrayReader& rd, const ArrayHead& a, DataArray& out) {
+  const std::string& ctx = a.ctx;
+  const std::uint64_t nblocks = rd.header_word("compression");
+  const std::uint64_t block = rd.header_word("compression");
+  const std::uint64_t last = rd.header_word("compression");
+  if (nblocks > rd.max_remaining() / rd.hsize())
+    throw FormatError(fmt::format("{}: compression header announces {} blocks, more than the data holds", ctx, nblocks));
+  std::vector<std::uint64_t> csize(static_cast<std::size_t>(nblocks));
+  std::uint64_t csum = 0;
+  for (auto& c : csize) {
+    c = rd.header_word("compression");
+    csum += c;
+    if (c > rd.max_remaining())
+      throw FormatError(fmt::format("{}: compressed block of {} bytes is longer than the data", ctx, c));
+  }
+  // A partial last block has size `last`; 0 means the last block is full.
+  const std::uint64_t last_size = (last == 0 || nblocks == 0) ? block : last;
+  if (last_size > block && nblocks > 1)
+    throw FormatError(fmt::format("{}: last block size {} exceeds block size {}", ctx, last, block));
+  const std::uint64_t total = nblocks == 0 ? 0 : block * (nblocks - 1) + last_size;
+  if (nblocks > 0 && (block == 0 || total / nblocks > block + 1 || total > csum * 1100 + 4096))
+    throw FormatError(fmt::format("{}: implausible compression header ({} blocks of {} bytes, last {})", ctx, nblocks,
+                                  block, last));
+  const std::size_t n = rd.check_total(total);
+  out.values = make_scalar_array(a.type, n);
+  std::uint8_t* dst = scalar_bytes(out.values);
+  std::vector<std::uint8_t> cbuf;
+  for (std::size_t b = 0; b < csize.size(); ++b) {
+    cbuf.resize(static_cast<std::size_t>(csize[b]));
+    rd.payload(cbuf.data(), cbuf.size(), "compressed block");
+    const std::uint64_t want = (b + 1 == csize.size()) ? last_size : block;
+    uLongf got = static_cast<uLongf>(want);
+    const int rc = ::uncompress(dst, &got, cbuf.data(), static_cast<uLong>(cbuf.size()));
+    if (rc != Z_OK || got != want)
+      throw FormatError(fmt::format("{}: zlib block {} of {} does not decompress to {} bytes ({})", ctx, b,
+                                    csize.size(), want, rc == Z_OK ? "wrong size" : zError(rc)));
+    dst += want;
+  }
+}
+
+}  // namespace
+
+DataArray decode_data_array(const VtkXmlFile& f, const XmlNode& node, std::int64_t expected_tuples,
+                            std::string_view where) {
+  DataArray out;
+  const ArrayHead a = read_array_head(f, node, expected_tuples, where, out);
+  const std::string format = attribute(node, "format").value_or("");
+  if (format == "ascii") {
+    decode_ascii_array(a, node.data(), out);
+    return out;  // ascii values are already native
+  }
+  BinaryArrayReader rd = open_binary_array(f, node, a, format, where, out.name);
   if (!f.zlib) {
-    const std::uint64_t nbytes = read_header_word("size");
-    if (nbytes > src->max_remaining(text.size()))
-      throw FormatError(fmt::format("{}: header announces {} bytes but the data is shorter", ctx, nbytes));
-    const std::size_t n = check_total(nbytes);
-    out.values = make_scalar_array(*type, n);
-    read_payload(scalar_bytes(out.values), static_cast<std::size_t>(nbytes), "array");
+    decode_uncompressed(rd, a, out);
   } else {
-    const std::uint64_t nblocks = read_header_word("compression");
-    const std::uint64_t block = read_header_word("compression");
-    const std::uint64_t last = read_header_word("compression");
-    if (nblocks > src->max_remaining(text.size()) / hsize)
-      throw FormatError(fmt::format("{}: compression header announces {} blocks, more than the data holds", ctx, nblocks));
-    std::vector<std::uint64_t> csize(static_cast<std::size_t>(nblocks));
-    std::uint64_t csum = 0;
-    for (auto& c : csize) {
-      c = read_header_word("compression");
-      csum += c;
-      if (c > src->max_remaining(text.size()))
-        throw FormatError(fmt::format("{}: compressed block of {} bytes is longer than the data", ctx, c));
-    }
-    // A partial last block has size `last`; 0 means the last block is full.
-    const std::uint64_t last_size = (last == 0 || nblocks == 0) ? block : last;
-    if (last_size > block && nblocks > 1)
-      throw FormatError(fmt::format("{}: last block size {} exceeds block size {}", ctx, last, block));
-    const std::uint64_t total = nblocks == 0 ? 0 : block * (nblocks - 1) + last_size;
-    if (nblocks > 0 && (block == 0 || total / nblocks > block + 1 || total > csum * 1100 + 4096))
-      throw FormatError(fmt::format("{}: implausible compression header ({} blocks of {} bytes, last {})", ctx, nblocks,
-                                    block, last));
-    const std::size_t n = check_total(total);
-    out.values = make_scalar_array(*type, n);
-    std::uint8_t* dst = scalar_bytes(out.values);
-    std::vector<std::uint8_t> cbuf;
-    for (std::size_t b = 0; b < csize.size(); ++b) {
-      cbuf.resize(static_cast<std::size_t>(csize[b]));
-      read_payload(cbuf.data(), cbuf.size(), "compressed block");
-      const std::uint64_t want = (b + 1 == csize.size()) ? last_size : block;
-      uLongf got = static_cast<uLongf>(want);
-      const int rc = ::uncompress(dst, &got, cbuf.data(), static_cast<uLong>(cbuf.size()));
-      if (rc != Z_OK || got != want)
-        throw FormatError(fmt::format("{}: zlib block {} of {} does not decompress to {} bytes ({})", ctx, b,
-                                      csize.size(), want, rc == Z_OK ? "wrong size" : zError(rc)));
-      dst += want;
-    }
+    decode_zlib(rd, a, out);
   }
   to_native(out.values, f.big_endian);
   return out;
