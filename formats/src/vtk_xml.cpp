@@ -265,6 +265,220 @@ void polyhedra_to_face_stream(const detail::VtkXmlFile& f, const XmlNode& cn, co
   }
 }
 
+// The <Cells> arrays of one piece, the polyhedron faces in the classic per-cell stream layout.
+struct VtuCellArrays {
+  std::vector<std::int64_t> types;
+  std::vector<std::int64_t> offs;  // end offsets, one per cell
+  std::vector<std::int64_t> conn;
+  std::vector<std::int64_t> faces;
+  std::vector<std::int64_t> faceoffs;
+};
+
+VtuCellArrays read_cell_arrays(const detail::VtkXmlFile& f, const XmlNode& cn, const std::string& where,
+                               std::int64_t nc) {
+  VtuCellArrays ca;
+  ca.types = int_array(f, cn, "types", nc, where);
+  ca.offs = int_array(f, cn, "offsets", -1, where);
+  ca.conn = int_array(f, cn, "connectivity", -1, where);
+  // VTK XML stores end offsets; accept also a leading 0 (ncells+1 entries).
+  if (ca.offs.size() == static_cast<std::size_t>(nc) + 1 && !ca.offs.empty() && ca.offs[0] == 0)
+    ca.offs.erase(ca.offs.begin());
+  if (ca.offs.size() != static_cast<std::size_t>(nc))
+    throw FormatError(fmt::format("{}: {} Cells DataArray 'offsets': {} entries, expected NumberOfCells={}", f.file,
+                                  where, ca.offs.size(), nc));
+  ca.faces = int_array(f, cn, "faces", -1, where, false);
+  ca.faceoffs = int_array(f, cn, "faceoffsets", -1, where, false);
+  if (ca.faces.empty() && detail::find_data_array(cn, "polyhedron_offsets"))
+    polyhedra_to_face_stream(f, cn, where, ca.types, ca.faces, ca.faceoffs);
+  if (!ca.faceoffs.empty() && ca.faceoffs.size() != static_cast<std::size_t>(nc))
+    throw FormatError(fmt::format("{}: {} Cells DataArray 'faceoffsets': {} entries, expected NumberOfCells={}",
+                                  f.file, where, ca.faceoffs.size(), nc));
+  return ca;
+}
+
+// Reads the pieces of an UnstructuredGrid one after the other into one grid (point ids of later
+// pieces shifted past the earlier pieces' points).
+class VtuReader {
+ public:
+  explicit VtuReader(const detail::VtkXmlFile& f) : f_(f) { g_.offsets.push_back(0); }
+
+  void piece(const XmlNode& piece, std::size_t p) {
+    p_ = p;
+    where_ = fmt::format("Piece {}", p);
+    np_ = detail::int_attribute(f_, piece, "NumberOfPoints", where_);
+    nc_ = detail::int_attribute(f_, piece, "NumberOfCells", where_);
+    if (np_ < 0 || nc_ < 0)
+      throw FormatError(fmt::format("{}: {}: NumberOfPoints/NumberOfCells must not be negative", f_.file, where_));
+    base_ = static_cast<std::int64_t>(g_.points.size());
+    read_points(piece);
+    read_cells(piece);
+    read_point_data(piece);
+    if (p == 0)
+      if (const XmlNode* cd = detail::child(piece, "CellData"))
+        for (const auto& [k, v] : *cd)
+          if (k == "DataArray") g_.other_arrays.push_back(detail::attribute(v, "Name").value_or(""));
+  }
+
+  UnstructuredGrid take() { return std::move(g_); }
+
+ private:
+  void read_points(const XmlNode& piece) {
+    const XmlNode* pts = detail::child(piece, "Points");
+    const XmlNode* parr = pts ? detail::child(*pts, "DataArray") : nullptr;
+    if (np_ > 0 && !parr) throw FormatError(fmt::format("{}: {}: <Points> DataArray is missing", f_.file, where_));
+    if (!parr) return;
+    detail::DataArray da = detail::decode_data_array(f_, *parr, np_, where_ + " Points");
+    if (da.components != 3)
+      throw FormatError(fmt::format("{}: {} Points DataArray '{}': NumberOfComponents={}, expected 3", f_.file, where_,
+                                    da.name, da.components));
+    const std::vector<double> xyz = detail::to_doubles(da.values);
+    g_.points.reserve(g_.points.size() + static_cast<std::size_t>(np_));
+    for (std::size_t i = 0; i + 2 < xyz.size(); i += 3) g_.points.push_back({xyz[i], xyz[i + 1], xyz[i + 2]});
+  }
+
+  void read_cells(const XmlNode& piece) {
+    const XmlNode* cn = detail::child(piece, "Cells");
+    if (nc_ > 0 && !cn) throw FormatError(fmt::format("{}: {}: <Cells> is missing", f_.file, where_));
+    if (!cn) return;
+    const VtuCellArrays ca = read_cell_arrays(f_, *cn, where_, nc_);
+    std::int64_t begin = 0;
+    std::int64_t face_pos = 0;  // start of the next polyhedron's face stream
+    for (std::size_t c = 0; c < static_cast<std::size_t>(nc_); ++c) {
+      const std::int64_t end = ca.offs[c];
+      if (end < begin || end > static_cast<std::int64_t>(ca.conn.size()))
+        throw FormatError(fmt::format(
+            "{}: {} Cells DataArray 'offsets': entry {} = {} is {} (previous {}, connectivity has {} ids)", f_.file,
+            where_, c, end, end < begin ? "decreasing" : "beyond the connectivity", begin, ca.conn.size()));
+      add_cell(ca, c, begin, end, face_pos);
+      begin = end;
+    }
+    if (begin != static_cast<std::int64_t>(ca.conn.size()))
+      throw FormatError(fmt::format("{}: {} Cells DataArray 'connectivity': {} ids, but 'offsets' ends at {}", f_.file,
+                                    where_, ca.conn.size(), begin));
+  }
+
+  // Cell c, its point ids in conn[begin, end): checked, converted and appended.
+  void add_cell(const VtuCellArrays& ca, std::size_t c, std::int64_t begin, std::int64_t end, std::int64_t& face_pos) {
+    const std::vector<std::int64_t>& conn = ca.conn;
+    const std::int64_t t = ca.types[c];
+    if (t < 0 || t > 255)
+      throw FormatError(fmt::format("{}: {} Cells DataArray 'types': entry {} = {} is not a VTK cell type", f_.file,
+                                    where_, c, t));
+    const std::int64_t npts = end - begin;
+    const CellMap m = cell_map(static_cast<int>(t));
+    const bool variable = t == cells::kVtkPolyVertex || t == cells::kVtkPolyLine || t == cells::kVtkTriangleStrip ||
+                          t == cells::kVtkPolygon || t == cells::kVtkPolyhedron || (t >= 68 && t <= 81);
+    if (m.min_points >= 0 && (variable ? npts < m.min_points : npts != m.min_points))
+      throw FormatError(fmt::format("{}: {} Cells: cell {} of VTK type {} has {} points, expected {}{}", f_.file, where_,
+                                    c, t, npts, variable ? "at least " : "", m.min_points));
+    for (std::int64_t q = begin; q < end; ++q)
+      if (conn[static_cast<std::size_t>(q)] < 0 || conn[static_cast<std::size_t>(q)] >= np_)
+        throw FormatError(fmt::format(
+            "{}: {} Cells DataArray 'connectivity': id {} of cell {} is out of range [0, NumberOfPoints={})", f_.file,
+            where_, conn[static_cast<std::size_t>(q)], c, np_));
+    const std::int64_t keep = m.keep >= 0 ? m.keep : npts;
+    const std::size_t gc = g_.cell_types.size();
+    if (is_vtk_hex_order(static_cast<int>(t))) {
+      for (int i = 0; i < 8; ++i)
+        g_.connectivity.push_back(base_ + conn[static_cast<std::size_t>(begin + cells::kHexFromVtk[static_cast<std::size_t>(i)])]);
+    } else {
+      for (std::int64_t q = begin; q < begin + keep; ++q) g_.connectivity.push_back(base_ + conn[static_cast<std::size_t>(q)]);
+    }
+    g_.cell_types.push_back(m.to);
+    g_.offsets.push_back(static_cast<std::int64_t>(g_.connectivity.size()));
+    if (t == cells::kVtkPolyhedron) {
+      add_polyhedron(ca, c, gc, face_pos);
+    } else if (has_poly_) {
+      g_.face_offsets.push_back(-1);
+    }
+  }
+
+  // Polyhedron cell c (grid cell gc): its face stream faces[face_pos, faceoffs[c]) checked and
+  // appended; face_pos moves past it.
+  void add_polyhedron(const VtuCellArrays& ca, std::size_t c, std::size_t gc, std::int64_t& face_pos) {
+    const std::vector<std::int64_t>& faces = ca.faces;
+    if (faces.empty() || ca.faceoffs.empty())
+      throw FormatError(fmt::format(
+          "{}: {} Cells: cell {} is a polyhedron but DataArray 'faces' or 'faceoffsets' is missing", f_.file, where_, c));
+    if (!has_poly_) {
+      g_.face_offsets.assign(gc, -1);
+      has_poly_ = true;
+    }
+    const std::int64_t fend = ca.faceoffs[c];
+    const std::string fw = fmt::format("{}: {} Cells DataArray 'faces': polyhedron cell {}", f_.file, where_, c);
+    if (fend <= face_pos || fend > static_cast<std::int64_t>(faces.size()))
+      throw FormatError(fmt::format("{}: {} Cells DataArray 'faceoffsets': entry {} = {} is out of order or beyond "
+                                    "'faces' ({} entries)", f_.file, where_, c, fend, faces.size()));
+    g_.face_offsets.push_back(static_cast<std::int64_t>(g_.faces.size()));
+    std::int64_t q = face_pos;
+    const std::int64_t nf = faces[static_cast<std::size_t>(q++)];
+    if (nf < 4) throw FormatError(fmt::format("{}: {} faces, expected at least 4", fw, nf));
+    g_.faces.push_back(nf);
+    for (std::int64_t k = 0; k < nf; ++k) {
+      if (q >= fend) throw FormatError(fmt::format("{}: face stream ends inside face {}", fw, k));
+      const std::int64_t fn = faces[static_cast<std::size_t>(q++)];
+      if (fn < 3 || q + fn > fend)
+        throw FormatError(fmt::format("{}: face {} has {} points (at least 3, within the stream)", fw, k, fn));
+      g_.faces.push_back(fn);
+      for (std::int64_t i = 0; i < fn; ++i) {
+        const std::int64_t id = faces[static_cast<std::size_t>(q++)];
+        if (id < 0 || id >= np_)
+          throw FormatError(fmt::format("{}: face {}: point id {} is out of range [0, {})", fw, k, id, np_));
+        g_.faces.push_back(base_ + id);
+      }
+    }
+    if (q != fend)
+      throw FormatError(fmt::format("{}: face stream has {} entries, 'faceoffsets' says {}", fw, q - face_pos,
+                                    fend - face_pos));
+    face_pos = fend;
+  }
+
+  // Point data: every numeric array becomes a field; later pieces must repeat piece 0's arrays.
+  void read_point_data(const XmlNode& piece) {
+    const XmlNode* pd = detail::child(piece, "PointData");
+    if (!pd) {
+      if (p_ > 0 && !g_.point_fields.empty())
+        throw FormatError(fmt::format("{}: {}: PointData is missing (piece 0 has point arrays)", f_.file, where_));
+      return;
+    }
+    std::size_t fi = 0;
+    for (const auto& [k, v] : *pd) {
+      if (k != "DataArray") continue;
+      const std::string name = detail::attribute(v, "Name").value_or("");
+      if (!detail::vtk_type_from_name(detail::attribute(v, "type").value_or(""))) {
+        if (p_ == 0) g_.other_arrays.push_back(name);
+        continue;
+      }
+      detail::DataArray da = detail::decode_data_array(f_, v, np_, where_ + " PointData");
+      std::vector<double> vals = detail::to_doubles(da.values);
+      if (p_ == 0) {
+        g_.point_fields.push_back(PointField{name, da.components, std::move(vals)});
+      } else {
+        if (fi >= g_.point_fields.size() || g_.point_fields[fi].name != name ||
+            g_.point_fields[fi].components != da.components)
+          throw FormatError(fmt::format("{}: {} PointData: array '{}' does not match piece 0's arrays", f_.file, where_,
+                                        name));
+        auto& dst = g_.point_fields[fi].values;
+        dst.insert(dst.end(), vals.begin(), vals.end());
+      }
+      ++fi;
+    }
+    if (p_ > 0 && fi != g_.point_fields.size())
+      throw FormatError(fmt::format("{}: {} PointData has {} numeric arrays, piece 0 has {}", f_.file, where_, fi,
+                                    g_.point_fields.size()));
+  }
+
+  const detail::VtkXmlFile& f_;
+  UnstructuredGrid g_;
+  bool has_poly_ = false;
+  // The piece being read.
+  std::size_t p_ = 0;
+  std::string where_;
+  std::int64_t np_ = 0;
+  std::int64_t nc_ = 0;
+  std::int64_t base_ = 0;  // its first point's id in the grid
+};
+
 }  // namespace
 
 UnstructuredGrid read_vtu(const std::filesystem::path& path) {
@@ -273,168 +487,9 @@ UnstructuredGrid read_vtu(const std::filesystem::path& path) {
   if (!ugn) throw FormatError(fmt::format("{}: no <UnstructuredGrid> element", f.file));
   const auto pieces = detail::children(*ugn, "Piece");
   if (pieces.empty()) throw FormatError(fmt::format("{}: UnstructuredGrid has no <Piece>", f.file));
-
-  UnstructuredGrid g;
-  g.offsets.push_back(0);
-  bool has_poly = false;
-  for (std::size_t p = 0; p < pieces.size(); ++p) {
-    const XmlNode& piece = *pieces[p];
-    const std::string where = fmt::format("Piece {}", p);
-    const std::int64_t np = detail::int_attribute(f, piece, "NumberOfPoints", where);
-    const std::int64_t nc = detail::int_attribute(f, piece, "NumberOfCells", where);
-    if (np < 0 || nc < 0)
-      throw FormatError(fmt::format("{}: {}: NumberOfPoints/NumberOfCells must not be negative", f.file, where));
-    const auto base = static_cast<std::int64_t>(g.points.size());
-
-    // Points
-    const XmlNode* pts = detail::child(piece, "Points");
-    const XmlNode* parr = pts ? detail::child(*pts, "DataArray") : nullptr;
-    if (np > 0 && !parr) throw FormatError(fmt::format("{}: {}: <Points> DataArray is missing", f.file, where));
-    if (parr) {
-      detail::DataArray da = detail::decode_data_array(f, *parr, np, where + " Points");
-      if (da.components != 3)
-        throw FormatError(fmt::format("{}: {} Points DataArray '{}': NumberOfComponents={}, expected 3", f.file, where,
-                                      da.name, da.components));
-      const std::vector<double> xyz = detail::to_doubles(da.values);
-      g.points.reserve(g.points.size() + static_cast<std::size_t>(np));
-      for (std::size_t i = 0; i + 2 < xyz.size(); i += 3) g.points.push_back({xyz[i], xyz[i + 1], xyz[i + 2]});
-    }
-
-    // Cells
-    const XmlNode* cn = detail::child(piece, "Cells");
-    if (nc > 0 && !cn) throw FormatError(fmt::format("{}: {}: <Cells> is missing", f.file, where));
-    if (cn) {
-      const auto types = int_array(f, *cn, "types", nc, where);
-      auto offs = int_array(f, *cn, "offsets", -1, where);
-      const auto conn = int_array(f, *cn, "connectivity", -1, where);
-      // VTK XML stores end offsets; accept also a leading 0 (ncells+1 entries).
-      if (offs.size() == static_cast<std::size_t>(nc) + 1 && !offs.empty() && offs[0] == 0) offs.erase(offs.begin());
-      if (offs.size() != static_cast<std::size_t>(nc))
-        throw FormatError(fmt::format("{}: {} Cells DataArray 'offsets': {} entries, expected NumberOfCells={}", f.file,
-                                      where, offs.size(), nc));
-      auto faces = int_array(f, *cn, "faces", -1, where, false);
-      auto faceoffs = int_array(f, *cn, "faceoffsets", -1, where, false);
-      if (faces.empty() && detail::find_data_array(*cn, "polyhedron_offsets"))
-        polyhedra_to_face_stream(f, *cn, where, types, faces, faceoffs);
-      if (!faceoffs.empty() && faceoffs.size() != static_cast<std::size_t>(nc))
-        throw FormatError(fmt::format("{}: {} Cells DataArray 'faceoffsets': {} entries, expected NumberOfCells={}",
-                                      f.file, where, faceoffs.size(), nc));
-      std::int64_t begin = 0;
-      std::int64_t face_pos = 0;  // start of the next polyhedron's face stream
-      for (std::size_t c = 0; c < static_cast<std::size_t>(nc); ++c) {
-        const std::int64_t end = offs[c];
-        if (end < begin || end > static_cast<std::int64_t>(conn.size()))
-          throw FormatError(fmt::format(
-              "{}: {} Cells DataArray 'offsets': entry {} = {} is {} (previous {}, connectivity has {} ids)", f.file,
-              where, c, end, end < begin ? "decreasing" : "beyond the connectivity", begin, conn.size()));
-        const std::int64_t t = types[c];
-        if (t < 0 || t > 255)
-          throw FormatError(fmt::format("{}: {} Cells DataArray 'types': entry {} = {} is not a VTK cell type", f.file,
-                                        where, c, t));
-        const std::int64_t npts = end - begin;
-        const CellMap m = cell_map(static_cast<int>(t));
-        const bool variable = t == cells::kVtkPolyVertex || t == cells::kVtkPolyLine || t == cells::kVtkTriangleStrip ||
-                              t == cells::kVtkPolygon || t == cells::kVtkPolyhedron || (t >= 68 && t <= 81);
-        if (m.min_points >= 0 && (variable ? npts < m.min_points : npts != m.min_points))
-          throw FormatError(fmt::format("{}: {} Cells: cell {} of VTK type {} has {} points, expected {}{}", f.file, where,
-                                        c, t, npts, variable ? "at least " : "", m.min_points));
-        for (std::int64_t q = begin; q < end; ++q)
-          if (conn[static_cast<std::size_t>(q)] < 0 || conn[static_cast<std::size_t>(q)] >= np)
-            throw FormatError(fmt::format(
-                "{}: {} Cells DataArray 'connectivity': id {} of cell {} is out of range [0, NumberOfPoints={})", f.file,
-                where, conn[static_cast<std::size_t>(q)], c, np));
-        const std::int64_t keep = m.keep >= 0 ? m.keep : npts;
-        const std::size_t gc = g.cell_types.size();
-        if (is_vtk_hex_order(static_cast<int>(t))) {
-          for (int i = 0; i < 8; ++i)
-            g.connectivity.push_back(base + conn[static_cast<std::size_t>(begin + cells::kHexFromVtk[static_cast<std::size_t>(i)])]);
-        } else {
-          for (std::int64_t q = begin; q < begin + keep; ++q) g.connectivity.push_back(base + conn[static_cast<std::size_t>(q)]);
-        }
-        g.cell_types.push_back(m.to);
-        g.offsets.push_back(static_cast<std::int64_t>(g.connectivity.size()));
-
-        if (t == cells::kVtkPolyhedron) {
-          if (faces.empty() || faceoffs.empty())
-            throw FormatError(fmt::format(
-                "{}: {} Cells: cell {} is a polyhedron but DataArray 'faces' or 'faceoffsets' is missing", f.file, where, c));
-          if (!has_poly) {
-            g.face_offsets.assign(gc, -1);
-            has_poly = true;
-          }
-          const std::int64_t fend = faceoffs[c];
-          const std::string fw = fmt::format("{}: {} Cells DataArray 'faces': polyhedron cell {}", f.file, where, c);
-          if (fend <= face_pos || fend > static_cast<std::int64_t>(faces.size()))
-            throw FormatError(fmt::format("{}: {} Cells DataArray 'faceoffsets': entry {} = {} is out of order or beyond "
-                                          "'faces' ({} entries)", f.file, where, c, fend, faces.size()));
-          g.face_offsets.push_back(static_cast<std::int64_t>(g.faces.size()));
-          std::int64_t q = face_pos;
-          const std::int64_t nf = faces[static_cast<std::size_t>(q++)];
-          if (nf < 4) throw FormatError(fmt::format("{}: {} faces, expected at least 4", fw, nf));
-          g.faces.push_back(nf);
-          for (std::int64_t k = 0; k < nf; ++k) {
-            if (q >= fend) throw FormatError(fmt::format("{}: face stream ends inside face {}", fw, k));
-            const std::int64_t fn = faces[static_cast<std::size_t>(q++)];
-            if (fn < 3 || q + fn > fend)
-              throw FormatError(fmt::format("{}: face {} has {} points (at least 3, within the stream)", fw, k, fn));
-            g.faces.push_back(fn);
-            for (std::int64_t i = 0; i < fn; ++i) {
-              const std::int64_t id = faces[static_cast<std::size_t>(q++)];
-              if (id < 0 || id >= np)
-                throw FormatError(fmt::format("{}: face {}: point id {} is out of range [0, {})", fw, k, id, np));
-              g.faces.push_back(base + id);
-            }
-          }
-          if (q != fend)
-            throw FormatError(fmt::format("{}: face stream has {} entries, 'faceoffsets' says {}", fw, q - face_pos,
-                                          fend - face_pos));
-          face_pos = fend;
-        } else if (has_poly) {
-          g.face_offsets.push_back(-1);
-        }
-        begin = end;
-      }
-      if (begin != static_cast<std::int64_t>(conn.size()))
-        throw FormatError(fmt::format("{}: {} Cells DataArray 'connectivity': {} ids, but 'offsets' ends at {}", f.file,
-                                      where, conn.size(), begin));
-    }
-
-    // Point data: every numeric array becomes a field.
-    if (const XmlNode* pd = detail::child(piece, "PointData")) {
-      std::size_t fi = 0;
-      for (const auto& [k, v] : *pd) {
-        if (k != "DataArray") continue;
-        const std::string name = detail::attribute(v, "Name").value_or("");
-        if (!detail::vtk_type_from_name(detail::attribute(v, "type").value_or(""))) {
-          if (p == 0) g.other_arrays.push_back(name);
-          continue;
-        }
-        detail::DataArray da = detail::decode_data_array(f, v, np, where + " PointData");
-        std::vector<double> vals = detail::to_doubles(da.values);
-        if (p == 0) {
-          g.point_fields.push_back(PointField{name, da.components, std::move(vals)});
-        } else {
-          if (fi >= g.point_fields.size() || g.point_fields[fi].name != name ||
-              g.point_fields[fi].components != da.components)
-            throw FormatError(fmt::format("{}: {} PointData: array '{}' does not match piece 0's arrays", f.file, where,
-                                          name));
-          auto& dst = g.point_fields[fi].values;
-          dst.insert(dst.end(), vals.begin(), vals.end());
-        }
-        ++fi;
-      }
-      if (p > 0 && fi != g.point_fields.size())
-        throw FormatError(fmt::format("{}: {} PointData has {} numeric arrays, piece 0 has {}", f.file, where, fi,
-                                      g.point_fields.size()));
-    } else if (p > 0 && !g.point_fields.empty()) {
-      throw FormatError(fmt::format("{}: {}: PointData is missing (piece 0 has point arrays)", f.file, where));
-    }
-    if (p == 0)
-      if (const XmlNode* cd = detail::child(piece, "CellData"))
-        for (const auto& [k, v] : *cd)
-          if (k == "DataArray") g.other_arrays.push_back(detail::attribute(v, "Name").value_or(""));
-  }
-  return g;
+  VtuReader reader(f);
+  for (std::size_t p = 0; p < pieces.size(); ++p) reader.piece(*pieces[p], p);
+  return reader.take();
 }
 
 }  // namespace snapmc::formats
