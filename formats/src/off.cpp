@@ -28,18 +28,34 @@ bool next_content_line(LineReader& lines, std::string_view& line) {
   return false;
 }
 
-}  // namespace
-
-SurfaceMesh read_off(const std::filesystem::path& path) {
-  const FileBytes file = read_file_bytes(path);
-  const std::string_view bytes = file.view();
-  LineReader lines(bytes);
-  std::string_view line;
-  if (!next_content_line(lines, line)) throw FormatError(fmt::format("{}: empty file, not an OFF file", path.string()));
-
-  // Header keyword: [ST][C][N][4][n]OFF. The keyword is optional in Geomview's spec, so a
-  // first line that starts with a number is taken as the counts.
+/// Header keyword [ST][C][N][4][n]OFF: whether the vertices carry normals.
+bool off_keyword_normals(const std::filesystem::path& path, const LineReader& lines, std::string_view keyword) {
+  if (keyword.size() < 3 || keyword.substr(keyword.size() - 3) != "OFF")
+    fail(path, lines.line_number(), fmt::format("expected the keyword OFF (or NOFF, COFF, ...), found '{}'", keyword));
   bool normals = false;
+  std::string_view prefix = keyword.substr(0, keyword.size() - 3);
+  if (prefix.starts_with("ST")) prefix.remove_prefix(2);
+  if (prefix.starts_with("C")) prefix.remove_prefix(1);
+  if (prefix.starts_with("N")) {
+    normals = true;
+    prefix.remove_prefix(1);
+  }
+  if (prefix == "4" || prefix == "n" || prefix == "4n")
+    fail(path, lines.line_number(), fmt::format("'{}': only 3-dimensional OFF files are supported", keyword));
+  if (!prefix.empty()) fail(path, lines.line_number(), fmt::format("unknown OFF keyword '{}'", keyword));
+  return normals;
+}
+
+struct OffHeader {
+  bool normals = false;
+  std::size_t nv = 0;
+  std::size_t nf = 0;
+};
+
+/// The keyword (optional in Geomview's spec, so a first line that starts with a number is taken
+/// as the counts) and the counts 'vertices faces edges', on `line` or the lines after it.
+OffHeader read_off_header(const std::filesystem::path& path, LineReader& lines, std::string_view line) {
+  OffHeader h;
   Tokens head(line);
   std::string_view keyword;
   (void)head.next(keyword);
@@ -48,18 +64,7 @@ SurfaceMesh read_off(const std::filesystem::path& path) {
   if (parse_int64(keyword, probe)) {
     counts.push_back(keyword);
   } else {
-    if (keyword.size() < 3 || keyword.substr(keyword.size() - 3) != "OFF")
-      fail(path, lines.line_number(), fmt::format("expected the keyword OFF (or NOFF, COFF, ...), found '{}'", keyword));
-    std::string_view prefix = keyword.substr(0, keyword.size() - 3);
-    if (prefix.starts_with("ST")) prefix.remove_prefix(2);
-    if (prefix.starts_with("C")) prefix.remove_prefix(1);
-    if (prefix.starts_with("N")) {
-      normals = true;
-      prefix.remove_prefix(1);
-    }
-    if (prefix == "4" || prefix == "n" || prefix == "4n")
-      fail(path, lines.line_number(), fmt::format("'{}': only 3-dimensional OFF files are supported", keyword));
-    if (!prefix.empty()) fail(path, lines.line_number(), fmt::format("unknown OFF keyword '{}'", keyword));
+    h.normals = off_keyword_normals(path, lines, keyword);
   }
   std::string_view tok;
   while (head.next(tok)) {
@@ -81,14 +86,21 @@ SurfaceMesh read_off(const std::filesystem::path& path) {
            fmt::format("{} count must be a non-negative integer, found '{}'", count_names[k], counts[k]));
   }
   if (n[0] > 0xffffffffll) fail(path, lines.line_number(), fmt::format("{} vertices; at most 2^32-1 are supported", n[0]));
-  const auto nv = static_cast<std::size_t>(n[0]);
-  const auto nf = static_cast<std::size_t>(n[1]);
+  h.nv = static_cast<std::size_t>(n[0]);
+  h.nf = static_cast<std::size_t>(n[1]);
+  return h;
+}
 
-  SurfaceMesh mesh;
+/// `nv` vertex lines: x y z, then nx ny nz for NOFF.
+void read_off_vertices(const std::filesystem::path& path, LineReader& lines, const OffHeader& h,
+                       std::size_t file_size, SurfaceMesh& mesh) {
+  const std::size_t nv = h.nv;
   // Each vertex needs a line of at least 6 characters: bounds the reservation by the file size.
-  mesh.points.reserve(std::min(nv, bytes.size() / 6 + 1));
-  if (normals) mesh.normals.reserve(std::min(nv, bytes.size() / 6 + 1));
-  const std::size_t ncoord = normals ? 6 : 3;
+  mesh.points.reserve(std::min(nv, file_size / 6 + 1));
+  if (h.normals) mesh.normals.reserve(std::min(nv, file_size / 6 + 1));
+  const std::size_t ncoord = h.normals ? 6 : 3;
+  std::string_view line;
+  std::string_view tok;
   for (std::size_t i = 0; i < nv; ++i) {
     if (!next_content_line(lines, line))
       fail(path, lines.line_number(), fmt::format("unexpected end of file: found {} of {} vertices", i, nv));
@@ -102,11 +114,20 @@ SurfaceMesh read_off(const std::filesystem::path& path) {
         fail(path, lines.line_number(), fmt::format("vertex {}: expected a number, found '{}'", i, tok));
     }
     mesh.points.push_back({v[0], v[1], v[2]});
-    if (normals) mesh.normals.push_back({static_cast<float>(v[3]), static_cast<float>(v[4]), static_cast<float>(v[5])});
+    if (h.normals) mesh.normals.push_back({static_cast<float>(v[3]), static_cast<float>(v[4]), static_cast<float>(v[5])});
   }
+}
 
-  mesh.triangles.reserve(std::min(nf, bytes.size() / 8 + 1));
+/// `nf` face lines: corner count, vertex indices, then an optional colour (ignored); polygons
+/// are fan-triangulated.
+void read_off_faces(const std::filesystem::path& path, LineReader& lines, const OffHeader& h, std::size_t file_size,
+                    SurfaceMesh& mesh) {
+  const std::size_t nv = h.nv;
+  const std::size_t nf = h.nf;
+  mesh.triangles.reserve(std::min(nf, file_size / 8 + 1));
   std::vector<std::uint32_t> corners;
+  std::string_view line;
+  std::string_view tok;
   for (std::size_t f = 0; f < nf; ++f) {
     if (!next_content_line(lines, line))
       fail(path, lines.line_number(), fmt::format("unexpected end of file: found {} of {} faces", f, nf));
@@ -131,6 +152,20 @@ SurfaceMesh read_off(const std::filesystem::path& path) {
     // Anything after the indices is a face colour: ignored.
     for (std::size_t k = 1; k + 1 < corners.size(); ++k) mesh.triangles.push_back({corners[0], corners[k], corners[k + 1]});
   }
+}
+
+}  // namespace
+
+SurfaceMesh read_off(const std::filesystem::path& path) {
+  const FileBytes file = read_file_bytes(path);
+  const std::string_view bytes = file.view();
+  LineReader lines(bytes);
+  std::string_view line;
+  if (!next_content_line(lines, line)) throw FormatError(fmt::format("{}: empty file, not an OFF file", path.string()));
+  const OffHeader h = read_off_header(path, lines, line);
+  SurfaceMesh mesh;
+  read_off_vertices(path, lines, h, bytes.size(), mesh);
+  read_off_faces(path, lines, h, bytes.size(), mesh);
   return mesh;
 }
 
