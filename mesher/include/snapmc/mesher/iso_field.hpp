@@ -1,0 +1,66 @@
+#pragma once
+/// \file iso_field.hpp
+/// The scalar field an isosurface came from, as the quality pass (improve.hpp) sees it: the
+/// input's own interpolant — trilinear in a grid cell, linear in a tetrahedron — so a vertex the
+/// pass moves can be put back exactly on the surface the mesher approximated.
+///
+/// A field is a set of cells, each with a closed region and an interpolant on it; neighbouring
+/// cells' interpolants agree on their shared faces (C0), so "on the isosurface" does not depend
+/// on which of the cells containing a point is asked. Cells are named by a 64-bit id of the
+/// field's own (a grid cell by its lowest corner's linear index, a tetrahedron by its index in
+/// the input).
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include <snapmc/core/surface_mesh.hpp>
+#include <snapmc/core/unstructured_grid.hpp>
+#include <snapmc/core/volume.hpp>
+
+namespace snapmc::mesher {
+
+/// A point on the isosurface and the cell it was found in.
+struct IsoPoint {
+  Point3 p{};
+  std::int64_t cell = -1;
+};
+
+class IsoField {
+ public:
+  virtual ~IsoField() = default;
+
+  [[nodiscard]] virtual double isovalue() const = 0;
+
+  /// A cell whose closed region contains p, searching from `hint` (a cell near p, or -1 for
+  /// a global search); -1 if p is outside the domain.
+  [[nodiscard]] virtual std::int64_t locate(const Point3& p, std::int64_t hint) const = 0;
+
+  /// Value and gradient of cell c's interpolant at p (p need not lie in c: the interpolant's
+  /// polynomial is evaluated as it is).
+  virtual void evaluate(std::int64_t cell, const Point3& p, double& value, Point3& gradient) const = 0;
+
+  /// Whether p lies in cell c's closed region.
+  [[nodiscard]] virtual bool contains(std::int64_t cell, const Point3& p) const = 0;
+
+  /// The cells sharing a face, edge or vertex with c (c excluded), for the pass's "moved in the
+  /// cell or a neighbour" rule.
+  virtual void neighbours(std::int64_t cell, std::vector<std::int64_t>& out) const = 0;
+
+  /// A length that makes "near" meaningful: the local cell size around cell c.
+  [[nodiscard]] virtual double cell_size(std::int64_t cell) const = 0;
+};
+
+/// The trilinear interpolant of a volume (any scalar type; NaN/Inf cells are not cells of the
+/// field: locate() never returns them). Keeps a reference to `volume`.
+[[nodiscard]] std::unique_ptr<IsoField> grid_iso_field(const Volume& volume, double isovalue);
+
+/// The linear interpolant of point field `field` (by name; empty = the first scalar field) over
+/// the tetrahedra of `grid`. Other cell types are not cells of this field (locate() never returns
+/// them), so the quality pass leaves the vertices inside them where they are. Keeps a reference
+/// to `grid`.
+[[nodiscard]] std::unique_ptr<IsoField> unstructured_iso_field(const UnstructuredGrid& grid, const std::string& field,
+                                                               double isovalue);
+
+}  // namespace snapmc::mesher
