@@ -1,0 +1,41 @@
+#pragma once
+// The grid mesher's passes, in the order the driver (grid_mesher.cpp) runs them. Each is parallel
+// over z-slabs and writes only per-row slots, so the output does not depend on the thread count.
+// The T-templated ones are instantiated in their .cpp for SNAPMC_GRID_VALUE_TYPES.
+
+#include <snapmc/core/surface_mesh.hpp>
+
+#include "grid/state.hpp"
+#include "grid/values.hpp"
+
+namespace snapmc::mesher::grid {
+
+/// Pass 1 (labels.cpp): sizes s.F and s.rows, labels every vertex, summarises every row.
+template <class T>
+void label_pass(State& s, const Field<T>& f);
+
+/// Pass 2 (snap.cpp): SnapMC, decisions from the original values into a bitset, then applied to
+/// s.F and s.rows. Returns the number of vertices relabelled '='.
+template <class T>
+u64 snap_pass(State& s, const Field<T>& f);
+
+/// Pass 3 (count.cpp): per cell row the triangles (s.tcount) and the '=' corners they use
+/// (s.used), then per vertex row the iso-vertices (s.vcount). Fills the cell counters of `st`.
+void count_pass(State& s, GridMeshStats& st);
+
+/// Prefix sums over rows in (k, j) order (count.cpp): s.vbase, s.tbase. Throws std::length_error
+/// past 2^32 - 1 vertices.
+[[nodiscard]] Totals prefix_sums(State& s);
+
+/// Pass 4 (write.cpp): sizes the mesh's arrays and writes the triangles at their rows' offsets.
+void write_pass(const State& s, const Totals& totals, SurfaceMesh& mesh);
+
+/// Pass 5 (positions.cpp): the position (and key, if asked for) of every iso-vertex.
+template <class T>
+void position_pass(const State& s, const Field<T>& f, SurfaceMesh& mesh);
+
+/// Pass 6 (normals.cpp): normals from the central-difference gradient.
+template <class T>
+void normal_pass(const State& s, const Field<T>& f, SurfaceMesh& mesh);
+
+}  // namespace snapmc::mesher::grid

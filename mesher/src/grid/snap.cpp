@@ -1,0 +1,108 @@
+// Pass 2: SnapMC. Phase A reads the original labels and values only and records its decisions in
+// a bitset (one bit per vertex, rows word-aligned), so decisions do not cascade; phase B applies
+// them to the labels and re-summarises the rows that changed.
+
+#include <atomic>
+#include <type_traits>
+
+#include <snapmc/mesher/snap_rule.hpp>
+
+#include "grid/passes.hpp"
+
+namespace snapmc::mesher::grid {
+namespace {
+
+/// The rows around row (j,k) a vertex of it can share an edge with (itself, ±y, ±z); returns
+/// how many of the 5 exist.
+int neighbour_rows(const State& s, i64 j, i64 k, const RowInfo* nb[5]) {
+  const Grid& g = s.g;
+  const i64 r = g.row(j, k);
+  int n = 0;
+  nb[n++] = &s.rows[r];
+  if (j > 0) nb[n++] = &s.rows[r - 1];
+  if (j + 1 < g.ny) nb[n++] = &s.rows[r + 1];
+  if (k > 0) nb[n++] = &s.rows[r - g.ny];
+  if (k + 1 < g.nz) nb[n++] = &s.rows[r + g.ny];
+  return n;
+}
+
+/// Phase A for row (j,k): sets the bit of every vertex that snaps in `sb` (the row's words of
+/// the bitset) and returns how many did. Candidates are found a word (32 x) at a time: strict
+/// vertices with a bipolar incident edge in the original labels.
+template <class T>
+u64 decide_row(const State& s, const Field<T>& f, i64 j, i64 k, u64* sb) {
+  const Grid& g = s.g;
+  const RowInfo* nb[5];
+  const int n = neighbour_rows(s, j, k, nb);
+  const Span sp = strict_span(nb, n, g.nx);
+  if (sp.s > sp.e) return 0;
+  const double gamma = s.opt.snap;
+  const i64 o = g.idx(0, j, k);
+  const std::uint8_t* R = s.prow(g.row(j, k)).p;
+  const std::uint8_t* Rn[4] = {j > 0 ? R - g.rb : nullptr, j + 1 < g.ny ? R + g.rb : nullptr,
+                               k > 0 ? R - g.rb * g.ny : nullptr, k + 1 < g.nz ? R + g.rb * g.ny : nullptr};
+  u64 snapped = 0;
+  for (i64 w = sp.s >> 5; w <= (sp.e >> 5); ++w) {
+    const u64 a = load_word(R, w);
+    // which incident edges are bipolar, per direction (-x, +x, -y, +y, -z, +z)
+    u64 dm[6] = {bip_mask(a, prev_lanes(R, w)), bip_mask(a, next_lanes(R, w, g.lw)), 0, 0, 0, 0};
+    for (int q = 0; q < 4; ++q)
+      if (Rn[q]) dm[2 + q] = bip_mask(a, load_word(Rn[q], w));
+    const u64 cand = dm[0] | dm[1] | dm[2] | dm[3] | dm[4] | dm[5];
+    for_lanes(cand & lane_range(w, sp.s, sp.e), w, [&](i64 x) {
+      const u64 bit = u64{1} << (2 * (x & 31));
+      const double fu = f[o + x];
+      // the bipolar incident edge to the neighbour at linear offset d: u is its lower end iff up
+      const auto test = [&](i64 d, bool up, double L) {
+        return snap::qualifies(f.iso, fu, f[o + x + d], up, L, gamma);
+      };
+      const bool snaps = (x > 0 && (dm[0] & bit) && test(-1, false, g.sp[0])) ||
+                         (x + 1 < g.nx && (dm[1] & bit) && test(1, true, g.sp[0])) ||
+                         ((dm[2] & bit) && test(-g.nx, false, g.sp[1])) || ((dm[3] & bit) && test(g.nx, true, g.sp[1])) ||
+                         ((dm[4] & bit) && test(-g.sxy, false, g.sp[2])) || ((dm[5] & bit) && test(g.sxy, true, g.sp[2]));
+      if (snaps) {
+        sb[x >> 6] |= u64{1} << (x & 63);
+        ++snapped;
+      }
+    });
+  }
+  return snapped;
+}
+
+}  // namespace
+
+template <class T>
+u64 snap_pass(State& s, const Field<T>& f) {
+  const Grid& g = s.g;
+  assert(s.opt.snap > 0 && s.ft.ternary);
+  std::vector<u64> snapbits;
+  big_resize(snapbits, g.rows() * g.words);
+  std::atomic<u64> snapped{0};
+  for_slabs(0, g.nz, [&](i64 k) {
+    u64 local = 0;
+    for (i64 j = 0; j < g.ny; ++j) local += decide_row(s, f, j, k, snapbits.data() + g.row(j, k) * g.words);
+    snapped += local;
+  });
+  for_slabs(0, g.nz, [&](i64 k) {
+    for (i64 j = 0; j < g.ny; ++j) {
+      const i64 r = g.row(j, k);
+      const u64* sb = snapbits.data() + r * g.words;
+      std::uint8_t* R = s.label_row(r);
+      bool changed = false;
+      for (i64 w = 0; w < g.words; ++w)
+        for (u64 m = sb[w]; m; m &= m - 1) {
+          assert(s.prow(r)[64 * w + std::countr_zero(m)] != kZeroCode);  // only strict vertices snap
+          set_label(R, 64 * w + std::countr_zero(m), kZeroCode);
+          changed = true;
+        }
+      if (changed) s.rows[r] = summarize_row(R, g.nx, g.lw, std::is_floating_point_v<T>);
+    }
+  });
+  return snapped.load();
+}
+
+#define SNAPMC_INSTANTIATE(T) template u64 snap_pass<T>(State&, const Field<T>&);
+SNAPMC_GRID_VALUE_TYPES(SNAPMC_INSTANTIATE)
+#undef SNAPMC_INSTANTIATE
+
+}  // namespace snapmc::mesher::grid

@@ -1,0 +1,78 @@
+#pragma once
+// What depends on the scalar type T: the exact labeller, and the list of value types every
+// T-templated pass is instantiated for (the alternatives of ScalarArray).
+
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <type_traits>
+
+#include <snapmc/core/label.hpp>
+
+namespace snapmc::mesher::grid {
+
+/// X(T) for every value type of ScalarArray: the explicit instantiations of the passes.
+#define SNAPMC_GRID_VALUE_TYPES(X) \
+  X(std::int8_t) X(std::uint8_t) X(std::int16_t) X(std::uint16_t) X(std::int32_t) X(std::uint32_t) \
+  X(std::int64_t) X(std::uint64_t) X(float) X(double)
+
+/// label(v) = (v >= ge) + (v > gt), exact in the value's own type (floats promoted to double,
+/// which is exact); NaN/Inf -> kInvalidCode.
+template <class T>
+struct Labeler {
+  using U = std::conditional_t<std::is_floating_point_v<T>, double, T>;
+  U ge{}, gt{};
+  [[nodiscard]] std::uint8_t operator()(T v) const {
+    if constexpr (std::is_floating_point_v<T>) {
+      if (!std::isfinite(v)) return kInvalidCode;
+      const double d = v;
+      return static_cast<std::uint8_t>(static_cast<int>(d >= ge) + static_cast<int>(d > gt));
+    } else {
+      return static_cast<std::uint8_t>(static_cast<int>(v >= ge) + static_cast<int>(v > gt));
+    }
+  }
+};
+
+/// False when every value has the same strict label (isovalue outside the type's range), so the
+/// mesh is empty.
+template <class T>
+bool make_labeler(double iso, bool classic, Labeler<T>& lab) {
+  if constexpr (std::is_floating_point_v<T>) {
+    lab.ge = iso;
+    // classic: '=' counts as '+', i.e. 2·(v >= iso); v > prev(iso) <=> v >= iso for doubles
+    lab.gt = classic ? std::nextafter(iso, -std::numeric_limits<double>::infinity()) : iso;
+    return true;
+  } else {
+    const double lim = std::ldexp(1.0, std::numeric_limits<T>::digits);  // exclusive upper bound
+    const double lo = std::is_signed_v<T> ? -lim : 0.0;
+    if (iso >= lim || iso < lo) return false;
+    const double fl = std::floor(iso);
+    const T f = static_cast<T>(fl);
+    if (fl == iso) {
+      lab.ge = f;
+      if (!classic) {
+        lab.gt = f;
+      } else {
+        if (f == std::numeric_limits<T>::min()) return false;  // all '+'
+        lab.gt = static_cast<T>(f - 1);
+      }
+    } else {
+      if (f == std::numeric_limits<T>::max()) return false;  // all '-'
+      lab.ge = static_cast<T>(f + 1);
+      lab.gt = f;
+    }
+    return true;
+  }
+}
+
+/// The scalar field of one run: the values (local vertex order), the isovalue and its labeller.
+template <class T>
+struct Field {
+  const T* v;
+  double iso;
+  Labeler<T> lab;
+  [[nodiscard]] double operator[](std::int64_t i) const { return static_cast<double>(v[i]); }
+  [[nodiscard]] std::uint8_t label(std::int64_t i) const { return lab(v[i]); }
+};
+
+}  // namespace snapmc::mesher::grid
