@@ -62,7 +62,8 @@ grid::Grid make_grid(const Volume& volume, const Block& block, bool& empty) {
   g.off = block.offset;
   g.gd = block.global_dims;
   if (g.gd == std::array<i64, 3>{0, 0, 0}) {  // the volume is the whole grid
-    if (g.off != std::array<i64, 3>{0, 0, 0}) throw std::invalid_argument("mesh_grid: a block offset needs block.global_dims");
+    if (g.off != std::array<i64, 3>{0, 0, 0})
+      throw std::invalid_argument("mesh_grid: a block offset needs block.global_dims");
     g.gd = volume.dims;
   }
   if (block.ghost < 0) throw std::invalid_argument("mesh_grid: block.ghost must be >= 0");

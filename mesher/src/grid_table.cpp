@@ -18,8 +18,7 @@ void check_cube(const cells::Cell& cell) {
   if (s <= 0) fail("cube vertex 1 must be the +x neighbour of vertex 0 (bit order)");
   for (int i = 0; i < 8; ++i)
     for (int d = 0; d < 3; ++d)
-      if (v[static_cast<std::size_t>(i)][static_cast<std::size_t>(d)] - v[0][static_cast<std::size_t>(d)] !=
-          s * ((i >> d) & 1))
+      if (v[i][d] - v[0][d] != s * ((i >> d) & 1))
         fail("cube vertices are not in bit order (vertex i at (i&1, i>>1&1, i>>2&1)), vertex " + std::to_string(i));
   for (const auto& e : cell.edges) {
     const int x = e[0] ^ e[1];
@@ -51,7 +50,7 @@ CubeFlatTable make_flat_table(const tablegen::IsoTable& table) {
       slot_of[id] = iv.index;
     } else {
       if (iv.index < 0 || iv.index >= 12) fail("iso-vertex " + std::to_string(id) + " on an edge out of range");
-      const auto& e = table.cell.edges[static_cast<std::size_t>(iv.index)];
+      const auto& e = table.cell.edges[iv.index];
       slot_of[id] = edge_slot(axis_of(e[0] ^ e[1]), std::min(e[0], e[1]));
     }
   }
@@ -62,23 +61,22 @@ CubeFlatTable make_flat_table(const tablegen::IsoTable& table) {
   ft.corner_used.assign(kCubeCodes, 0);
   ft.flat_face.assign(kCubeCodes, -1);
   for (int code = 0; code < kCubeCodes; ++code) {
-    ft.offset[static_cast<std::size_t>(code)] = static_cast<std::uint32_t>(ft.tris.size());
+    ft.offset[code] = static_cast<std::uint32_t>(ft.tris.size());
     std::array<unsigned, 8> lab{};
     bool has_eq = false;
     std::size_t binary_entry = 0;
     for (int c = 0; c < 8; ++c) {
-      lab[static_cast<std::size_t>(c)] = static_cast<unsigned>((code / kPow3[static_cast<std::size_t>(c)]) % 3);
-      has_eq |= lab[static_cast<std::size_t>(c)] == 1;
-      if (lab[static_cast<std::size_t>(c)] != 0) binary_entry |= std::size_t{1} << c;
+      lab[c] = static_cast<unsigned>((code / kPow3[c]) % 3);
+      has_eq |= lab[c] == 1;
+      if (lab[c] != 0) binary_entry |= std::size_t{1} << c;
     }
     std::uint16_t emask = 0;
     for (int a = 0; a < 3; ++a)
       for (int q = 0; q < 4; ++q) {
         const int lo = edge_slot_lower_corner(a, q);
-        if (bipolar(lab[static_cast<std::size_t>(lo)], lab[static_cast<std::size_t>(lo | (1 << a))]))
-          emask = static_cast<std::uint16_t>(emask | (1u << (4 * a + q)));
+        if (bipolar(lab[lo], lab[lo | (1 << a)])) emask = static_cast<std::uint16_t>(emask | (1u << (4 * a + q)));
       }
-    ft.edge_mask[static_cast<std::size_t>(code)] = emask;
+    ft.edge_mask[code] = emask;
     if (!ft.ternary && has_eq) continue;  // classic labelling never produces '='
     const std::size_t entry = ft.ternary ? static_cast<std::size_t>(code) : binary_entry;
     std::uint32_t used_slots = 0;
@@ -87,23 +85,23 @@ CubeFlatTable make_flat_table(const tablegen::IsoTable& table) {
     for (const auto& t : tris) {
       SlotTri st{};
       for (int i = 0; i < 3; ++i) {
-        const auto id = t[static_cast<std::size_t>(i)];
+        const auto id = t[i];
         if (id >= slot_of.size()) fail("entry " + std::to_string(entry) + " uses iso-vertex " + std::to_string(id) + " out of range");
         const int s = slot_of[id];
         if (s < 8) {
-          if (lab[static_cast<std::size_t>(s)] != 1)
+          if (lab[s] != 1)
             fail("entry " + std::to_string(entry) + " has an iso-vertex on cube vertex " + std::to_string(s) + " which is not '='");
         } else if (!(emask >> (s - 8) & 1u)) {
           fail("entry " + std::to_string(entry) + " has an iso-vertex on a cube edge that is not bipolar");
         }
         used_slots |= 1u << s;
-        st[static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(s);
+        st[i] = static_cast<std::uint8_t>(s);
       }
       ft.tris.push_back(st);
     }
     if ((used_slots >> 8) != emask)
       fail("entry " + std::to_string(entry) + " does not use every bipolar edge (every crossing must be a vertex)");
-    ft.corner_used[static_cast<std::size_t>(code)] = static_cast<std::uint8_t>(used_slots & 0xffu);
+    ft.corner_used[code] = static_cast<std::uint8_t>(used_slots & 0xffu);
     int flat = -1;
     if (!tris.empty() && (used_slots >> 8) == 0) {
       for (int f = 0; f < 6 && flat < 0; ++f) {
@@ -114,16 +112,15 @@ CubeFlatTable make_flat_table(const tablegen::IsoTable& table) {
         if (in) flat = f;
       }
     }
-    ft.flat_face[static_cast<std::size_t>(code)] = static_cast<std::int8_t>(flat);
-    ft.info[static_cast<std::size_t>(code)] =
-        static_cast<std::uint8_t>(tris.size() | (flat >= 0 ? 0x80u : 0u));
+    ft.flat_face[code] = static_cast<std::int8_t>(flat);
+    ft.info[code] = static_cast<std::uint8_t>(tris.size() | (flat >= 0 ? 0x80u : 0u));
   }
   ft.offset[kCubeCodes] = static_cast<std::uint32_t>(ft.tris.size());
 
   // Boundary squares: derived from the table's own entry for "face labels, other corners '-'".
   for (int f = 0; f < 6; ++f) {
-    auto& cnt = ft.bnd_count[static_cast<std::size_t>(f)];
-    auto& off = ft.bnd_offset[static_cast<std::size_t>(f)];
+    auto& cnt = ft.bnd_count[f];
+    auto& off = ft.bnd_offset[f];
     cnt.assign(kCubeCodes, 0);
     off.assign(kCubeCodes, 0);
     if (!ft.ternary) continue;
@@ -132,7 +129,7 @@ CubeFlatTable make_flat_table(const tablegen::IsoTable& table) {
       int n_eq = 0, n_neg = 0;
       bool other_neg = true;
       for (int c = 0; c < 8; ++c) {
-        const int l = (code / kPow3[static_cast<std::size_t>(c)]) % 3;
+        const int l = (code / kPow3[c]) % 3;
         if (((c >> a) & 1) == side) {
           n_eq += l == 1;
           n_neg += l == 0;
@@ -141,16 +138,15 @@ CubeFlatTable make_flat_table(const tablegen::IsoTable& table) {
         }
       }
       if (!other_neg || !(n_eq == 4 || (n_eq == 3 && n_neg == 1))) continue;
-      off[static_cast<std::size_t>(code)] = static_cast<std::uint32_t>(ft.bnd_tris.size());
-      for (std::uint32_t t = ft.offset[static_cast<std::size_t>(code)]; t < ft.offset[static_cast<std::size_t>(code) + 1]; ++t) {
+      off[code] = static_cast<std::uint32_t>(ft.bnd_tris.size());
+      for (std::uint32_t t = ft.offset[code]; t < ft.offset[code + 1]; ++t) {
         const auto& st = ft.tris[t];
         bool in = true;
         for (auto s : st)
           if (s >= 8 || ((s >> a) & 1) != side) in = false;
         if (in) ft.bnd_tris.push_back({st[0], st[2], st[1]});  // reversed: faces out of the domain
       }
-      cnt[static_cast<std::size_t>(code)] =
-          static_cast<std::uint8_t>(ft.bnd_tris.size() - off[static_cast<std::size_t>(code)]);
+      cnt[code] = static_cast<std::uint8_t>(ft.bnd_tris.size() - off[code]);
     }
   }
   return ft;

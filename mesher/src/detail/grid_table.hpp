@@ -47,7 +47,7 @@ struct CubeFlatTable {
   std::array<std::vector<std::uint32_t>, 6> bnd_offset;
   std::vector<SlotTri> bnd_tris;
 
-  [[nodiscard]] int ntri(int code) const { return info[static_cast<std::size_t>(code)] & 0x7f; }
+  [[nodiscard]] int ntri(int code) const { return info[code] & 0x7f; }
 };
 
 /// make_flat_table through a small process-wide cache: a table equal to a recent one (compared

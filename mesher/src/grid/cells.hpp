@@ -14,6 +14,7 @@ struct CellRow {
   PRow R[4];
   i64 r[4];
   i64 cs, ce;
+  i64 xb0, xb1;  ///< local x of the cells on the global -x / +x boundary (possibly outside the volume)
   bool special;  ///< a corner row has a non-finite value, or the row lies on the global y/z boundary
 };
 
@@ -31,6 +32,8 @@ struct CellRow {
   const Span sp = strict_span(ri, 4, g.nx);
   cr.cs = std::max(sp.s, g.lo[0]);
   cr.ce = std::min(sp.e, g.hi[0] + 1);
+  cr.xb0 = -g.off[0];
+  cr.xb1 = g.gd[0] - 2 - g.off[0];
   const i64 gj = j + g.off[1], gk = k + g.off[2];
   cr.special |= gj == 0 || gj == g.gd[1] - 2 || gk == 0 || gk == g.gd[2] - 2;
   return cr;
@@ -61,7 +64,7 @@ struct CodeCursor {
 /// the global boundary, not a flat entry). The count and write passes must agree on this cell for
 /// cell, or the write pass writes past its row's prefix-sum slot: both call this.
 [[nodiscard]] inline bool is_fast_cell(const State& s, const CellRow& cr, int code, i64 c) {
-  return !cr.special && !(s.ft.info[code] & 0x80) && c != s.g.x_boundary_cell_lo() && c != s.g.x_boundary_cell_hi();
+  return !cr.special && !(s.ft.info[code] & 0x80) && c != cr.xb0 && c != cr.xb1;
 }
 
 /// Calls fn(c) for every cell of the row in [cs, ce) that is not uniformly '-' or '+' (such a

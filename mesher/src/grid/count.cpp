@@ -35,6 +35,7 @@ i64 count_cell_row(const State& s, i64 j, i64 k, CellExtra& ex, u64& skipped, u6
   const CellRow cr = cell_row(s, j, k);
   if (cr.cs >= cr.ce) return 0;
   const CubeFlatTable& ft = s.ft;
+  const i64 words = s.g.words;  // a local: the u64 stores into `acc` may alias an i64 member
   i64 n = 0;
   SlotTri out[kMaxCellTris];
   CodeCursor code_of{cr};
@@ -42,7 +43,7 @@ i64 count_cell_row(const State& s, i64 j, i64 k, CellExtra& ex, u64& skipped, u6
     const int code = code_of(c);
     if (is_fast_cell(s, cr, code, c)) {
       n += ft.info[code];
-      mark_corners(acc, s.g.words, c, ft.corner_used[code]);
+      mark_corners(acc, words, c, ft.corner_used[code]);
       return;
     }
     std::uint8_t L[8];
@@ -56,7 +57,7 @@ i64 count_cell_row(const State& s, i64 j, i64 k, CellExtra& ex, u64& skipped, u6
     for (int t = 0; t < nt; ++t)
       for (auto sl : out[t])
         if (sl < 8) corners |= 1u << sl;
-    mark_corners(acc, s.g.words, c, corners);
+    mark_corners(acc, words, c, corners);
     n += nt;
   });
   return n;

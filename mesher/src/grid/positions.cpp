@@ -69,9 +69,20 @@ Winner winner(const Grid& g, const Field<T>& f, double gamma, i64 x, i64 j, i64 
   return best;
 }
 
-/// Position and key of the iso-vertex of kind `kind` at x of vertex row (j,k).
+/// The point a snapped vertex (x,j,k) moves back to: its winning original crossing.
 template <class T>
-Point3 item_point(const Grid& g, const Field<T>& f, double gamma, int kind, i64 x, i64 j, i64 k, u64& key) {
+Point3 snapped_point(const Grid& g, const Field<T>& f, double gamma, i64 x, i64 j, i64 k) {
+  const Winner w = winner(g, f, gamma, x, j, k);
+  assert(w.axis >= 0);  // a snapped vertex has a qualifying crossing: the snap pass found it
+  const i64 lx = x - (w.axis == 0 && !w.u_lower), ly = j - (w.axis == 1 && !w.u_lower),
+            lz = k - (w.axis == 2 && !w.u_lower);
+  return edge_point(g, lx, ly, lz, w.axis, w.t);
+}
+
+/// Position and key of the iso-vertex of kind `kind` at x of vertex row (j,k). Forced inline:
+/// it is the body of the pass's hot loop, and GCC would otherwise call it per vertex.
+template <class T>
+[[gnu::always_inline]] inline Point3 item_point(const Grid& g, const Field<T>& f, double gamma, int kind, i64 x, i64 j, i64 k, u64& key) {
   const i64 o = g.idx(x, j, k);
   if (kind != kEqVertex) {
     const int a = kind - 1;
@@ -80,11 +91,7 @@ Point3 item_point(const Grid& g, const Field<T>& f, double gamma, int kind, i64 
   }
   key = grid_vertex_key(g.gid(x, j, k), 0);
   if (f.label(o) == kZeroCode) return grid_point(g, x, j, k);  // '=' in the original field
-  const Winner w = winner(g, f, gamma, x, j, k);
-  assert(w.axis >= 0);  // a snapped vertex has a qualifying crossing: the snap pass found it
-  const i64 lx = x - (w.axis == 0 && !w.u_lower), ly = j - (w.axis == 1 && !w.u_lower),
-            lz = k - (w.axis == 2 && !w.u_lower);
-  return edge_point(g, lx, ly, lz, w.axis, w.t);
+  return snapped_point(g, f, gamma, x, j, k);
 }
 
 }  // namespace

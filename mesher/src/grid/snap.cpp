@@ -58,8 +58,10 @@ u64 decide_row(const State& s, const Field<T>& f, i64 j, i64 k, u64* sb) {
       };
       const bool snaps = (x > 0 && (dm[0] & bit) && test(-1, false, g.sp[0])) ||
                          (x + 1 < g.nx && (dm[1] & bit) && test(1, true, g.sp[0])) ||
-                         ((dm[2] & bit) && test(-g.nx, false, g.sp[1])) || ((dm[3] & bit) && test(g.nx, true, g.sp[1])) ||
-                         ((dm[4] & bit) && test(-g.sxy, false, g.sp[2])) || ((dm[5] & bit) && test(g.sxy, true, g.sp[2]));
+                         ((dm[2] & bit) && test(-g.nx, false, g.sp[1])) ||
+                         ((dm[3] & bit) && test(g.nx, true, g.sp[1])) ||
+                         ((dm[4] & bit) && test(-g.sxy, false, g.sp[2])) ||
+                         ((dm[5] & bit) && test(g.sxy, true, g.sp[2]));
       if (snaps) {
         sb[x >> 6] |= u64{1} << (x & 63);
         ++snapped;

@@ -157,9 +157,6 @@ struct Grid {
     const i64 g = c[a] + off[a];
     return (f & 1) ? g == gd[a] - 2 : g == 0;
   }
-  /// Local x of the cells on the global -x / +x boundary (possibly outside this block).
-  [[nodiscard]] i64 x_boundary_cell_lo() const { return -off[0]; }
-  [[nodiscard]] i64 x_boundary_cell_hi() const { return gd[0] - 2 - off[0]; }
 };
 
 // ---- the state the passes share

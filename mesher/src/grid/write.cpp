@@ -9,52 +9,6 @@
 namespace snapmc::mesher::grid {
 namespace {
 
-/// The next vertex id of every iso-vertex kind a cell of the row can use: '=' vertices and
-/// x-edges of its 4 vertex rows, y-edges of its rows at dy = 0, z-edges of its rows at dz = 0.
-/// Advanced cell by cell, they are the ids of the cell's left column.
-struct SlotCursor {
-  i64 eqc[4], xc[4], yc[2], zc[2];
-
-  SlotCursor(const State& s, const CellRow& cr) {
-    for (int q = 0; q < 4; ++q) {
-      const auto& cnt = s.vcount[cr.r[q]];
-      const i64 b = s.vbase[cr.r[q]];
-      eqc[q] = b;
-      xc[q] = b + cnt[kEqVertex];
-      if (q == 0 || q == 2) yc[q >> 1] = b + cnt[kEqVertex] + cnt[kXEdge];
-      if (q == 0 || q == 1) zc[q] = b + cnt[kEqVertex] + cnt[kXEdge] + cnt[kYEdge];
-    }
-  }
-
-  /// The id of every slot of cell c (20 slots, see grid_table.hpp), straight-line: a branch per
-  /// triangle corner on the slot's kind mispredicts, then the triangles are plain lookups.
-  void slot_ids(const unsigned used_at_right[4], unsigned emask, std::uint32_t id[20]) const {
-    for (int q = 0; q < 4; ++q) {
-      id[2 * q] = static_cast<std::uint32_t>(eqc[q]);
-      id[2 * q + 1] = static_cast<std::uint32_t>(eqc[q]) + used_at_right[q];
-      id[8 + q] = static_cast<std::uint32_t>(xc[q]);
-    }
-    for (int h = 0; h < 2; ++h) {
-      id[12 + 2 * h] = static_cast<std::uint32_t>(yc[h]);
-      id[13 + 2 * h] = static_cast<std::uint32_t>(yc[h]) + ((emask >> (4 + 2 * h)) & 1u);
-      id[16 + 2 * h] = static_cast<std::uint32_t>(zc[h]);
-      id[17 + 2 * h] = static_cast<std::uint32_t>(zc[h]) + ((emask >> (8 + 2 * h)) & 1u);
-    }
-  }
-
-  /// Past cell c: its left column's iso-vertices (used '=' corners, bipolar edges in `emask`).
-  void advance(const State& s, const CellRow& cr, i64 c, unsigned emask) {
-    for (int q = 0; q < 4; ++q) {
-      eqc[q] += s.is_used(cr.r[q], c);
-      xc[q] += (emask >> q) & 1u;
-    }
-    yc[0] += (emask >> 4) & 1u;
-    yc[1] += (emask >> 6) & 1u;
-    zc[0] += (emask >> 8) & 1u;
-    zc[1] += (emask >> 10) & 1u;
-  }
-};
-
 /// Bit 4a+q (slot 8+4a+q minus 8) for every bipolar cube edge of corner labels L.
 unsigned bipolar_edges(const std::uint8_t L[8]) {
   unsigned emask = 0;
@@ -71,10 +25,22 @@ i64 write_cell_row(const State& s, i64 j, i64 k, std::array<std::uint32_t, 3>* o
   const CellRow cr = cell_row(s, j, k);
   if (cr.cs >= cr.ce) return 0;
   const CubeFlatTable& ft = s.ft;
+  // The next vertex id of every iso-vertex kind a cell of the row can use: '=' vertices and
+  // x-edges of its 4 vertex rows, y-edges of its rows at dy = 0, z-edges of its rows at dz = 0.
+  // Advanced cell by cell, they are the ids of the cell's left column. Plain local arrays (not a
+  // struct with methods): GCC then keeps them in registers.
+  i64 eqc[4], xc[4], yc[2], zc[2];
+  for (int q = 0; q < 4; ++q) {
+    const auto& cnt = s.vcount[cr.r[q]];
+    const i64 b = s.vbase[cr.r[q]];
+    eqc[q] = b;
+    xc[q] = b + cnt[kEqVertex];
+    if (q == 0 || q == 2) yc[q >> 1] = b + cnt[kEqVertex] + cnt[kXEdge];
+    if (q == 0 || q == 1) zc[q] = b + cnt[kEqVertex] + cnt[kXEdge] + cnt[kYEdge];
+  }
   std::array<std::uint32_t, 3>* const first = out;
   SlotTri buf[kMaxCellTris];
   CellExtra ex;  // counted in pass 3 already
-  SlotCursor ids(s, cr);
   CodeCursor code_of{cr};
   for_each_nontrivial_cell(s, cr, [&](i64 c) {
     const int code = code_of(c);
@@ -96,13 +62,33 @@ i64 write_cell_row(const State& s, i64 j, i64 k, std::array<std::uint32_t, 3>* o
       }
     }
     if (nt > 0) {
-      const unsigned used_at_right[4] = {s.is_used(cr.r[0], c), s.is_used(cr.r[1], c), s.is_used(cr.r[2], c),
-                                         s.is_used(cr.r[3], c)};
+      const std::uint32_t u1[4] = {s.is_used(cr.r[0], c), s.is_used(cr.r[1], c), s.is_used(cr.r[2], c),
+                                   s.is_used(cr.r[3], c)};
+      // the id of every slot (grid_table.hpp), straight-line (a branch per triangle corner on the
+      // slot's kind mispredicts), then the triangles are plain lookups
       std::uint32_t id[20];
-      ids.slot_ids(used_at_right, emask, id);
+      for (int q = 0; q < 4; ++q) {
+        id[2 * q] = static_cast<std::uint32_t>(eqc[q]);
+        id[2 * q + 1] = static_cast<std::uint32_t>(eqc[q]) + u1[q];
+        id[8 + q] = static_cast<std::uint32_t>(xc[q]);
+      }
+      for (int h = 0; h < 2; ++h) {
+        id[12 + 2 * h] = static_cast<std::uint32_t>(yc[h]);
+        id[13 + 2 * h] = static_cast<std::uint32_t>(yc[h]) + ((emask >> (4 + 2 * h)) & 1u);
+        id[16 + 2 * h] = static_cast<std::uint32_t>(zc[h]);
+        id[17 + 2 * h] = static_cast<std::uint32_t>(zc[h]) + ((emask >> (8 + 2 * h)) & 1u);
+      }
       for (int t = 0; t < nt; ++t) *out++ = {id[st[t][0]], id[st[t][1]], id[st[t][2]]};
     }
-    ids.advance(s, cr, c, emask);
+    // past cell c: its left column's iso-vertices (used '=' corners, bipolar edges)
+    for (int q = 0; q < 4; ++q) {
+      eqc[q] += s.is_used(cr.r[q], c);
+      xc[q] += (emask >> q) & 1u;
+    }
+    yc[0] += (emask >> 4) & 1u;
+    yc[1] += (emask >> 6) & 1u;
+    zc[0] += (emask >> 8) & 1u;
+    zc[1] += (emask >> 10) & 1u;
   });
   return out - first;
 }
