@@ -83,9 +83,9 @@ void flush_marks(State& s, i64 j, i64 k, u64* acc) {
 
 void count_pass(State& s, GridMeshStats& st) {
   const Grid& g = s.g;
-  big_resize(s.used, g.rows() * g.words);
-  big_resize(s.vcount, g.rows());
-  big_resize(s.tcount, g.rows());
+  big_resize(s.used, g.num_rows() * g.words);
+  big_resize(s.vcount, g.num_rows());
+  big_resize(s.tcount, g.num_rows());
   std::atomic<u64> a_skipped{0}, a_dup{0}, a_bnd{0};
   // 3a: cell rows. A '=' vertex is an iso-vertex when a triangle of an owned cell uses it: each
   // cell marks the corners its triangles use (one pass over the cells instead of a search over
@@ -116,8 +116,8 @@ void count_pass(State& s, GridMeshStats& st) {
 
 Totals prefix_sums(State& s) {
   const Grid& g = s.g;
-  big_resize(s.vbase, g.rows());
-  big_resize(s.tbase, g.rows());
+  big_resize(s.vbase, g.num_rows());
+  big_resize(s.tbase, g.num_rows());
   Totals t;
   for (i64 k = g.lo[2]; k <= g.hi[2] + 1; ++k)
     for (i64 j = g.lo[1]; j <= g.hi[1] + 1; ++j) {

@@ -80,8 +80,8 @@ RowInfo summarize_row(const std::uint8_t* p, i64 nx, i64 lw, bool may_have_bad) 
 template <class T>
 void label_pass(State& s, const Field<T>& f) {
   const Grid& g = s.g;
-  big_resize(s.F, g.rb * g.rows());
-  big_resize(s.rows, g.rows());
+  big_resize(s.F, g.rb * g.num_rows());
+  big_resize(s.rows, g.num_rows());
   for_slabs(0, g.nz, [&](i64 k) {
     // labels one byte each first (a loop the compiler vectorises), then packed 8 at a time
     std::vector<std::uint8_t> lb(32 * g.lw, 0);

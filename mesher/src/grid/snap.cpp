@@ -78,7 +78,7 @@ u64 snap_pass(State& s, const Field<T>& f) {
   const Grid& g = s.g;
   assert(s.opt.snap > 0 && s.ft.ternary);
   std::vector<u64> snapbits;
-  big_resize(snapbits, g.rows() * g.words);
+  big_resize(snapbits, g.num_rows() * g.words);
   std::atomic<u64> snapped{0};
   for_slabs(0, g.nz, [&](i64 k) {
     u64 local = 0;

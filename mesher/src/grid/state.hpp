@@ -143,7 +143,7 @@ struct Grid {
   i64 words = 0;  ///< 64-bit words per row of the used-'=' bitset
   i64 rb = 0;     ///< bytes per row of packed labels (whole 64-bit words)
   i64 lw = 0;     ///< label words per row
-  [[nodiscard]] i64 rows() const { return ny * nz; }
+  [[nodiscard]] i64 num_rows() const { return ny * nz; }
   [[nodiscard]] i64 row(i64 j, i64 k) const { return j + ny * k; }
   [[nodiscard]] i64 idx(i64 x, i64 j, i64 k) const { return x + nx * (j + ny * k); }
   [[nodiscard]] std::array<i64, 3> dims() const { return {nx, ny, nz}; }
