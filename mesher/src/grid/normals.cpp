@@ -34,7 +34,8 @@ std::array<double, 3> gradient(const Grid& g, const Field<T>& f, i64 x, i64 j, i
 /// The unnormalised normal of the iso-vertex of kind `kind` at x of vertex row (j,k). Forced
 /// inline: it is the body of the pass's hot loop.
 template <class T>
-[[gnu::always_inline]] inline std::array<double, 3> item_gradient(const Grid& g, const Field<T>& f, int kind, i64 x, i64 j, i64 k) {
+[[gnu::always_inline]] inline std::array<double, 3> item_gradient(const Grid& g, const Field<T>& f, int kind, i64 x,
+                                                                   i64 j, i64 k) {
   // '=' and snapped vertices: their crossing is within snap·L of the grid vertex
   if (kind == kEqVertex) return gradient(g, f, x, j, k);
   const int a = kind - 1;

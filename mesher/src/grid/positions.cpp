@@ -82,7 +82,8 @@ Point3 snapped_point(const Grid& g, const Field<T>& f, double gamma, i64 x, i64 
 /// Position and key of the iso-vertex of kind `kind` at x of vertex row (j,k). Forced inline:
 /// it is the body of the pass's hot loop, and GCC would otherwise call it per vertex.
 template <class T>
-[[gnu::always_inline]] inline Point3 item_point(const Grid& g, const Field<T>& f, double gamma, int kind, i64 x, i64 j, i64 k, u64& key) {
+[[gnu::always_inline]] inline Point3 item_point(const Grid& g, const Field<T>& f, double gamma, int kind, i64 x,
+                                                i64 j, i64 k, u64& key) {
   const i64 o = g.idx(x, j, k);
   if (kind != kEqVertex) {
     const int a = kind - 1;
