@@ -23,7 +23,7 @@ using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-/// Runs fn() and adds its wall time to `seconds`.
+/// Runs fn() and stores its wall time in `seconds` (each pass has its own field).
 template <class Fn>
 auto timed(double& seconds, Fn&& fn) {
   const auto t0 = Clock::now();
