@@ -95,14 +95,15 @@ inline std::size_t bin_of(double deg, double bin, std::size_t bins) {
 
 }  // namespace
 
-MeshQuality analyze(const SurfaceMesh& mesh, const AnalyzeOptions& options) {
+namespace {
+
+/// Throws for options or indices the figures cannot be computed with; returns the bin count.
+std::size_t check_input(const SurfaceMesh& mesh, const AnalyzeOptions& options) {
   if (!(options.length_unit > 0) || !std::isfinite(options.length_unit))
     throw std::invalid_argument("analyze: length_unit must be a positive number");
   const double binw = options.histogram_bin_degrees;
   if (!(binw > 0) || binw > 180 || std::abs(std::round(180.0 / binw) * binw - 180.0) > 1e-9)
     throw std::invalid_argument("analyze: histogram_bin_degrees must divide 180");
-  const auto bins = static_cast<std::size_t>(std::llround(180.0 / binw));
-
   const std::size_t np = mesh.points.size();
   const std::size_t nt = mesh.triangles.size();
   if (np > std::numeric_limits<std::uint32_t>::max() || 3 * nt > std::numeric_limits<std::uint32_t>::max())
@@ -112,25 +113,30 @@ MeshQuality analyze(const SurfaceMesh& mesh, const AnalyzeOptions& options) {
       if (v >= np)
         throw std::invalid_argument("analyze: triangle " + std::to_string(t) + " uses vertex " + std::to_string(v) +
                                     " but the mesh has " + std::to_string(np) + " points");
+  return static_cast<std::size_t>(std::llround(180.0 / binw));
+}
 
-  MeshQuality q;
-  q.points = np;
-  q.triangles = nt;
-  const auto& P = mesh.points;
-  const auto& T = mesh.triangles;
-
-  // ---- non-finite points: their triangles have no shape (and must not reach the predicates)
-  std::vector<std::uint8_t> nonfinite(np, 0);
-  for (std::size_t i = 0; i < np; ++i) {
-    const auto& p = P[i];
+/// Per point, whether a coordinate is NaN or infinite: such triangles have no shape (and must not
+/// reach the exact predicates).
+std::vector<std::uint8_t> nonfinite_points(const SurfaceMesh& mesh, MeshQuality& q) {
+  std::vector<std::uint8_t> nonfinite(mesh.points.size(), 0);
+  for (std::size_t i = 0; i < mesh.points.size(); ++i) {
+    const auto& p = mesh.points[i];
     nonfinite[i] = !(std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]));
     q.nonfinite_points += nonfinite[i];
   }
+  return nonfinite;
+}
 
-  // ---- shape figures, parallel over triangles
+/// Angles, lengths, areas, radius ratios and histograms, parallel over triangles (deterministic).
+void shape_figures(const SurfaceMesh& mesh, const AnalyzeOptions& options, std::size_t bins,
+                   const std::vector<std::uint8_t>& nonfinite, MeshQuality& q) {
+  const auto& P = mesh.points;
+  const auto& T = mesh.triangles;
+  const double binw = options.histogram_bin_degrees;
   const double rad2deg = 180.0 / std::numbers::pi;
   ShapeAcc shape = tbb::parallel_deterministic_reduce(
-      tbb::blocked_range<std::size_t>(0, nt, 4096), ShapeAcc(bins),
+      tbb::blocked_range<std::size_t>(0, T.size(), 4096), ShapeAcc(bins),
       [&](const tbb::blocked_range<std::size_t>& r, ShapeAcc acc) {
         for (std::size_t t = r.begin(); t != r.end(); ++t) {
           const auto& tri = T[t];
@@ -189,7 +195,6 @@ MeshQuality analyze(const SurfaceMesh& mesh, const AnalyzeOptions& options) {
         x.join(y);
         return x;
       });
-
   const double L = options.length_unit;
   q.measured_triangles = shape.measured;
   q.repeated_index_triangles = shape.repeated;
@@ -209,24 +214,36 @@ MeshQuality analyze(const SurfaceMesh& mesh, const AnalyzeOptions& options) {
     q.mean_radius_ratio = shape.rr_sum / static_cast<double>(shape.measured);
   }
 
-  // ---- referenced points, components (union-find on vertices through triangles)
+}
+
+/// Unreferenced points and components (union-find on vertices through triangles); returns the
+/// number of referenced points.
+std::uint64_t components(const SurfaceMesh& mesh, MeshQuality& q) {
+  const std::size_t np = mesh.points.size();
+  const auto& T = mesh.triangles;
   std::vector<std::uint8_t> referenced(np, 0);
   for (const auto& tri : T)
     for (auto v : tri) referenced[v] = 1;
   std::uint64_t nref = 0;
   for (auto r : referenced) nref += r;
   q.unreferenced_points = np - nref;
-  {
-    UnionFind uf(np);
-    for (const auto& tri : T) {
-      uf.unite(tri[0], tri[1]);
-      uf.unite(tri[1], tri[2]);
-    }
-    for (std::uint32_t v = 0; v < np; ++v)
-      if (referenced[v] && uf.find(v) == v) ++q.components;
+  UnionFind uf(np);
+  for (const auto& tri : T) {
+    uf.unite(tri[0], tri[1]);
+    uf.unite(tri[1], tri[2]);
   }
+  for (std::uint32_t v = 0; v < np; ++v)
+    if (referenced[v] && uf.find(v) == v) ++q.components;
+  return nref;
 
-  // ---- edges: sorted half-edge records
+}
+
+/// Edges (sorted half-edge records): boundary, non-manifold and inconsistently oriented edges,
+/// then the fans around each vertex for non-manifold vertices.
+void edge_topology(const SurfaceMesh& mesh, MeshQuality& q) {
+  const std::size_t np = mesh.points.size();
+  const std::size_t nt = mesh.triangles.size();
+  const auto& T = mesh.triangles;
   std::vector<HalfEdge> he;
   he.reserve(3 * nt);
   for (std::uint32_t t = 0; t < nt; ++t)
@@ -284,10 +301,12 @@ MeshQuality analyze(const SurfaceMesh& mesh, const AnalyzeOptions& options) {
     for (auto fc : fan_count)
       if (fc > 1) ++q.non_manifold_vertices;
   }
-  q.euler_characteristic = static_cast<std::int64_t>(nref) - static_cast<std::int64_t>(q.edges) +
-                           static_cast<std::int64_t>(nt);
+}
 
-  // ---- duplicates: triangles by sorted vertex triple, orientation = parity of the rotation
+/// Duplicates: triangles by sorted vertex triple, orientation = parity of the rotation.
+void duplicates(const SurfaceMesh& mesh, MeshQuality& q) {
+  const std::size_t nt = mesh.triangles.size();
+  const auto& T = mesh.triangles;
   struct Tri3 {
     std::uint32_t a, b, c;
     std::uint32_t odd;  // 1 when the triangle is an odd permutation of (a,b,c)
@@ -326,6 +345,22 @@ MeshQuality analyze(const SurfaceMesh& mesh, const AnalyzeOptions& options) {
     }
     i = j;
   }
+}
+
+}  // namespace
+
+MeshQuality analyze(const SurfaceMesh& mesh, const AnalyzeOptions& options) {
+  const std::size_t bins = check_input(mesh, options);
+  MeshQuality q;
+  q.points = mesh.points.size();
+  q.triangles = mesh.triangles.size();
+  const std::vector<std::uint8_t> nonfinite = nonfinite_points(mesh, q);
+  shape_figures(mesh, options, bins, nonfinite, q);
+  const std::uint64_t nref = components(mesh, q);
+  edge_topology(mesh, q);
+  q.euler_characteristic = static_cast<std::int64_t>(nref) - static_cast<std::int64_t>(q.edges) +
+                           static_cast<std::int64_t>(q.triangles);
+  duplicates(mesh, q);
   return q;
 }
 
