@@ -1,0 +1,398 @@
+// The IsoField of an unstructured mesh (iso_field.hpp, unstructured_iso_field): the linear
+// interpolant of a scalar point field over the mesh's tetrahedra (VTK type 10).
+//
+// Which cells are cells of the field: tetrahedra with four finite corner values and a volume
+// clearly away from zero (|6V| > kFlat · L³, L the mean edge length). Both orientations are
+// cells (a mirrored tet has the same linear interpolant). Every other cell — other types,
+// flat tets, tets touching a NaN/Inf value — is invisible: locate() never returns it,
+// contains() is false, evaluate() gives NaN, neighbours() is empty, cell_size() is 0.
+//
+// Built once, in O(cells), into flat arrays indexed by a dense tet *slot* (slot_of_cell maps an
+// input cell id to its slot, cell_of_slot back); no query allocates (neighbours() only grows the
+// caller's vector) or mutates, so every query is const and thread-safe:
+//  1. per tet (parallel): corner 0, the barycentric gradients ∇λ1..3 (the rows of the inverse
+//     edge matrix, as cross products over the determinant), the interpolant's constant gradient,
+//     its value at corner 0, the mean edge length and the per-face tolerances of contains();
+//  2. point → tets CSR (counts, prefix sums, fill in slot order, so lists are sorted);
+//  3. face neighbours (parallel): the tet across each face, found among the tets of the face's
+//     least-shared corner;
+//  4. a uniform bucket grid over the tets' (slightly inflated) bounding boxes, ~1 bucket per tet,
+//     CSR filled in slot order — the global fallback of locate().
+// locate(p, hint) walks from the hint through the face with the most negative barycentric
+// coordinate, at most walk_limit steps; on a boundary face, a missing neighbour or the step
+// limit it scans p's bucket (lowest slot first). Results never depend on the thread count.
+#include <snapmc/core/vtk_order.hpp>
+#include <snapmc/mesher/iso_field.hpp>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace snapmc::mesher {
+namespace {
+
+using i64 = std::int64_t;
+
+/// THE tolerance of contains() (and so of locate()): p lies in tet c when, for every face i, its
+/// signed distance to that face's plane is ≥ −kContainsTol · cell_size(c). It is a distance
+/// relative to the tet's size, not a barycentric one, so that slivers (tiny heights, huge
+/// barycentric gradients) get the same geometric slack as well-shaped tets: stored per face as a
+/// bound on λᵢ, kContainsTol · L · |∇λᵢ|. 1e-9 covers the rounding of points computed on a shared
+/// face (≈ ε·|p|) for coordinates up to ~10⁶ tet sizes from the origin, so a point on a face
+/// shared by two tets belongs to both.
+constexpr double kContainsTol = 1e-9;
+/// A tet is flat (not a cell) when |6V| ≤ kFlat · L³ (a regular tet has 6V ≈ 0.71 L³).
+constexpr double kFlat = 1e-12;
+/// Bucket boxes are the tet's bounding box grown by kBucketMargin · L: far more than the
+/// contains() slack (which can reach beyond the box near a needle-sharp corner, by the slack over
+/// the sine of the corner's angle), so the bucket fallback finds what contains() accepts.
+constexpr double kBucketMargin = 1e-6;
+
+/// One cell of the field. λ₁..₃(p) = m · (p − o), λ₀ = 1 − λ₁ − λ₂ − λ₃.
+struct Tet {
+  Point3 o{};                                // corner 0
+  std::array<std::array<double, 3>, 3> m{};  // rows ∇λ₁, ∇λ₂, ∇λ₃
+  Point3 grad{};                             // ∇f, constant
+  double f0 = 0;                             // f at corner 0
+  std::array<double, 4> slack{};             // λᵢ ≥ −slack[i] ⇔ inside (see kContainsTol)
+  double size = 0;                           // mean edge length
+  Point3 lo{}, hi{};                         // bounding box
+};
+
+Point3 sub(const Point3& a, const Point3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
+double dot(const Point3& a, const Point3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+double norm(const Point3& a) { return std::sqrt(dot(a, a)); }
+Point3 cross(const Point3& a, const Point3& b) {
+  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+}
+
+/// The tet of corners q and corner values f into t; false if it is not a cell of the field.
+bool make_tet(const std::array<Point3, 4>& q, const std::array<double, 4>& f, Tet& t) {
+  for (double v : f)
+    if (!std::isfinite(v)) return false;
+  const std::array<Point3, 3> e = {sub(q[1], q[0]), sub(q[2], q[0]), sub(q[3], q[0])};
+  double L = norm(e[0]) + norm(e[1]) + norm(e[2]) + norm(sub(q[2], q[1])) + norm(sub(q[3], q[1])) +
+             norm(sub(q[3], q[2]));
+  L /= 6;
+  const Point3 c0 = cross(e[1], e[2]), c1 = cross(e[2], e[0]), c2 = cross(e[0], e[1]);
+  const double det = dot(e[0], c0);
+  if (!(std::abs(det) > kFlat * L * L * L)) return false;  // also rejects NaN coordinates
+  t.o = q[0];
+  t.size = L;
+  const std::array<Point3, 3> rows = {c0, c1, c2};
+  Point3 g0{};  // ∇λ₀ = −Σ ∇λᵢ
+  for (int r = 0; r < 3; ++r)
+    for (int d = 0; d < 3; ++d) {
+      t.m[r][d] = rows[r][d] / det;
+      g0[d] -= t.m[r][d];
+    }
+  for (int d = 0; d < 3; ++d)
+    t.grad[d] = (f[1] - f[0]) * t.m[0][d] + (f[2] - f[0]) * t.m[1][d] + (f[3] - f[0]) * t.m[2][d];
+  t.f0 = f[0];
+  t.slack[0] = kContainsTol * L * norm(g0);
+  for (int r = 0; r < 3; ++r) t.slack[r + 1] = kContainsTol * L * norm(t.m[r]);
+  t.lo = t.hi = q[0];
+  for (const auto& p : q)
+    for (int d = 0; d < 3; ++d) {
+      t.lo[d] = std::min(t.lo[d], p[d]);
+      t.hi[d] = std::max(t.hi[d], p[d]);
+    }
+  return true;
+}
+
+std::array<double, 4> barycentric(const Tet& t, const Point3& p) {
+  const Point3 d = sub(p, t.o);
+  const double l1 = dot(t.m[0], d), l2 = dot(t.m[1], d), l3 = dot(t.m[2], d);
+  return {1.0 - l1 - l2 - l3, l1, l2, l3};
+}
+
+bool inside(const Tet& t, const Point3& p) {
+  const auto l = barycentric(t, p);
+  return l[0] >= -t.slack[0] && l[1] >= -t.slack[1] && l[2] >= -t.slack[2] && l[3] >= -t.slack[3];
+}
+
+/// The scalar point field by name (empty: the first one-component field), checked.
+const PointField& pick_field(const UnstructuredGrid& g, const std::string& name) {
+  const std::string what = "unstructured_iso_field: ";
+  std::string names;
+  for (const auto& pf : g.point_fields)
+    names += (names.empty() ? "" : ", ") + pf.name +
+             (pf.components == 1 ? "" : " (" + std::to_string(pf.components) + " components)");
+  if (names.empty()) names = "none";
+  const PointField* field = nullptr;
+  for (const auto& pf : g.point_fields)
+    if (name.empty() ? pf.components == 1 : pf.name == name) {
+      field = &pf;
+      break;
+    }
+  if (!field)
+    throw std::invalid_argument(what + (name.empty() ? "no scalar point field" : "no point field '" + name + "'") +
+                                " (the grid has: " + names + ")");
+  if (field->components != 1)
+    throw std::invalid_argument(what + "point field '" + field->name + "' has " + std::to_string(field->components) +
+                                " components, expected a scalar field (the grid has: " + names + ")");
+  if (field->values.size() != g.num_points())
+    throw std::invalid_argument(what + "point field '" + field->name + "' has " + std::to_string(field->values.size()) +
+                                " values for the grid's " + std::to_string(g.num_points()) + " points");
+  return *field;
+}
+
+/// Offsets consistent, every tetrahedron with 4 point ids in range.
+void check_tets(const UnstructuredGrid& g) {
+  const std::string what = "unstructured_iso_field: ";
+  const std::size_t C = g.num_cells();
+  if (g.offsets.size() != C + 1 || g.offsets.back() != static_cast<i64>(g.connectivity.size()))
+    throw std::invalid_argument(what + "offsets must have num_cells()+1 entries ending at the connectivity size");
+  for (std::size_t c = 0; c < C; ++c) {
+    if (g.cell_types[c] != cells::kVtkTetra) continue;
+    if (g.offsets[c + 1] - g.offsets[c] != 4 || g.offsets[c] < 0)
+      throw std::invalid_argument(what + "tetrahedron " + std::to_string(c) + " has " +
+                                  std::to_string(g.offsets[c + 1] - g.offsets[c]) + " point ids, expected 4");
+    for (i64 i = g.offsets[c]; i < g.offsets[c + 1]; ++i) {
+      const i64 id = g.connectivity[i];
+      if (id < 0 || static_cast<std::size_t>(id) >= g.num_points())
+        throw std::invalid_argument(what + "point id " + std::to_string(id) + " of tetrahedron " + std::to_string(c) +
+                                    " out of range (" + std::to_string(g.num_points()) + " points)");
+    }
+  }
+}
+
+class TetField final : public IsoField {
+ public:
+  TetField(const UnstructuredGrid& g, const std::vector<double>& f, double iso);
+
+  [[nodiscard]] double isovalue() const override { return iso_; }
+  [[nodiscard]] std::int64_t locate(const Point3& p, std::int64_t hint) const override;
+  void evaluate(std::int64_t cell, const Point3& p, double& value, Point3& gradient) const override;
+  [[nodiscard]] bool contains(std::int64_t cell, const Point3& p) const override;
+  void neighbours(std::int64_t cell, std::vector<std::int64_t>& out) const override;
+  [[nodiscard]] double cell_size(std::int64_t cell) const override;
+
+ private:
+  void build_tets(const std::vector<double>& f);
+  void build_point_tets();
+  void build_face_neighbours();
+  void build_buckets();
+  [[nodiscard]] i64 slot(i64 cell) const {
+    return cell >= 0 && static_cast<std::size_t>(cell) < slot_of_cell_.size() ? slot_of_cell_[cell] : -1;
+  }
+  [[nodiscard]] const i64* corners(i64 s) const { return &g_.connectivity[g_.offsets[cell_of_slot_[s]]]; }
+  [[nodiscard]] i64 walk(const Point3& p, i64 s) const;
+  [[nodiscard]] i64 bucket_search(const Point3& p) const;
+
+  const UnstructuredGrid& g_;
+  double iso_;
+  std::vector<i64> slot_of_cell_;  // per input cell, its slot or -1
+  std::vector<i64> cell_of_slot_;
+  std::vector<Tet> tets_;
+  std::vector<std::array<i64, 4>> across_;  // per slot, the slot across the face opposite corner i, or -1
+  std::vector<i64> pt_start_, pt_tets_;     // point → slots CSR
+  Point3 box_lo_{}, box_hi_{}, inv_step_{};
+  std::array<i64, 3> dims_{};
+  std::vector<i64> b_start_, b_tets_;  // bucket → slots CSR
+  i64 walk_limit_ = 0;
+};
+
+TetField::TetField(const UnstructuredGrid& g, const std::vector<double>& f, double iso) : g_(g), iso_(iso) {
+  build_tets(f);
+  build_point_tets();
+  build_face_neighbours();
+  build_buckets();
+  walk_limit_ = 64 + 16 * static_cast<i64>(std::cbrt(static_cast<double>(tets_.size())));
+}
+
+void TetField::build_tets(const std::vector<double>& f) {
+  const std::size_t C = g_.num_cells();
+  std::vector<Tet> all(C);
+  std::vector<char> ok(C, 0);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, C, 1024), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t c = r.begin(); c != r.end(); ++c) {
+      if (g_.cell_types[c] != cells::kVtkTetra) continue;
+      std::array<Point3, 4> q;
+      std::array<double, 4> v{};
+      for (int k = 0; k < 4; ++k) {
+        const auto id = static_cast<std::size_t>(g_.connectivity[g_.offsets[c] + k]);
+        q[k] = g_.points[id];
+        v[k] = f[id];
+      }
+      ok[c] = make_tet(q, v, all[c]) ? 1 : 0;
+    }
+  });
+  slot_of_cell_.assign(C, -1);
+  for (std::size_t c = 0; c < C; ++c)
+    if (ok[c]) {
+      slot_of_cell_[c] = static_cast<i64>(cell_of_slot_.size());
+      cell_of_slot_.push_back(static_cast<i64>(c));
+    }
+  tets_.resize(cell_of_slot_.size());
+  tbb::parallel_for(std::size_t{0}, tets_.size(), [&](std::size_t s) { tets_[s] = all[cell_of_slot_[s]]; });
+}
+
+void TetField::build_point_tets() {
+  const std::size_t S = tets_.size();
+  pt_start_.assign(g_.num_points() + 1, 0);
+  for (std::size_t s = 0; s < S; ++s)
+    for (int k = 0; k < 4; ++k) ++pt_start_[corners(static_cast<i64>(s))[k] + 1];
+  for (std::size_t p = 0; p < g_.num_points(); ++p) pt_start_[p + 1] += pt_start_[p];
+  pt_tets_.resize(4 * S);
+  std::vector<i64> fill(pt_start_.begin(), pt_start_.end() - 1);
+  for (std::size_t s = 0; s < S; ++s)
+    for (int k = 0; k < 4; ++k) pt_tets_[fill[corners(static_cast<i64>(s))[k]]++] = static_cast<i64>(s);
+}
+
+void TetField::build_face_neighbours() {
+  across_.assign(tets_.size(), {-1, -1, -1, -1});
+  tbb::parallel_for(std::size_t{0}, tets_.size(), [&](std::size_t su) {
+    const auto s = static_cast<i64>(su);
+    const i64* v = corners(s);
+    for (int i = 0; i < 4; ++i) {
+      std::array<i64, 3> face{};
+      for (int k = 0, n = 0; k < 4; ++k)
+        if (k != i) face[n++] = v[k];
+      i64 best = face[0];  // the corner with the fewest tets: the shortest list to scan
+      for (i64 a : face)
+        if (pt_start_[a + 1] - pt_start_[a] < pt_start_[best + 1] - pt_start_[best]) best = a;
+      for (i64 j = pt_start_[best]; j < pt_start_[best + 1] && across_[su][i] < 0; ++j) {
+        const i64 t = pt_tets_[j];
+        if (t == s) continue;
+        const i64* w = corners(t);
+        int shared = 0;
+        for (i64 a : face) shared += (w[0] == a || w[1] == a || w[2] == a || w[3] == a) ? 1 : 0;
+        if (shared == 3) across_[su][i] = t;
+      }
+    }
+  });
+}
+
+void TetField::build_buckets() {
+  const std::size_t S = tets_.size();
+  dims_ = {1, 1, 1};
+  b_start_.assign(2, 0);
+  if (S == 0) return;
+  box_lo_ = {std::numeric_limits<double>::max(), std::numeric_limits<double>::max(), std::numeric_limits<double>::max()};
+  box_hi_ = {-box_lo_[0], -box_lo_[0], -box_lo_[0]};
+  for (auto& t : tets_)
+    for (int d = 0; d < 3; ++d) {
+      t.lo[d] -= kBucketMargin * t.size;
+      t.hi[d] += kBucketMargin * t.size;
+      box_lo_[d] = std::min(box_lo_[d], t.lo[d]);
+      box_hi_[d] = std::max(box_hi_[d], t.hi[d]);
+    }
+  const Point3 ext = sub(box_hi_, box_lo_);
+  const double step = std::cbrt(ext[0] * ext[1] * ext[2] / static_cast<double>(S));
+  for (int d = 0; d < 3; ++d) {
+    dims_[d] = std::clamp<i64>(static_cast<i64>(std::ceil(ext[d] / step)), 1, 4 * static_cast<i64>(S) + 1);
+    inv_step_[d] = static_cast<double>(dims_[d]) / ext[d];
+  }
+  const auto cell_range = [&](const Tet& t, int d) {
+    const auto at = [&](double x) {
+      return std::clamp<i64>(static_cast<i64>((x - box_lo_[d]) * inv_step_[d]), 0, dims_[d] - 1);
+    };
+    return std::array<i64, 2>{at(t.lo[d]), at(t.hi[d])};
+  };
+  const auto each_bucket = [&](const Tet& t, auto&& fn) {
+    const auto x = cell_range(t, 0), y = cell_range(t, 1), z = cell_range(t, 2);
+    for (i64 k = z[0]; k <= z[1]; ++k)
+      for (i64 j = y[0]; j <= y[1]; ++j)
+        for (i64 i = x[0]; i <= x[1]; ++i) fn(i + dims_[0] * (j + dims_[1] * k));
+  };
+  b_start_.assign(static_cast<std::size_t>(dims_[0] * dims_[1] * dims_[2]) + 1, 0);
+  for (const auto& t : tets_) each_bucket(t, [&](i64 b) { ++b_start_[b + 1]; });
+  for (std::size_t b = 0; b + 1 < b_start_.size(); ++b) b_start_[b + 1] += b_start_[b];
+  b_tets_.resize(static_cast<std::size_t>(b_start_.back()));
+  std::vector<i64> fill(b_start_.begin(), b_start_.end() - 1);
+  for (std::size_t s = 0; s < S; ++s) each_bucket(tets_[s], [&](i64 b) { b_tets_[fill[b]++] = static_cast<i64>(s); });
+}
+
+i64 TetField::walk(const Point3& p, i64 s) const {
+  for (i64 step = 0; step < walk_limit_; ++step) {
+    const Tet& t = tets_[s];
+    const auto l = barycentric(t, p);
+    int worst = -1;
+    double most = 0;
+    for (int i = 0; i < 4; ++i)
+      if (l[i] < -t.slack[i] && (worst < 0 || l[i] < most)) {
+        worst = i;
+        most = l[i];
+      }
+    if (worst < 0) return s;
+    s = across_[s][worst];
+    if (s < 0) return -1;  // a boundary face (or a non-cell behind it): let the buckets decide
+  }
+  return -1;
+}
+
+i64 TetField::bucket_search(const Point3& p) const {
+  if (tets_.empty()) return -1;
+  std::array<i64, 3> b{};
+  for (int d = 0; d < 3; ++d) {
+    if (!(p[d] >= box_lo_[d] && p[d] <= box_hi_[d])) return -1;  // also NaN
+    b[d] = std::min<i64>(static_cast<i64>((p[d] - box_lo_[d]) * inv_step_[d]), dims_[d] - 1);
+  }
+  const i64 id = b[0] + dims_[0] * (b[1] + dims_[1] * b[2]);
+  for (i64 j = b_start_[id]; j < b_start_[id + 1]; ++j)
+    if (inside(tets_[b_tets_[j]], p)) return b_tets_[j];
+  return -1;
+}
+
+std::int64_t TetField::locate(const Point3& p, std::int64_t hint) const {
+  if (!(std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]))) return -1;
+  i64 s = slot(hint);
+  if (s >= 0) s = walk(p, s);
+  if (s < 0) s = bucket_search(p);
+  return s < 0 ? -1 : cell_of_slot_[s];
+}
+
+void TetField::evaluate(std::int64_t cell, const Point3& p, double& value, Point3& gradient) const {
+  const i64 s = slot(cell);
+  if (s < 0) {
+    value = std::numeric_limits<double>::quiet_NaN();
+    gradient = {0, 0, 0};
+    return;
+  }
+  const Tet& t = tets_[s];
+  value = t.f0 + dot(t.grad, sub(p, t.o));
+  gradient = t.grad;
+}
+
+bool TetField::contains(std::int64_t cell, const Point3& p) const {
+  const i64 s = slot(cell);
+  return s >= 0 && inside(tets_[s], p);
+}
+
+void TetField::neighbours(std::int64_t cell, std::vector<std::int64_t>& out) const {
+  out.clear();
+  const i64 s = slot(cell);
+  if (s < 0) return;
+  const i64* v = corners(s);
+  for (int k = 0; k < 4; ++k)
+    for (i64 j = pt_start_[v[k]]; j < pt_start_[v[k] + 1]; ++j)
+      if (pt_tets_[j] != s) out.push_back(cell_of_slot_[pt_tets_[j]]);
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+}
+
+double TetField::cell_size(std::int64_t cell) const {
+  const i64 s = slot(cell);
+  return s < 0 ? 0.0 : tets_[s].size;
+}
+
+}  // namespace
+
+std::unique_ptr<IsoField> unstructured_iso_field(const UnstructuredGrid& grid, const std::string& field, double isovalue) {
+  if (!std::isfinite(isovalue))
+    throw std::invalid_argument("unstructured_iso_field: the isovalue must be finite, got " + std::to_string(isovalue));
+  if (grid.cell_types.size() + 1 != grid.offsets.size())
+    throw std::invalid_argument("unstructured_iso_field: offsets must have num_cells()+1 entries");
+  const PointField& f = pick_field(grid, field);
+  check_tets(grid);
+  return std::make_unique<TetField>(grid, f.values, isovalue);
+}
+
+}  // namespace snapmc::mesher

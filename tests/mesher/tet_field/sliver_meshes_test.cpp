@@ -1,0 +1,100 @@
+// The sliver-mesh generator (sliver_meshes.hpp): its meshes are valid triangulations the
+// unstructured mesher meshes whole, they do have slivers, and SnapMC surfaces on them have bad
+// triangles (the input the quality pass must improve).
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <map>
+
+#include <snapmc/mesher/unstructured_mesher.hpp>
+
+#include "sliver_meshes.hpp"
+
+using namespace snapmc;
+using test_meshes::Domain;
+using test_meshes::SliverOptions;
+
+namespace {
+
+const char* name(Domain d) { return d == Domain::Box ? "box" : d == Domain::LShape ? "L" : "hollow"; }
+
+TEST(SliverMeshes, AreValidConformingTriangulationsOfTheirDomain) {
+  for (auto dom : {Domain::Box, Domain::LShape, Domain::Hollow}) {
+    SliverOptions o;
+    o.domain = dom;
+    o.n = 8;
+    const UnstructuredGrid g = test_meshes::sliver_mesh(o);
+    const auto s = test_meshes::tet_shape(g);
+    EXPECT_EQ(s.nonpositive, 0u);
+    EXPECT_GT(s.min_vol6_ratio, 0.0);
+    // Conforming: every face in one or two tets; volumes add up to the domain's.
+    std::map<std::array<std::int64_t, 3>, int> faces;
+    double vol = 0;
+    for (std::size_t c = 0; c < g.num_cells(); ++c) {
+      const auto* v = &g.connectivity[g.offsets[c]];
+      vol += test_meshes::detail::vol6(g.points[v[0]], g.points[v[1]], g.points[v[2]], g.points[v[3]]) / 6;
+      for (int k = 0; k < 4; ++k) {
+        std::array<std::int64_t, 3> f{};
+        for (int j = 0, n = 0; j < 4; ++j)
+          if (j != k) f[n++] = v[j];
+        std::sort(f.begin(), f.end());
+        ++faces[f];
+      }
+    }
+    for (const auto& [f, n] : faces) EXPECT_LE(n, 2);
+    const double cubes = dom == Domain::Box ? 512 : dom == Domain::LShape ? 512 - 128 : 512 - 64;
+    EXPECT_NEAR(vol, cubes, 1e-9 * cubes) << name(dom);
+    EXPECT_EQ(g.num_cells(), static_cast<std::size_t>(6 * cubes));
+  }
+}
+
+TEST(SliverMeshes, HaveSliversAndTheMesherMeshesEveryCell) {
+  for (auto dom : {Domain::Box, Domain::LShape, Domain::Hollow})
+    for (double keep : {3e-2, 1e-3}) {
+      SliverOptions o;
+      o.domain = dom;
+      o.n = 12;
+      o.max_keep = keep;
+      o.min_keep = keep / 10;
+      o.seed = 3;
+      const UnstructuredGrid g = test_meshes::sliver_mesh(o);
+      const auto s = test_meshes::tet_shape(g);
+      EXPECT_LT(s.min_dihedral_deg, 3.0);
+      EXPECT_GT(s.slivers, g.num_cells() / 50);
+      for (const char* field : {"radius", "gyroid"})
+        for (double snap : {0.0, 0.3}) {
+          mesher::UnstructuredMeshOptions mo;
+          mo.field = field;
+          mo.isovalue = std::string(field) == "radius" ? 0.37 * o.n * o.h : 0.2;
+          mo.snap = snap;
+          mesher::UnstructuredMeshStats st;
+          const SurfaceMesh m = mesher::mesh_unstructured(g, mo, &st);
+          EXPECT_EQ(st.cells_meshed, g.num_cells());
+          EXPECT_EQ(st.mirrored_cells, 0u);
+          EXPECT_EQ(st.skipped_degenerate + st.skipped_inverted + st.skipped_nonconvex + st.skipped_unsupported +
+                        st.skipped_nonfinite + st.skipped_lower_dimensional,
+                    0u);
+          EXPECT_GT(m.num_triangles(), 100u);
+          const auto a = test_meshes::triangle_angles(m);
+          std::printf("  %-6s keep %.0e  tets %zu  min dihedral %.3f deg  min 6V/L3 %.1e  slivers(<5deg) %zu  | %s snap %.1f: "
+                      "%zu tris, min angle %.3f deg, <10deg %zu, zero-area %zu\n",
+                      name(dom), keep, s.tets, s.min_dihedral_deg, s.min_vol6_ratio, s.slivers, field, snap, m.num_triangles(),
+                      a.min_angle_deg, a.below_10deg, a.degenerate);
+          if (snap == 0.3) {
+            EXPECT_LT(a.min_angle_deg, 5.0) << "expected bad SnapMC triangles";
+          }
+        }
+    }
+}
+
+TEST(SliverMeshes, AreDeterministicPerSeed) {
+  SliverOptions o;
+  o.domain = Domain::Hollow;
+  const auto a = test_meshes::sliver_mesh(o), b = test_meshes::sliver_mesh(o);
+  EXPECT_EQ(a.points, b.points);
+  EXPECT_EQ(a.connectivity, b.connectivity);
+  o.seed = 2;
+  EXPECT_NE(test_meshes::sliver_mesh(o).points, a.points);
+}
+
+}  // namespace
