@@ -14,13 +14,14 @@
 //     edge matrix, as cross products over the determinant), the interpolant's constant gradient,
 //     its value at corner 0, the mean edge length and the per-face tolerances of contains();
 //  2. point → tets CSR (counts, prefix sums, fill in slot order, so lists are sorted);
-//  3. face neighbours (parallel): the tet across each face, found among the tets of the face's
-//     least-shared corner;
+//  3. face neighbours (parallel): the tets across the three faces at corner 0 are among corner
+//     0's tets, the one across the fourth among corner 1's: two list scans per tet;
 //  4. a uniform bucket grid over the tets' (slightly inflated) bounding boxes, ~1 bucket per tet,
 //     CSR filled in slot order — the global fallback of locate().
 // locate(p, hint) walks from the hint through the face with the most negative barycentric
 // coordinate, at most walk_limit steps; on a boundary face, a missing neighbour or the step
 // limit it scans p's bucket (lowest slot first). Results never depend on the thread count.
+#include <snapmc/core/huge_pages.hpp>
 #include <snapmc/core/vtk_order.hpp>
 #include <snapmc/mesher/iso_field.hpp>
 
@@ -28,6 +29,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <bit>
 #include <array>
 #include <cmath>
 #include <limits>
@@ -38,6 +40,7 @@ namespace snapmc::mesher {
 namespace {
 
 using i64 = std::int64_t;
+using slot_t = std::int32_t;  // tets are numbered by dense slots: at most 2^31 - 1 of them
 
 /// THE tolerance of contains() (and so of locate()): p lies in tet c when, for every face i, its
 /// signed distance to that face's plane is ≥ −kContainsTol · cell_size(c). It is a distance
@@ -62,7 +65,6 @@ struct Tet {
   double f0 = 0;                             // f at corner 0
   std::array<double, 4> slack{};             // λᵢ ≥ −slack[i] ⇔ inside (see kContainsTol)
   double size = 0;                           // mean edge length
-  Point3 lo{}, hi{};                         // bounding box
 };
 
 Point3 sub(const Point3& a, const Point3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
@@ -97,12 +99,6 @@ bool make_tet(const std::array<Point3, 4>& q, const std::array<double, 4>& f, Te
   t.f0 = f[0];
   t.slack[0] = kContainsTol * L * norm(g0);
   for (int r = 0; r < 3; ++r) t.slack[r + 1] = kContainsTol * L * norm(t.m[r]);
-  t.lo = t.hi = q[0];
-  for (const auto& p : q)
-    for (int d = 0; d < 3; ++d) {
-      t.lo[d] = std::min(t.lo[d], p[d]);
-      t.hi[d] = std::max(t.hi[d], p[d]);
-    }
   return true;
 }
 
@@ -147,6 +143,8 @@ const PointField& pick_field(const UnstructuredGrid& g, const std::string& name)
 void check_tets(const UnstructuredGrid& g) {
   const std::string what = "unstructured_iso_field: ";
   const std::size_t C = g.num_cells();
+  if (g.num_points() >= (std::uint64_t{1} << 32))
+    throw std::invalid_argument(what + "more than 2^32 points are not supported");
   if (g.offsets.size() != C + 1 || g.offsets.back() != static_cast<i64>(g.connectivity.size()))
     throw std::invalid_argument(what + "offsets must have num_cells()+1 entries ending at the connectivity size");
   for (std::size_t c = 0; c < C; ++c) {
@@ -161,6 +159,18 @@ void check_tets(const UnstructuredGrid& g) {
                                     " out of range (" + std::to_string(g.num_points()) + " points)");
     }
   }
+}
+
+/// Counts in start[b + 1] (b = key), made prefix sums; fill(put) calls put(key, value) in order.
+/// No copy of the offsets: each key's cursor is start[b], shifted back at the end.
+template <class Each>
+void fill_csr(std::vector<i64>& start, std::vector<slot_t>& items, std::size_t n, Each&& each) {
+  for (std::size_t s = 0; s < n; ++s) each(s, [&](i64 b) { ++start[b + 1]; });
+  for (std::size_t b = 0; b + 1 < start.size(); ++b) start[b + 1] += start[b];
+  items.resize(static_cast<std::size_t>(start.back()));
+  for (std::size_t s = 0; s < n; ++s) each(s, [&](i64 b) { items[start[b]++] = static_cast<slot_t>(s); });
+  for (std::size_t b = start.size() - 1; b > 0; --b) start[b] = start[b - 1];
+  start[0] = 0;
 }
 
 class TetField final : public IsoField {
@@ -179,10 +189,11 @@ class TetField final : public IsoField {
   void build_point_tets();
   void build_face_neighbours();
   void build_buckets();
+  [[nodiscard]] std::array<Point3, 2> bucket_box(std::size_t s) const;
   [[nodiscard]] i64 slot(i64 cell) const {
     return cell >= 0 && static_cast<std::size_t>(cell) < slot_of_cell_.size() ? slot_of_cell_[cell] : -1;
   }
-  [[nodiscard]] const i64* corners(i64 s) const { return &g_.connectivity[g_.offsets[cell_of_slot_[s]]]; }
+  [[nodiscard]] const std::uint32_t* corners(i64 s) const { return tv_[s].data(); }
   [[nodiscard]] i64 walk(const Point3& p, i64 s) const;
   [[nodiscard]] i64 bucket_search(const Point3& p) const;
 
@@ -190,12 +201,16 @@ class TetField final : public IsoField {
   double iso_;
   std::vector<i64> slot_of_cell_;  // per input cell, its slot or -1
   std::vector<i64> cell_of_slot_;
-  std::vector<Tet> tets_;
-  std::vector<std::array<i64, 4>> across_;  // per slot, the slot across the face opposite corner i, or -1
-  std::vector<i64> pt_start_, pt_tets_;     // point → slots CSR
+  memory::Buffer<Tet> tets_;  // per slot (huge pages when big: fresh pages are slow here)
+  std::size_t num_tets_ = 0;
+  std::vector<std::array<std::uint32_t, 4>> tv_;  // per slot, its corners' point ids
+  std::vector<std::array<slot_t, 4>> across_;     // per slot, the slot across the face opposite corner i, or -1
+  std::vector<i64> pt_start_;                     // point → slots CSR
+  std::vector<slot_t> pt_tets_;
   Point3 box_lo_{}, box_hi_{}, inv_step_{};
   std::array<i64, 3> dims_{};
-  std::vector<i64> b_start_, b_tets_;  // bucket → slots CSR
+  std::vector<i64> b_start_;  // bucket → slots CSR
+  std::vector<slot_t> b_tets_;
   i64 walk_limit_ = 0;
 };
 
@@ -204,110 +219,129 @@ TetField::TetField(const UnstructuredGrid& g, const std::vector<double>& f, doub
   build_point_tets();
   build_face_neighbours();
   build_buckets();
-  walk_limit_ = 64 + 16 * static_cast<i64>(std::cbrt(static_cast<double>(tets_.size())));
+  walk_limit_ = 64 + 16 * static_cast<i64>(std::cbrt(static_cast<double>(num_tets_)));
 }
 
+/// Two passes, the tet computed twice: cheaper than a per-cell scratch array's fresh pages.
 void TetField::build_tets(const std::vector<double>& f) {
   const std::size_t C = g_.num_cells();
-  std::vector<Tet> all(C);
-  std::vector<char> ok(C, 0);
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, C, 1024), [&](const tbb::blocked_range<std::size_t>& r) {
-    for (std::size_t c = r.begin(); c != r.end(); ++c) {
-      if (g_.cell_types[c] != cells::kVtkTetra) continue;
-      std::array<Point3, 4> q;
-      std::array<double, 4> v{};
-      for (int k = 0; k < 4; ++k) {
-        const auto id = static_cast<std::size_t>(g_.connectivity[g_.offsets[c] + k]);
-        q[k] = g_.points[id];
-        v[k] = f[id];
-      }
-      ok[c] = make_tet(q, v, all[c]) ? 1 : 0;
+  const auto compute = [&](std::size_t c, Tet& t) {
+    std::array<Point3, 4> q;
+    std::array<double, 4> v{};
+    for (int k = 0; k < 4; ++k) {
+      const auto id = static_cast<std::size_t>(g_.connectivity[g_.offsets[c] + k]);
+      q[k] = g_.points[id];
+      v[k] = f[id];
     }
-  });
+    return make_tet(q, v, t);
+  };
   slot_of_cell_.assign(C, -1);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, C, 1024), [&](const tbb::blocked_range<std::size_t>& r) {
+    Tet t;
+    for (std::size_t c = r.begin(); c != r.end(); ++c)
+      if (g_.cell_types[c] == cells::kVtkTetra && compute(c, t)) slot_of_cell_[c] = 0;
+  });
   for (std::size_t c = 0; c < C; ++c)
-    if (ok[c]) {
+    if (slot_of_cell_[c] == 0) {
       slot_of_cell_[c] = static_cast<i64>(cell_of_slot_.size());
       cell_of_slot_.push_back(static_cast<i64>(c));
     }
-  tets_.resize(cell_of_slot_.size());
-  tbb::parallel_for(std::size_t{0}, tets_.size(), [&](std::size_t s) { tets_[s] = all[cell_of_slot_[s]]; });
-}
-
-void TetField::build_point_tets() {
-  const std::size_t S = tets_.size();
-  pt_start_.assign(g_.num_points() + 1, 0);
-  for (std::size_t s = 0; s < S; ++s)
-    for (int k = 0; k < 4; ++k) ++pt_start_[corners(static_cast<i64>(s))[k] + 1];
-  for (std::size_t p = 0; p < g_.num_points(); ++p) pt_start_[p + 1] += pt_start_[p];
-  pt_tets_.resize(4 * S);
-  std::vector<i64> fill(pt_start_.begin(), pt_start_.end() - 1);
-  for (std::size_t s = 0; s < S; ++s)
-    for (int k = 0; k < 4; ++k) pt_tets_[fill[corners(static_cast<i64>(s))[k]]++] = static_cast<i64>(s);
-}
-
-void TetField::build_face_neighbours() {
-  across_.assign(tets_.size(), {-1, -1, -1, -1});
-  tbb::parallel_for(std::size_t{0}, tets_.size(), [&](std::size_t su) {
-    const auto s = static_cast<i64>(su);
-    const i64* v = corners(s);
-    for (int i = 0; i < 4; ++i) {
-      std::array<i64, 3> face{};
-      for (int k = 0, n = 0; k < 4; ++k)
-        if (k != i) face[n++] = v[k];
-      i64 best = face[0];  // the corner with the fewest tets: the shortest list to scan
-      for (i64 a : face)
-        if (pt_start_[a + 1] - pt_start_[a] < pt_start_[best + 1] - pt_start_[best]) best = a;
-      for (i64 j = pt_start_[best]; j < pt_start_[best + 1] && across_[su][i] < 0; ++j) {
-        const i64 t = pt_tets_[j];
-        if (t == s) continue;
-        const i64* w = corners(t);
-        int shared = 0;
-        for (i64 a : face) shared += (w[0] == a || w[1] == a || w[2] == a || w[3] == a) ? 1 : 0;
-        if (shared == 3) across_[su][i] = t;
-      }
+  num_tets_ = cell_of_slot_.size();
+  if (num_tets_ >= (std::size_t{1} << 31))
+    throw std::invalid_argument("unstructured_iso_field: more than 2^31 - 1 tetrahedra are not supported");
+  tets_.reset(num_tets_);
+  tv_.resize(num_tets_);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, num_tets_, 1024), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t s = r.begin(); s != r.end(); ++s) {
+      const auto c = static_cast<std::size_t>(cell_of_slot_[s]);
+      (void)compute(c, tets_[s]);
+      for (int k = 0; k < 4; ++k) tv_[s][k] = static_cast<std::uint32_t>(g_.connectivity[g_.offsets[c] + k]);
     }
   });
 }
 
+void TetField::build_point_tets() {
+  pt_start_.assign(g_.num_points() + 1, 0);
+  fill_csr(pt_start_, pt_tets_, num_tets_, [&](std::size_t s, auto&& put) {
+    for (int k = 0; k < 4; ++k) put(corners(static_cast<i64>(s))[k]);
+  });
+}
+
+void TetField::build_face_neighbours() {
+  across_.assign(num_tets_, {-1, -1, -1, -1});
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, num_tets_, 512), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t su = r.begin(); su != r.end(); ++su) {
+      const std::uint32_t* v = corners(static_cast<i64>(su));
+      // A tet of corner a's list sharing exactly three of our corners (a among them) lies across the
+      // face opposite the one it misses; with only >= 0, only the face opposite corner `only`.
+      const auto scan = [&](std::uint32_t a, int only) {
+        for (i64 j = pt_start_[a]; j < pt_start_[a + 1]; ++j) {
+          const slot_t t = pt_tets_[j];
+          if (static_cast<std::size_t>(t) == su) continue;
+          const std::uint32_t* w = corners(t);
+          unsigned mask = 0;  // branch-free: these comparisons are unpredictable
+          for (int k = 0; k < 4; ++k)
+            mask |= static_cast<unsigned>((v[k] == w[0]) | (v[k] == w[1]) | (v[k] == w[2]) | (v[k] == w[3])) << k;
+          const unsigned missing = mask ^ 0xfu;  // one bit: the corner opposite the shared face
+          if (std::popcount(mask) != 3 || (only >= 0 && missing != 1u << only)) continue;
+          auto& slot = across_[su][std::countr_zero(missing)];
+          if (slot < 0) slot = t;  // the first in slot order (a non-manifold face has more)
+        }
+      };
+      scan(v[0], -1);  // the faces opposite corners 1, 2, 3
+      scan(v[1], 0);   // the face opposite corner 0
+    }
+  });
+}
+
+/// Tet s's bounding box, grown by kBucketMargin · its size.
+std::array<Point3, 2> TetField::bucket_box(std::size_t s) const {
+  const std::uint32_t* v = corners(static_cast<i64>(s));
+  std::array<Point3, 2> b = {g_.points[v[0]], g_.points[v[0]]};
+  for (int k = 1; k < 4; ++k)
+    for (int d = 0; d < 3; ++d) {
+      b[0][d] = std::min(b[0][d], g_.points[v[k]][d]);
+      b[1][d] = std::max(b[1][d], g_.points[v[k]][d]);
+    }
+  for (int d = 0; d < 3; ++d) {
+    b[0][d] -= kBucketMargin * tets_[s].size;
+    b[1][d] += kBucketMargin * tets_[s].size;
+  }
+  return b;
+}
+
 void TetField::build_buckets() {
-  const std::size_t S = tets_.size();
+  const std::size_t S = num_tets_;
   dims_ = {1, 1, 1};
   b_start_.assign(2, 0);
   if (S == 0) return;
-  box_lo_ = {std::numeric_limits<double>::max(), std::numeric_limits<double>::max(), std::numeric_limits<double>::max()};
-  box_hi_ = {-box_lo_[0], -box_lo_[0], -box_lo_[0]};
-  for (auto& t : tets_)
+  constexpr double kBig = std::numeric_limits<double>::max();
+  box_lo_ = {kBig, kBig, kBig};
+  box_hi_ = {-kBig, -kBig, -kBig};
+  for (std::size_t s = 0; s < S; ++s) {
+    const auto b = bucket_box(s);
     for (int d = 0; d < 3; ++d) {
-      t.lo[d] -= kBucketMargin * t.size;
-      t.hi[d] += kBucketMargin * t.size;
-      box_lo_[d] = std::min(box_lo_[d], t.lo[d]);
-      box_hi_[d] = std::max(box_hi_[d], t.hi[d]);
+      box_lo_[d] = std::min(box_lo_[d], b[0][d]);
+      box_hi_[d] = std::max(box_hi_[d], b[1][d]);
     }
+  }
   const Point3 ext = sub(box_hi_, box_lo_);
   const double step = std::cbrt(ext[0] * ext[1] * ext[2] / static_cast<double>(S));
   for (int d = 0; d < 3; ++d) {
     dims_[d] = std::clamp<i64>(static_cast<i64>(std::ceil(ext[d] / step)), 1, 4 * static_cast<i64>(S) + 1);
     inv_step_[d] = static_cast<double>(dims_[d]) / ext[d];
   }
-  const auto cell_range = [&](const Tet& t, int d) {
-    const auto at = [&](double x) {
-      return std::clamp<i64>(static_cast<i64>((x - box_lo_[d]) * inv_step_[d]), 0, dims_[d] - 1);
-    };
-    return std::array<i64, 2>{at(t.lo[d]), at(t.hi[d])};
+  const auto at = [&](double x, int d) {
+    return std::clamp<i64>(static_cast<i64>((x - box_lo_[d]) * inv_step_[d]), 0, dims_[d] - 1);
   };
-  const auto each_bucket = [&](const Tet& t, auto&& fn) {
-    const auto x = cell_range(t, 0), y = cell_range(t, 1), z = cell_range(t, 2);
-    for (i64 k = z[0]; k <= z[1]; ++k)
-      for (i64 j = y[0]; j <= y[1]; ++j)
-        for (i64 i = x[0]; i <= x[1]; ++i) fn(i + dims_[0] * (j + dims_[1] * k));
+  const auto each_bucket = [&](std::size_t s, auto&& put) {
+    const auto b = bucket_box(s);
+    for (i64 k = at(b[0][2], 2); k <= at(b[1][2], 2); ++k)
+      for (i64 j = at(b[0][1], 1); j <= at(b[1][1], 1); ++j)
+        for (i64 i = at(b[0][0], 0); i <= at(b[1][0], 0); ++i) put(i + dims_[0] * (j + dims_[1] * k));
   };
   b_start_.assign(static_cast<std::size_t>(dims_[0] * dims_[1] * dims_[2]) + 1, 0);
-  for (const auto& t : tets_) each_bucket(t, [&](i64 b) { ++b_start_[b + 1]; });
-  for (std::size_t b = 0; b + 1 < b_start_.size(); ++b) b_start_[b + 1] += b_start_[b];
-  b_tets_.resize(static_cast<std::size_t>(b_start_.back()));
-  std::vector<i64> fill(b_start_.begin(), b_start_.end() - 1);
-  for (std::size_t s = 0; s < S; ++s) each_bucket(tets_[s], [&](i64 b) { b_tets_[fill[b]++] = static_cast<i64>(s); });
+  fill_csr(b_start_, b_tets_, S, each_bucket);
 }
 
 i64 TetField::walk(const Point3& p, i64 s) const {
@@ -329,7 +363,7 @@ i64 TetField::walk(const Point3& p, i64 s) const {
 }
 
 i64 TetField::bucket_search(const Point3& p) const {
-  if (tets_.empty()) return -1;
+  if (num_tets_ == 0) return -1;
   std::array<i64, 3> b{};
   for (int d = 0; d < 3; ++d) {
     if (!(p[d] >= box_lo_[d] && p[d] <= box_hi_[d])) return -1;  // also NaN
@@ -370,7 +404,7 @@ void TetField::neighbours(std::int64_t cell, std::vector<std::int64_t>& out) con
   out.clear();
   const i64 s = slot(cell);
   if (s < 0) return;
-  const i64* v = corners(s);
+  const std::uint32_t* v = corners(s);
   for (int k = 0; k < 4; ++k)
     for (i64 j = pt_start_[v[k]]; j < pt_start_[v[k] + 1]; ++j)
       if (pt_tets_[j] != s) out.push_back(cell_of_slot_[pt_tets_[j]]);
