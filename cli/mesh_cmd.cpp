@@ -44,7 +44,7 @@ struct MeshArgs {
   bool classic = false, no_boundary = false, normals = false, ascii = false, progress = false, stats = false;
   int threads = 0;
   std::string stats_json, field, table_cache;
-  bool manifold = false, drop_pillows = false;
+  bool manifold = false, drop_pillows = false, keep_pillows = false;
   double separate = 0;
   std::vector<std::int64_t> dims;
   std::vector<double> spacing, origin;
@@ -219,6 +219,8 @@ void check_mesh_args(const MeshArgs& a) {
   if (!(a.separate >= 0) || !std::isfinite(a.separate))
     throw std::invalid_argument(fmt::format("--separate must be a distance >= 0, got {}", a.separate));
   if (a.separate > 0 && !a.manifold) throw std::invalid_argument("--separate applies with --manifold only");
+  if (a.keep_pillows && !a.manifold) throw std::invalid_argument("--keep-pillows applies with --manifold only");
+  if (a.keep_pillows && a.drop_pillows) throw std::invalid_argument("--keep-pillows and --drop-pillows contradict each other");
   if (!a.type.empty() && !formats::parse_scalar_type(a.type))
     throw std::invalid_argument("--type: unknown scalar type '" + a.type + "'");
   for (const auto d : a.dims)
@@ -268,7 +270,9 @@ void run_mesh(const MeshArgs& a) {
     for (auto& [k, v] : r.counts)
       if (k == "vertices") v = mesh.points.size();
   }
-  if (a.drop_pillows) {
+  // A manifold for a solver has no zero-volume components: under --manifold the pillows (the only
+  // duplicates ungluing leaves) go unless --keep-pillows; --drop-pillows alone drops them anyway.
+  if (a.drop_pillows || (a.manifold && !a.keep_pillows)) {
     const auto t0 = std::chrono::steady_clock::now();
     auto p = repair::remove_pillows(mesh);
     mesh = std::move(p.mesh);
@@ -348,8 +352,10 @@ void add_mesh_command(CLI::App& app) {
   cmd->add_option("--field", a->field, "Point scalar array to contour (default: the first scalar one)");
   cmd->add_flag("--manifold", a->manifold, "Unglue what snapping glued: output a combinatorial 2-manifold, same triangles");
   cmd->add_flag("--drop-pillows", a->drop_pillows,
-                "Remove pillows: closed zero-volume pieces made only of reverse-twin triangle pairs (with "
-                "--manifold: the only duplicate triangles ungluing leaves)");
+                "Remove pillows: closed zero-volume pieces made only of reverse-twin triangle pairs (the only "
+                "duplicate triangles ungluing leaves); the default under --manifold, this flag also applies without it");
+  cmd->add_flag("--keep-pillows", a->keep_pillows,
+                "With --manifold: keep the pillows (the output then has the same triangles as without --manifold)");
   cmd->add_option("--separate", a->separate, "With --manifold: move vertex copies apart by this distance along their sheet normals");
   cmd->add_option("--table-cache", a->table_cache, "Unstructured input: directory caching generated tables as .xit");
   cmd->add_flag("--normals", a->normals, "Per-vertex normals (gradient), pointing to the '-' side");

@@ -1,5 +1,5 @@
 // `snapmc quality MESH [MESH2] [--ref REFERENCE] [--json] [--svg FILE] [--unit L]` and
-// `snapmc repair IN -o OUT [--separate EPS]`.
+// `snapmc repair IN -o OUT [--separate EPS] [--keep-pillows]`.
 #include "commands.hpp"
 #include "json.hpp"
 #include "outputs.hpp"
@@ -37,7 +37,7 @@ struct RepairArgs {
   std::string in;
   std::string out;
   double separate = 0.0;
-  bool ascii = false, drop_pillows = false;
+  bool ascii = false, drop_pillows = false, keep_pillows = false;
 };
 
 
@@ -119,6 +119,7 @@ void run_quality(const QualityArgs& a) {
 }
 
 void run_repair(const RepairArgs& a) {
+  if (a.keep_pillows && a.drop_pillows) throw std::invalid_argument("--keep-pillows and --drop-pillows contradict each other");
   if (!(a.separate >= 0) || !std::isfinite(a.separate))
     throw std::invalid_argument(fmt::format("--separate must be a distance >= 0, got {}", a.separate));
   (void)formats::surface_format_from_path(a.out);  // fail on a bad output name before the work
@@ -131,7 +132,8 @@ void run_repair(const RepairArgs& a) {
   opt.separate = a.separate;
   repair::ManifoldResult r = repair::make_manifold(in, opt);
   std::uint64_t pillow_triangles = 0;
-  if (a.drop_pillows) {
+  const bool drop = !a.keep_pillows;  // a manifold for a solver has no zero-volume components
+  if (drop) {
     auto p = repair::remove_pillows(r.mesh);
     pillow_triangles = p.triangles_removed;
     r.mesh = std::move(p.mesh);
@@ -143,7 +145,7 @@ void run_repair(const RepairArgs& a) {
   const quality::MeshQuality q = quality::analyze(r.mesh);
   fmt::print("{}: {} triangles; {} edges unglued, {} vertices split ({} copies added); wrote {} ({} points)\n", a.in,
              in.triangles.size(), r.edges_unglued, r.vertices_split, r.vertices_added, a.out, r.mesh.points.size());
-  if (a.drop_pillows) fmt::print("pillows: {} triangles removed\n", pillow_triangles);
+  if (drop) fmt::print("pillows: {} triangles removed\n", pillow_triangles);
   fmt::print("result: boundary edges {}, non-manifold edges {}, non-manifold vertices {}, components {}, Euler {}\n",
              q.boundary_edges, q.non_manifold_edges, q.non_manifold_vertices, q.components, q.euler_characteristic);
 }
@@ -185,7 +187,9 @@ void add_quality_commands(CLI::App& app) {
       ->capture_default_str();
   repair->add_flag("--ascii", ra->ascii, "ASCII PLY / STL / VTP output");
   repair->add_flag("--drop-pillows", ra->drop_pillows,
-                   "Then remove pillows: closed zero-volume pieces made only of reverse-twin triangle pairs");
+                   "Remove pillows (the default): closed zero-volume pieces made only of reverse-twin triangle pairs");
+  repair->add_flag("--keep-pillows", ra->keep_pillows,
+                   "Keep the pillows: the output then has exactly the input's triangles");
   repair->callback([ra] { run_repair(*ra); });
 }
 

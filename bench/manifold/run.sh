@@ -21,7 +21,7 @@ median() { sort -g | sed -n 3p; }
 walls=(); wallm=(); ms=(); msm=()
 for i in 1 2 3 4 5; do
   for m in plain manifold; do
-    flag=(); [[ $m == manifold ]] && flag=(--manifold)
+    flag=(); [[ $m == manifold ]] && flag=(--manifold --keep-pillows)
     t0=$(date +%s.%N)
     "$cli" mesh "$vol" --iso "$iso" --snap "$snap" --threads 2 "${flag[@]}" -o "$out/m.ply" >/dev/null
     t1=$(date +%s.%N)

@@ -1,12 +1,12 @@
 #!/usr/bin/env python3
 """Manifold repair on every shared volume: `snapmc mesh --snap g --manifold` for g = 0.1 ... 0.5,
-checked with `snapmc quality`: no non-manifold edge or vertex, no duplicate triangle, no
-inconsistently oriented edge, and the same triangle count and min/max angles as without
---manifold. A third run adds --drop-pillows: the duplicates left after ungluing are pillows
-(closed zero-volume pieces of reverse-twin pairs, see mesher/pillows.hpp); with them removed no
-duplicate may remain and nothing else may change. Prints one row per run and the time
+checked with `snapmc quality`. The second run keeps the pillows (`--manifold --keep-pillows`):
+no non-manifold edge or vertex, no inconsistently oriented edge, and the same triangle count and
+min/max angles as without --manifold. The third is `--manifold` as users get it, pillows dropped
+(closed zero-volume pieces of reverse-twin pairs, the only duplicates ungluing leaves, see
+repair/pillows.hpp): no duplicate may remain and nothing else may change. Prints one row per run and the time
 --manifold adds. A run fails on any non-manifold edge or vertex, inconsistent edge, changed
-count or angle, or a duplicate left after --drop-pillows.
+count or angle, or a duplicate left after the pillows are dropped.
 
 usage: bench/paper/manifold_sweep.py [--build BUILD] [--data DATA_DIR] [--only NAME]
 """
@@ -42,9 +42,9 @@ def main():
         for g in (0.1, 0.2, 0.3, 0.4, 0.5):
             o1, o2 = os.path.join(tmp, "a.ply"), os.path.join(tmp, "b.ply")
             run([snapmc, "mesh", nhdr, "--iso", str(iso), "--snap", str(g), "-o", o1, "--stats-json", o1 + ".json"])
-            run([snapmc, "mesh", nhdr, "--iso", str(iso), "--snap", str(g), "--manifold", "-o", o2, "--stats-json", o2 + ".json"])
+            run([snapmc, "mesh", nhdr, "--iso", str(iso), "--snap", str(g), "--manifold", "--keep-pillows", "-o", o2, "--stats-json", o2 + ".json"])
             o3 = os.path.join(tmp, "c.ply")
-            run([snapmc, "mesh", nhdr, "--iso", str(iso), "--snap", str(g), "--manifold", "--drop-pillows", "-o", o3,
+            run([snapmc, "mesh", nhdr, "--iso", str(iso), "--snap", str(g), "--manifold", "-o", o3,
                  "--stats-json", o3 + ".json"])
             s1, s2, s3 = (json.load(open(o + ".json")) for o in (o1, o2, o3))
             q = json.loads(run([snapmc, "quality", o1, o2, "--json"]))["meshes"]

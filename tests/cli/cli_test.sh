@@ -81,17 +81,30 @@ for j in range(2, 6):
         d[i + 8 * (j + 8 * 4)] = 3
 open(sys.argv[1], "wb").write(bytes(d))
 PY
-"$snapmc" mesh "$tmp/plate.raw" --dims 8 8 8 --type uint8 --iso 2 --snap 0.4 --manifold --drop-pillows \
-  -o "$tmp/p.off" --stats-json "$tmp/p.json" >/dev/null || fail "mesh --drop-pillows"
-"$snapmc" quality "$tmp/p.off" --json > "$tmp/pq.json" || fail "quality of --drop-pillows output"
-python3 - "$tmp/p.json" "$tmp/pq.json" <<'PY' || fail "--drop-pillows output"
+"$snapmc" mesh "$tmp/plate.raw" --dims 8 8 8 --type uint8 --iso 2 --snap 0.4 --manifold \
+  -o "$tmp/p.off" --stats-json "$tmp/p.json" >/dev/null || fail "mesh --manifold (pillows dropped by default)"
+"$snapmc" quality "$tmp/p.off" --json > "$tmp/pq.json" || fail "quality of --manifold output"
+python3 - "$tmp/p.json" "$tmp/pq.json" <<'PY' || fail "--manifold output has pillows"
 import json, sys
 s = json.load(open(sys.argv[1]))
 q = json.load(open(sys.argv[2]))["meshes"][0]["quality"]
 assert s["pillow_triangles_removed"] > 0, s
 assert q["duplicate_triangles"] == 0 and q["non_manifold_edges"] == 0 and q["boundary_edges"] == 0, q
 PY
-ok "mesh --manifold --drop-pillows has no duplicates"
+ok "mesh --manifold drops pillows by default: no duplicates"
+"$snapmc" mesh "$tmp/plate.raw" --dims 8 8 8 --type uint8 --iso 2 --snap 0.4 --manifold --keep-pillows \
+  -o "$tmp/pk.off" --stats-json "$tmp/pk.json" >/dev/null || fail "mesh --manifold --keep-pillows"
+"$snapmc" mesh "$tmp/plate.raw" --dims 8 8 8 --type uint8 --iso 2 --snap 0.4 \
+  -o "$tmp/pn.off" --stats-json "$tmp/pn.json" >/dev/null || fail "mesh without --manifold"
+"$snapmc" repair "$tmp/pn.off" -o "$tmp/pr.off" > "$tmp/pr.txt" || fail "repair (pillows dropped by default)"
+"$snapmc" repair "$tmp/pn.off" -o "$tmp/prk.off" --keep-pillows > "$tmp/prk.txt" || fail "repair --keep-pillows"
+python3 - "$tmp/pk.json" "$tmp/pn.json" "$tmp/pr.txt" "$tmp/prk.txt" <<'PY' || fail "--keep-pillows"
+import json, sys
+k, n = json.load(open(sys.argv[1])), json.load(open(sys.argv[2]))
+assert "pillow_triangles_removed" not in k and k["triangles"] == n["triangles"] > 0, (k, n)
+assert "pillows:" in open(sys.argv[3]).read() and "pillows:" not in open(sys.argv[4]).read()
+PY
+ok "--keep-pillows keeps the triangles (mesh and repair)"
 "$snapmc" info "$fuel" | grep -q "64 x 64 x 64" || fail "info volume"
 ok "quality/repair/info"
 # NaN coordinates: counted, their triangles left out of the shape figures, never "min inf max -inf"
@@ -147,6 +160,8 @@ bad_arg "--snap must be in" --iso 80 --snap -0.1
 bad_arg "cannot be combined with --classic" --iso 80 --snap 0.3 --classic
 bad_arg "--separate must be a distance" --iso 80 --manifold --separate -1
 bad_arg "--separate applies with --manifold only" --iso 80 --separate 0.1
+bad_arg "--keep-pillows applies with --manifold only" --iso 80 --keep-pillows
+bad_arg "contradict each other" --iso 80 --manifold --keep-pillows --drop-pillows
 bad_arg "--type: unknown scalar type 'uint7'" --iso 80 --type uint7
 bad_arg "--dims must be positive" --iso 80 --dims 0 64 64
 bad_arg "--spacing must be positive" --iso 80 --spacing 1 0 1
