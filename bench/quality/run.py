@@ -20,6 +20,7 @@ case (`--svg-case`) as SVG files in the output folder.
 usage: bench/quality/run.py [--build BUILD] [--data DATA] [--quick] [--only NAME[,NAME...]]
                             [--repeat N] [--threads T] [--out DIR] [--svg-case NAME]
                             [--samples-per-triangle S] [--timeout SECONDS] [--improve-args ARGS]
+                            [--cgal-input manifold|drop-pillows] [--keep-meshes] [--list]
 """
 import argparse, json, os, re, shlex, shutil, signal, subprocess, sys, tempfile, time
 
@@ -137,6 +138,11 @@ class Bench:
             r"(^|\s)--improve\b", help_text) else None)
         self.methods = [("extended", "extended MC (reference)"), ("snap", f"SnapMC γ={GAMMA}"),
                         ("manifold", "+ manifold")]
+        # CGAL's input: the --manifold surface, or (--cgal-input drop-pillows) that surface without
+        # its pillows, which is then a row of its own
+        self.cgal_from = "manifold" if a.cgal_input == "manifold" else "nopillows"
+        if self.cgal_from == "nopillows":
+            self.methods.append(("nopillows", "+ manifold + drop-pillows"))
         if self.improve:
             self.methods.append(("improve", "+ manifold + improve"))
         self.methods += [(k, label) for k, _, label in CGAL_OPS]
@@ -189,6 +195,8 @@ class Bench:
         outs = {}
         for key, fname, extra in [("snap", f"SnapMC-{GAMMA}.ply", ["--snap", GAMMA]),
                                   ("manifold", f"SnapMC-{GAMMA}-manifold.ply", ["--snap", GAMMA, "--manifold"])] + (
+                [("nopillows", f"SnapMC-{GAMMA}-manifold-nopillows.ply",
+                  ["--snap", GAMMA, "--manifold", "--drop-pillows"])] if self.cgal_from == "nopillows" else []) + (
                 [("improve", f"SnapMC-{GAMMA}-manifold-improve.ply", ["--snap", GAMMA, "--manifold"] + self.improve)]
                 if self.improve else []):
             out = os.path.join(work, fname)
@@ -203,12 +211,12 @@ class Bench:
             if self.bq is None:
                 rows[key] = {"status": "failed", "error": "bench_quality not built"}
                 continue
-            if "manifold" not in outs:
-                rows[key] = {"status": "failed", "error": "no SnapMC --manifold surface to start from"}
+            if self.cgal_from not in outs:
+                rows[key] = {"status": "failed", "error": f"no SnapMC {self.cgal_from} surface to start from"}
                 continue
             out = os.path.join(work, f"{key}.ply")
             try:
-                res = json.loads(run([self.bq, op, outs["manifold"], out, "--edge-length", repr(unit),
+                res = json.loads(run([self.bq, op, outs[self.cgal_from], out, "--edge-length", repr(unit),
                                       "--iterations", str(self.a.iterations), "--repeat", str(self.a.repeat)],
                                      self.a.timeout))
                 q, d = self.quality(out, ref, unit)
@@ -301,6 +309,9 @@ def main():
     ap.add_argument("--timeout", type=float, default=300, help="seconds per process before it is a failed row")
     ap.add_argument("--improve-args", default="",
                     help="arguments for the improve column instead of '--improve' (forces the column)")
+    ap.add_argument("--cgal-input", choices=["manifold", "drop-pillows"], default="manifold",
+                    help="surface CGAL starts from: `--snap 0.3 --manifold` (default) or that with --drop-pillows "
+                         "(CGAL 5.5.1's isotropic_remeshing crashes on pillows, closed two-triangle pieces)")
     ap.add_argument("--keep-meshes", action="store_true", help="keep every output mesh in OUT/meshes")
     a = ap.parse_args()
     if a.repeat < 1 or a.iterations < 1:
@@ -365,7 +376,8 @@ def main():
         print(f"run.py: {name} (iso {iso}{', ' + field if field else ''}, unit {unit:.6g}) done in "
               f"{time.time() - t0:.1f} s" + (f"; failed: {', '.join(fails)}" if fails else ""), file=sys.stderr)
 
-    print(f"\nSnapMC γ = {GAMMA}; CGAL {CGAL_OPS[0][1]}/{CGAL_OPS[1][1]}/{CGAL_OPS[2][1]} on the `+ manifold` surface, "
+    print(f"\nSnapMC γ = {GAMMA}; CGAL {CGAL_OPS[0][1]}/{CGAL_OPS[1][1]}/{CGAL_OPS[2][1]} on the "
+          f"`{dict(b.methods)[b.cgal_from]}` surface, "
           f"{a.iterations} iterations; snapmc mesh --threads {a.threads}; best of {a.repeat}; distances in grid units "
           f"(volumes: smallest spacing; tet meshes: mean tet edge length); {a.samples_per_triangle:g} samples per "
           "triangle.")
