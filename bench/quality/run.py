@@ -19,7 +19,7 @@ case (`--svg-case`) as SVG files in the output folder.
 
 usage: bench/quality/run.py [--build BUILD] [--data DATA] [--quick] [--only NAME[,NAME...]]
                             [--repeat N] [--threads T] [--out DIR] [--svg-case NAME]
-                            [--samples-per-triangle S] [--timeout SECONDS] [--improve-args ARGS]
+                            [--samples-per-triangle S] [--timeout SECONDS] [--improve-args=ARGS]
                             [--cgal-input manifold|drop-pillows] [--keep-meshes] [--list]
 """
 import argparse, json, os, re, shlex, shutil, signal, subprocess, sys, tempfile, time
@@ -306,7 +306,8 @@ def main():
     ap.add_argument("--out", default="", help="output folder for SVGs and results.json (default: a new temp dir)")
     ap.add_argument("--svg-case", default="fuel", help="data set whose angle histograms are drawn (default fuel)")
     ap.add_argument("--samples-per-triangle", type=float, default=10, help="distance face samples (default 10)")
-    ap.add_argument("--timeout", type=float, default=300, help="seconds per process before it is a failed row")
+    ap.add_argument("--timeout", type=float, default=120,
+                    help="seconds per process before it is a failed row (default 120: headsq remeshing never ends)")
     ap.add_argument("--improve-args", default="",
                     help="arguments for the improve column instead of '--improve' (forces the column)")
     ap.add_argument("--cgal-input", choices=["manifold", "drop-pillows"], default="manifold",
