@@ -16,6 +16,7 @@
 #include <snapmc/mesher/unstructured_mesher.hpp>
 #include <snapmc/tablecache/generating_provider.hpp>
 #include <snapmc/quality/analyze.hpp>
+#include <snapmc/quality/distance.hpp>
 
 #include <fmt/format.h>
 #include <tbb/global_control.h>
@@ -44,7 +45,7 @@ struct MeshArgs {
   bool classic = false, no_boundary = false, normals = false, ascii = false, progress = false, stats = false;
   int threads = 0;
   std::string stats_json, field, table_cache;
-  bool manifold = false, drop_pillows = false, keep_pillows = false;
+  bool manifold = false, drop_pillows = false, keep_pillows = false, keep_components = false, distances = false;
   double separate = 0;
   std::vector<std::int64_t> dims;
   std::vector<double> spacing, origin;
@@ -85,6 +86,8 @@ struct Report {
   std::vector<std::pair<std::string, double>> phases;  ///< seconds
   double mesh_s = 0;                                    ///< loaded input -> finished mesh in memory
   double grid_unit = 1;                                 ///< length unit of the quality figures
+  std::vector<std::pair<std::string, double>> figures;  ///< other measured values (distances)
+  std::optional<SurfaceMesh> unsnapped;                 ///< --distances: the unsnapped extended-MC surface
 };
 
 struct Progress {
@@ -147,14 +150,28 @@ SurfaceMesh mesh_volume(const MeshArgs& a, Report& r, Progress& progress) {
   o.progress = progress.callback(a.progress || isatty(STDERR_FILENO));
   warn_if_outside(a.iso, data_range(vol), "volume");
 
+  o.keep_components = a.keep_components;
   mesher::GridMeshStats st;
   SurfaceMesh mesh = mesher::mesh_grid(vol, o, &st);
+  if (a.distances) {  // the reference: the same extraction with the extended table, unsnapped
+    mesher::GridMeshOptions ref = o;
+    ref.snap = 0;
+    ref.keep_components = false;
+    ref.normals = false;
+    ref.progress = {};
+    if (a.table_file.empty()) ref.table = &mesher::cube_table(tablegen::Labels::Ternary);
+    r.unsnapped = mesher::mesh_grid(vol, ref);
+  }
   r.counts = {{"triangles", st.triangles},
               {"vertices", st.vertices},
               {"snapped_vertices", st.snapped_vertices},
               {"boundary_triangles", st.boundary_triangles},
               {"duplicate_pairs", st.duplicate_pairs},
               {"skipped_nonfinite_cells", st.skipped_nonfinite_cells}};
+  if (a.keep_components) {
+    r.counts.emplace_back("protected_components", st.protected_components);
+    r.counts.emplace_back("protected_vertices", st.protected_vertices);
+  }
   r.phases = {{"label", st.label_s},  {"snap", st.snap_s},         {"count", st.count_s},   {"prefix", st.prefix_s},
               {"write", st.write_s},  {"position", st.position_s}, {"normals", st.normals_s}};
   r.mesh_s = st.mesh_s;
@@ -184,6 +201,12 @@ SurfaceMesh mesh_cells(const MeshArgs& a, Report& r, Progress& progress) {
   o.progress = progress.callback(a.progress || isatty(STDERR_FILENO));
   mesher::UnstructuredMeshStats st;
   SurfaceMesh mesh = mesher::mesh_unstructured(grid, o, &st);
+  if (a.distances) {  // the reference: the same extraction unsnapped
+    mesher::UnstructuredMeshOptions ref = o;
+    ref.snap = 0;
+    ref.progress = {};
+    r.unsnapped = mesher::mesh_unstructured(grid, ref);
+  }
   if (st.triangles == 0) fmt::print(stderr, "snapmc: warning: the isovalue {} gives an empty mesh\n", a.iso);
   r.counts = {{"triangles", st.triangles},
               {"vertices", st.vertices},
@@ -209,6 +232,16 @@ SurfaceMesh mesh_cells(const MeshArgs& a, Report& r, Progress& progress) {
   return mesh;
 }
 
+/// --distances: the directed Hausdorff distances between the output and the unsnapped extended-MC
+/// surface, both ways (METRO-style sampling, quality/distance.hpp), in the report's length unit.
+void add_distances(const SurfaceMesh& mesh, const SurfaceMesh& unsnapped, Report& r) {
+  quality::DistanceOptions d;
+  d.length_unit = r.grid_unit;
+  if (mesh.triangles.empty() || unsnapped.triangles.empty()) return;  // nothing to measure against
+  r.figures.emplace_back("hausdorff_to_unsnapped", quality::directed_distance(mesh, unsnapped, d).hausdorff);
+  r.figures.emplace_back("hausdorff_from_unsnapped", quality::directed_distance(unsnapped, mesh, d).hausdorff);
+}
+
 /// Every check that needs no file: run before anything is read, so a bad argument fails at once
 /// (and never after a warning about the data it would have been applied to).
 void check_mesh_args(const MeshArgs& a) {
@@ -221,6 +254,9 @@ void check_mesh_args(const MeshArgs& a) {
   if (a.separate > 0 && !a.manifold) throw std::invalid_argument("--separate applies with --manifold only");
   if (a.keep_pillows && !a.manifold) throw std::invalid_argument("--keep-pillows applies with --manifold only");
   if (a.keep_pillows && a.drop_pillows) throw std::invalid_argument("--keep-pillows and --drop-pillows contradict each other");
+  if (a.keep_components && !(a.snap > 0)) throw std::invalid_argument("--keep-components applies with --snap only");
+  if (a.distances && !a.stats && a.stats_json.empty())
+    throw std::invalid_argument("--distances is a figure of --stats / --stats-json: give one of them");
   if (!a.type.empty() && !formats::parse_scalar_type(a.type))
     throw std::invalid_argument("--type: unknown scalar type '" + a.type + "'");
   for (const auto d : a.dims)
@@ -246,8 +282,8 @@ void run_mesh(const MeshArgs& a) {
   files.output("--stats-json", a.stats_json);
   files.validate();
   const bool unstructured = is_unstructured_input(a.input);  // from the name (.vtk: its first lines)
-  if (unstructured && (a.classic || !a.table_file.empty() || a.normals))
-    throw std::invalid_argument("--classic, --table and --normals apply to regular volumes only");
+  if (unstructured && (a.classic || !a.table_file.empty() || a.normals || a.keep_components))
+    throw std::invalid_argument("--classic, --table, --normals and --keep-components apply to regular volumes only");
   std::optional<tbb::global_control> limit;
   if (a.threads > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(a.threads));
 
@@ -298,6 +334,7 @@ void run_mesh(const MeshArgs& a) {
   quality::AnalyzeOptions qo;
   qo.length_unit = r.grid_unit;
   const quality::MeshQuality q = quality::analyze(mesh, qo);
+  if (r.unsnapped) add_distances(mesh, *r.unsnapped, r);
   if (!a.stats_json.empty()) {
     std::string j = "{\n";
     j += fmt::format("  \"input\": {},\n  \"isovalue\": {},\n  \"snap\": {},\n  \"classic\": {},\n  \"manifold\": {},\n",
@@ -310,6 +347,7 @@ void run_mesh(const MeshArgs& a) {
     j += fmt::format("  \"min_radius_ratio\": {},\n  \"degenerate_triangles\": {},\n  \"duplicate_triangles\": {},\n"
                      "  \"non_manifold_edges\": {},\n",
                      json_number(q.min_radius_ratio), q.degenerate_triangles, q.duplicate_triangles, q.non_manifold_edges);
+    for (const auto& [k, v] : r.figures) j += fmt::format("  \"{}\": {},\n", k, json_number(v));
     for (const auto& [k, v] : r.phases) j += fmt::format("  \"{}_s\": {},\n", k, json_number(v));
     j += fmt::format("  \"mesh_s\": {},\n", json_number(r.mesh_s));
     j += "  \"quality\": " + quality::to_json(q) + "\n}\n";
@@ -327,6 +365,7 @@ void run_mesh(const MeshArgs& a) {
     fmt::print("{:<32} {}\n", "duplicate_triangles", q.duplicate_triangles);
     fmt::print("{:<32} {}\n", "non_manifold_edges", q.non_manifold_edges);
     fmt::print("{:<32} {}\n", "non_manifold_vertices", q.non_manifold_vertices);
+    for (const auto& [k, v] : r.figures) fmt::print("{:<32} {:.6g}{}\n", k, v, r.grid_unit != 1 || !is_unstructured_input(a.input) ? " (grid units)" : "");
     std::string times;
     for (const auto& [k, v] : r.phases) times += fmt::format("{} {:.3f} s, ", k, v);
     fmt::print("time: {}mesh total {:.3f} s\n", times, r.mesh_s);
@@ -354,6 +393,12 @@ void add_mesh_command(CLI::App& app) {
   cmd->add_flag("--drop-pillows", a->drop_pillows,
                 "Remove pillows: closed zero-volume pieces made only of reverse-twin triangle pairs (the only "
                 "duplicate triangles ungluing leaves); the default under --manifold, this flag also applies without it");
+  cmd->add_flag("--keep-components", a->keep_components,
+                "With --snap (regular volumes): snapping never makes a component of the '+' or '-' region vanish; "
+                "its crossings are held snap·L from its vertices instead (paper's bounds kept)");
+  cmd->add_flag("--distances", a->distances,
+                "With --stats/--stats-json: directed Hausdorff distances both ways to the unsnapped extended-MC "
+                "surface (hausdorff_to_unsnapped, hausdorff_from_unsnapped)");
   cmd->add_flag("--keep-pillows", a->keep_pillows,
                 "With --manifold: keep the pillows (the output then has the same triangles as without --manifold)");
   cmd->add_option("--separate", a->separate, "With --manifold: move vertex copies apart by this distance along their sheet normals");

@@ -48,6 +48,11 @@ void validate(const Volume& volume, const GridMeshOptions& options, const detail
   for (int a = 0; a < 3; ++a)
     if (!(volume.spacing[a] > 0) || !std::isfinite(volume.spacing[a]))
       throw std::invalid_argument("mesh_grid: spacing must be positive and finite");
+  const Block& b = options.block;
+  const bool whole = b.offset == std::array<std::int64_t, 3>{0, 0, 0} &&
+                     (b.global_dims == std::array<std::int64_t, 3>{0, 0, 0} || b.global_dims == volume.dims);
+  if (options.keep_components && !whole)
+    throw std::invalid_argument("mesh_grid: keep_components needs the whole grid (a component may cross blocks)");
 }
 
 /// The grid's geometry and owned cells; `empty` when the block owns no cell.
@@ -99,7 +104,16 @@ SurfaceMesh run(const std::vector<T>& values, const GridMeshOptions& opt, const 
   report(0.15);
   if (opt.snap > 0) st.snapped_vertices = timed(st.snap_s, [&] { return grid::snap_pass(s, f); });
   report(0.3);
-  timed(st.count_s, [&] { grid::count_pass(s, st); });
+  timed(st.count_s, [&] {
+    grid::count_pass(s, st);
+    if (opt.keep_components && opt.snap > 0)
+      while (const std::uint64_t n = grid::protect_unused(s, f)) {
+        st.snapped_vertices -= n;
+        grid::count_pass(s, st);
+      }
+  });
+  st.protected_components = s.protected_components;
+  st.protected_vertices = s.protected_vertices;
   report(0.5);
   const grid::Totals totals = timed(st.prefix_s, [&] { return grid::prefix_sums(s); });
   timed(st.write_s, [&] { grid::write_pass(s, totals, mesh); });

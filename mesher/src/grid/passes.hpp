@@ -19,6 +19,17 @@ void label_pass(State& s, const Field<T>& f);
 template <class T>
 u64 snap_pass(State& s, const Field<T>& f);
 
+/// Pass 2b (components.cpp, with keep_components): moves every component of the strict '+' or
+/// '-' region whose vertices all snap from `snapbits` to s.protect; counts them in s.
+template <class T>
+void protect_components(State& s, const Field<T>& f, std::vector<u64>& snapbits);
+
+/// After pass 3, with keep_components (components.cpp): restores the label of every snapped
+/// vertex no triangle uses (adding it to s.protect); returns how many. The driver re-runs pass 3
+/// while this finds any.
+template <class T>
+u64 protect_unused(State& s, const Field<T>& f);
+
 /// Pass 3 (count.cpp): per cell row the triangles (s.tcount) and the '=' corners they use
 /// (s.used), then per vertex row the iso-vertices (s.vcount). Fills the cell counters of `st`.
 void count_pass(State& s, GridMeshStats& st);

@@ -79,16 +79,32 @@ Point3 snapped_point(const Grid& g, const Field<T>& f, double gamma, i64 x, i64 
   return edge_point(g, lx, ly, lz, w.axis, w.t);
 }
 
+/// The crossing fraction of the axis-a edge from vertex o (its lower end) to o + stride. With
+/// keep_components, a crossing closer than γ·L to a protected endpoint (one that would have
+/// snapped, see components.cpp) is moved out to exactly γ·L from it; snap::qualifies decides
+/// "closer", as it decides every snap.
+template <class T>
+double clamped_fraction(const State& s, const Field<T>& f, double gamma, i64 o, int a) {
+  const i64 hi = o + s.g.strides()[a];
+  const double flo = f[o], fhi = f[hi], L = s.g.sp[a];
+  if (s.is_protected(o) && snap::qualifies(f.iso, flo, fhi, true, L, gamma)) return gamma;
+  if (s.is_protected(hi) && snap::qualifies(f.iso, fhi, flo, false, L, gamma)) return 1.0 - gamma;
+  return snap::crossing_fraction(f.iso, flo, fhi);
+}
+
 /// Position and key of the iso-vertex of kind `kind` at x of vertex row (j,k). Forced inline:
 /// it is the body of the pass's hot loop, and GCC would otherwise call it per vertex.
 template <class T>
-[[gnu::always_inline]] inline Point3 item_point(const Grid& g, const Field<T>& f, double gamma, int kind, i64 x,
+[[gnu::always_inline]] inline Point3 item_point(const State& s, const Field<T>& f, double gamma, int kind, i64 x,
                                                 i64 j, i64 k, u64& key) {
+  const Grid& g = s.g;
   const i64 o = g.idx(x, j, k);
   if (kind != kEqVertex) {
     const int a = kind - 1;
     key = grid_vertex_key(g.gid(x, j, k), kind);
-    return edge_point(g, x, j, k, a, snap::crossing_fraction(f.iso, f[o], f[o + g.strides()[a]]));
+    const double t = s.protect.empty() ? snap::crossing_fraction(f.iso, f[o], f[o + g.strides()[a]])
+                                       : clamped_fraction(s, f, gamma, o, a);
+    return edge_point(g, x, j, k, a, t);
   }
   key = grid_vertex_key(g.gid(x, j, k), 0);
   if (f.label(o) == kZeroCode) return grid_point(g, x, j, k);  // '=' in the original field
@@ -108,7 +124,7 @@ void position_pass(const State& s, const Field<T>& f, SurfaceMesh& mesh) {
       i64 id = s.vbase[r];
       for_each_item(s, j, k, [&](int kind, i64 x) {
         u64 key;
-        mesh.points[id] = item_point(g, f, gamma, kind, x, j, k, key);
+        mesh.points[id] = item_point(s, f, gamma, kind, x, j, k, key);
         if (keys) keys[id] = key;
         ++id;
       });

@@ -85,6 +85,10 @@ u64 snap_pass(State& s, const Field<T>& f) {
     for (i64 j = 0; j < g.ny; ++j) local += decide_row(s, f, j, k, snapbits.data() + g.row(j, k) * g.words);
     snapped += local;
   });
+  if (s.opt.keep_components) {
+    protect_components(s, f, snapbits);
+    snapped -= s.protected_vertices;
+  }
   for_slabs(0, g.nz, [&](i64 k) {
     for (i64 j = 0; j < g.ny; ++j) {
       const i64 r = g.row(j, k);

@@ -85,6 +85,8 @@ inline u64 same_mask(u64 a, u64 b) {
   const u64 e = ~(a ^ b);
   return e & (e >> 1) & kLo;
 }
+/// Lanes labelled '=' (kZeroCode: low bit only).
+inline u64 eq_mask(u64 a) { return a & ~(a >> 1) & kLo; }
 /// Lanes with both label bits set: kInvalidCode (non-finite).
 inline u64 invalid_mask(u64 a) { return a & (a >> 1) & kLo; }
 /// Lanes [lo, hi] of word w (x = 32w + lane), as a mask.
@@ -180,6 +182,8 @@ struct State {
   std::vector<std::array<std::int32_t, 4>> vcount;  ///< per row: iso-vertices per ItemKind
   std::vector<i64> vbase;                           ///< per row: first vertex id
   std::vector<i64> tcount, tbase;                   ///< per cell row: triangles, first triangle id
+  std::vector<u64> protect;  ///< keep_components: per row, bitset of vertices kept strict (empty otherwise)
+  u64 protected_components = 0, protected_vertices = 0;
 
   State(const Grid& grid, const CubeFlatTable& table, const GridMeshOptions& options)
       : g(grid), ft(table), opt(options) {}
@@ -187,6 +191,10 @@ struct State {
   [[nodiscard]] std::uint8_t* label_row(i64 r) { return F.data() + g.rb * r; }
   [[nodiscard]] PRow prow(i64 r) const { return PRow{F.data() + g.rb * r}; }
   [[nodiscard]] bool is_used(i64 r, i64 x) const { return (used[r * g.words + (x >> 6)] >> (x & 63)) & 1u; }
+  [[nodiscard]] bool is_protected(i64 o) const {
+    const i64 x = o % g.nx, r = o / g.nx;
+    return (protect[r * g.words + (x >> 6)] >> (x & 63)) & 1u;
+  }
 };
 
 /// Vertex and triangle totals after the prefix sums.
