@@ -13,6 +13,8 @@ struct ExitStatus {
 void add_table_commands(CLI::App& app);
 /// `snapmc mesh`
 void add_mesh_command(CLI::App& app);
+/// `snapmc improve`
+void add_improve_command(CLI::App& app);
 /// `snapmc info`
 void add_info_command(CLI::App& app);
 /// `snapmc quality`, `snapmc repair`

@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   snapmc::cli::add_table_commands(app);
   snapmc::cli::add_mesh_command(app);
+  snapmc::cli::add_improve_command(app);
   snapmc::cli::add_info_command(app);
   snapmc::cli::add_quality_commands(app);
   try {

@@ -4,6 +4,7 @@
 #include "json.hpp"
 #include "input_kind.hpp"
 #include "outputs.hpp"
+#include "improve_report.hpp"
 
 #include <snapmc/formats/surface_io.hpp>
 #include <snapmc/formats/volume_io.hpp>
@@ -11,6 +12,8 @@
 #include <snapmc/mesher/builtin_tables.hpp>
 #include <snapmc/formats/unstructured_io.hpp>
 #include <snapmc/mesher/grid_mesher.hpp>
+#include <snapmc/mesher/improve.hpp>
+#include <snapmc/mesher/iso_field.hpp>
 #include <snapmc/repair/manifold.hpp>
 #include <snapmc/repair/pillows.hpp>
 #include <snapmc/mesher/unstructured_mesher.hpp>
@@ -44,8 +47,8 @@ struct MeshArgs {
   bool classic = false, no_boundary = false, normals = false, ascii = false, progress = false, stats = false;
   int threads = 0;
   std::string stats_json, field, table_cache;
-  bool manifold = false, drop_pillows = false;
-  double separate = 0;
+  bool manifold = false, drop_pillows = false, improve = false;
+  double separate = 0, target_angle = 20;
   std::vector<std::int64_t> dims;
   std::vector<double> spacing, origin;
 };
@@ -85,6 +88,7 @@ struct Report {
   std::vector<std::pair<std::string, double>> phases;  ///< seconds
   double mesh_s = 0;                                    ///< loaded input -> finished mesh in memory
   double grid_unit = 1;                                 ///< length unit of the quality figures
+  std::vector<std::pair<std::string, std::string>> figures;  ///< extra (key, JSON value) pairs
 };
 
 struct Progress {
@@ -115,7 +119,8 @@ void warn_if_outside(double iso, std::optional<std::pair<double, double>> range,
                range->first, range->second);
 }
 
-SurfaceMesh mesh_volume(const MeshArgs& a, Report& r, Progress& progress) {
+/// `vol` keeps the volume for the quality pass.
+SurfaceMesh mesh_volume(const MeshArgs& a, Report& r, Progress& progress, Volume& vol) {
   formats::RawOptions raw;
   if (!a.dims.empty()) raw.dims = std::array<std::int64_t, 3>{a.dims[0], a.dims[1], a.dims[2]};
   if (!a.type.empty()) raw.type = formats::parse_scalar_type(a.type);  // checked in check_mesh_args
@@ -135,7 +140,7 @@ SurfaceMesh mesh_volume(const MeshArgs& a, Report& r, Progress& progress) {
   } else {
     table = &mesher::cube_table(a.classic ? tablegen::Labels::Binary : tablegen::Labels::Ternary);
   }
-  const Volume vol = formats::read_volume(a.input, raw, a.field);
+  vol = formats::read_volume(a.input, raw, a.field);
   mesher::GridMeshOptions o;
   o.isovalue = a.iso;
   o.snap = a.snap;
@@ -219,6 +224,10 @@ void check_mesh_args(const MeshArgs& a) {
   if (!(a.separate >= 0) || !std::isfinite(a.separate))
     throw std::invalid_argument(fmt::format("--separate must be a distance >= 0, got {}", a.separate));
   if (a.separate > 0 && !a.manifold) throw std::invalid_argument("--separate applies with --manifold only");
+  if (a.improve && a.separate > 0)
+    throw std::invalid_argument("--improve keeps vertices on the isosurface; it cannot follow --separate");
+  if (!(a.target_angle > 0 && a.target_angle < 60))
+    throw std::invalid_argument(fmt::format("--target-angle must be in (0, 60) degrees, got {}", a.target_angle));
   if (!a.type.empty() && !formats::parse_scalar_type(a.type))
     throw std::invalid_argument("--type: unknown scalar type '" + a.type + "'");
   for (const auto d : a.dims)
@@ -234,6 +243,24 @@ void check_mesh_args(const MeshArgs& a) {
   (void)formats::surface_format_from_path(a.output);  // an unknown output extension
 }
 
+/// The quality pass on the finished (snapped, repaired) mesh, against the volume's interpolant.
+void improve_surface(const MeshArgs& a, const Volume& vol, SurfaceMesh& mesh, Report& r) {
+  const auto field = mesher::grid_iso_field(vol, a.iso);
+  mesher::ImproveOptions io;
+  io.target_angle_deg = a.target_angle;
+  io.threads = a.threads;
+  mesher::ImproveStats is;
+  mesh = mesher::improve_mesh(mesh, *field, io, &is);
+  r.phases.emplace_back("improve", is.improve_s);
+  r.mesh_s += is.improve_s;
+  for (auto& [k, v] : r.counts) {
+    if (k == "vertices") v = mesh.points.size();
+    if (k == "triangles") v = mesh.triangles.size();
+  }
+  r.figures = improve_figures(is);
+  warn_remaining(is, a.target_angle);
+}
+
 void run_mesh(const MeshArgs& a) {
   // Inputs are checked before any work; errors are thrown and become one line; nothing is written.
   check_mesh_args(a);
@@ -244,14 +271,15 @@ void run_mesh(const MeshArgs& a) {
   files.output("--stats-json", a.stats_json);
   files.validate();
   const bool unstructured = is_unstructured_input(a.input);  // from the name (.vtk: its first lines)
-  if (unstructured && (a.classic || !a.table_file.empty() || a.normals))
-    throw std::invalid_argument("--classic, --table and --normals apply to regular volumes only");
+  if (unstructured && (a.classic || !a.table_file.empty() || a.normals || a.improve))
+    throw std::invalid_argument("--classic, --table, --normals and --improve apply to regular volumes only");
   std::optional<tbb::global_control> limit;
   if (a.threads > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(a.threads));
 
   Report r;
   Progress progress;
-  SurfaceMesh mesh = unstructured ? mesh_cells(a, r, progress) : mesh_volume(a, r, progress);
+  Volume vol;
+  SurfaceMesh mesh = unstructured ? mesh_cells(a, r, progress) : mesh_volume(a, r, progress, vol);
   if (progress.printed) fmt::print(stderr, "\n");
   if (a.manifold) {
     const auto t0 = std::chrono::steady_clock::now();
@@ -282,6 +310,8 @@ void run_mesh(const MeshArgs& a) {
     }
   }
 
+  if (a.improve) improve_surface(a, vol, mesh, r);
+
   // Every output goes to its temporary first; the targets change only once all are written.
   formats::WriteOptions wo;
   wo.ascii = a.ascii;
@@ -300,6 +330,7 @@ void run_mesh(const MeshArgs& a) {
                      json_string(a.input), json_number(a.iso), json_number(a.snap), a.classic ? "true" : "false",
                      a.manifold ? "true" : "false");
     for (const auto& [k, v] : r.counts) j += fmt::format("  \"{}\": {},\n", k, v);
+    for (const auto& [k, v] : r.figures) j += fmt::format("  \"{}\": {},\n", k, v);
     j += fmt::format("  \"min_angle_deg\": {},\n  \"max_angle_deg\": {},\n  \"min_edge_length\": {},\n  \"min_area\": {},\n",
                      json_number(q.min_angle_deg), json_number(q.max_angle_deg), json_number(q.min_edge_length),
                      json_number(q.min_area));
@@ -314,6 +345,7 @@ void run_mesh(const MeshArgs& a) {
   files.commit();
   if (a.stats) {
     for (const auto& [k, v] : r.counts) fmt::print("{:<32} {}\n", k, v);
+    for (const auto& [k, v] : r.figures) fmt::print("{:<32} {}\n", k, v);
     fmt::print("{:<32} {:.4f} deg\n", "min_angle", q.min_angle_deg);
     fmt::print("{:<32} {:.4f} deg\n", "max_angle", q.max_angle_deg);
     fmt::print("{:<32} {:.6g}{}\n", "min_edge_length", q.min_edge_length, r.grid_unit != 1 || !is_unstructured_input(a.input) ? " (grid units)" : "");
@@ -351,6 +383,10 @@ void add_mesh_command(CLI::App& app) {
                 "Remove pillows: closed zero-volume pieces made only of reverse-twin triangle pairs (with "
                 "--manifold: the only duplicate triangles ungluing leaves)");
   cmd->add_option("--separate", a->separate, "With --manifold: move vertex copies apart by this distance along their sheet normals");
+  cmd->add_flag("--improve", a->improve,
+                "Quality pass after snapping (and --manifold): flips, relocations on the isosurface and "
+                "collapses until every triangle's smallest angle reaches --target-angle (regular volumes)");
+  cmd->add_option("--target-angle", a->target_angle, "With --improve: the smallest angle to reach, degrees (default 20)");
   cmd->add_option("--table-cache", a->table_cache, "Unstructured input: directory caching generated tables as .xit");
   cmd->add_flag("--normals", a->normals, "Per-vertex normals (gradient), pointing to the '-' side");
   cmd->add_flag("--ascii", a->ascii, "ASCII output (PLY, STL, VTP)");

@@ -1,0 +1,96 @@
+// `snapmc improve IN -o OUT --volume VOL --iso V`: the quality pass on a surface file, against
+// the trilinear interpolant of the volume it was meshed from.
+#include "commands.hpp"
+#include "improve_report.hpp"
+#include "json.hpp"
+#include "outputs.hpp"
+
+#include <snapmc/formats/surface_io.hpp>
+#include <snapmc/formats/volume_io.hpp>
+#include <snapmc/mesher/improve.hpp>
+#include <snapmc/mesher/iso_field.hpp>
+
+#include <fmt/format.h>
+#include <tbb/global_control.h>
+
+#include <cmath>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+
+namespace snapmc::cli {
+
+namespace {
+
+struct ImproveArgs {
+  std::string in, out, volume, field, stats_json;
+  double iso = 0, target_angle = 20;
+  int threads = 0;
+  bool stats = false, ascii = false;
+};
+
+void run_improve(const ImproveArgs& a) {
+  if (!std::isfinite(a.iso)) throw std::invalid_argument(fmt::format("--iso must be a finite number, got {}", a.iso));
+  if (!(a.target_angle > 0 && a.target_angle < 60))
+    throw std::invalid_argument(fmt::format("--target-angle must be in (0, 60) degrees, got {}", a.target_angle));
+  (void)formats::surface_format_from_path(a.out);
+  RunFiles files;
+  files.input("input", a.in);
+  files.input("--volume", a.volume);
+  files.output("-o", a.out);
+  files.output("--stats-json", a.stats_json);
+  files.validate();
+  std::optional<tbb::global_control> limit;
+  if (a.threads > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(a.threads));
+
+  const SurfaceMesh in = formats::read_surface(a.in);
+  const Volume vol = formats::read_volume(a.volume, {}, a.field);
+  const auto field = mesher::grid_iso_field(vol, a.iso);
+  mesher::ImproveOptions o;
+  o.target_angle_deg = a.target_angle;
+  o.threads = a.threads;
+  mesher::ImproveStats st;
+  const SurfaceMesh out = mesher::improve_mesh(in, *field, o, &st);
+
+  formats::WriteOptions wo;
+  wo.ascii = a.ascii;
+  files.write("-o", [&](const std::filesystem::path& tmp) { formats::write_surface(tmp, out, wo); });
+  const auto figures = improve_figures(st);
+  if (!a.stats_json.empty()) {
+    std::string j = fmt::format("{{\n  \"input\": {},\n  \"volume\": {},\n  \"isovalue\": {},\n  \"triangles\": {},\n"
+                                "  \"vertices\": {}",
+                                json_string(a.in), json_string(a.volume), json_number(a.iso), out.triangles.size(),
+                                out.points.size());
+    for (const auto& [k, v] : figures) j += fmt::format(",\n  \"{}\": {}", k, v);
+    files.write_text("--stats-json", j + "\n}\n");
+  }
+  files.commit();
+  if (a.stats) {
+    fmt::print("{:<32} {}\n{:<32} {}\n", "triangles", out.triangles.size(), "vertices", out.points.size());
+    for (const auto& [k, v] : figures) fmt::print("{:<32} {}\n", k, v);
+  }
+  warn_remaining(st, a.target_angle);
+}
+
+}  // namespace
+
+void add_improve_command(CLI::App& app) {
+  auto a = std::make_shared<ImproveArgs>();
+  auto* cmd = app.add_subcommand("improve", "Quality pass on a surface meshed from a volume: edge flips, vertex "
+                                            "relocations kept on the volume's isosurface, edge collapses");
+  cmd->add_option("input", a->in, "Surface mesh (.ply .off .obj .stl .vtp), e.g. `snapmc mesh --manifold` output")
+      ->required();
+  cmd->add_option("-o,--output", a->out, "Output surface: .ply .off .obj .stl .vtp")->required();
+  cmd->add_option("--volume", a->volume, "The volume the surface was meshed from (.nrrd .nhdr .vtk .vti)")->required();
+  cmd->add_option("--iso", a->iso, "The isovalue it was meshed at")->required();
+  cmd->add_option("--field", a->field, "Point scalar array of the volume (default: the first scalar one)");
+  cmd->add_option("--target-angle", a->target_angle, "Smallest angle to reach, degrees (default 20)");
+  cmd->add_option("--threads", a->threads, "Worker threads (0 = all)")->check(CLI::Range(0, 1 << 20));
+  cmd->add_flag("--stats", a->stats, "Print the pass's figures");
+  cmd->add_option("--stats-json", a->stats_json, "Write the figures as JSON to FILE");
+  cmd->add_flag("--ascii", a->ascii, "ASCII output (PLY, STL, VTP)");
+  cmd->callback([a] { run_improve(*a); });
+}
+
+}  // namespace snapmc::cli

@@ -1,0 +1,42 @@
+#pragma once
+// The quality pass's figures, as the CLI prints them (--stats) and writes them (--stats-json).
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include <snapmc/mesher/improve.hpp>
+
+#include "json.hpp"
+
+namespace snapmc::cli {
+
+/// (key, JSON value) pairs in a fixed order; keys are only ever added.
+inline std::vector<std::pair<std::string, std::string>> improve_figures(const mesher::ImproveStats& s) {
+  return {{"improve_min_angle_before_deg", json_number(s.min_angle_before_deg)},
+          {"improve_min_angle_after_deg", json_number(s.min_angle_after_deg)},
+          {"improve_max_angle_before_deg", json_number(s.max_angle_before_deg)},
+          {"improve_max_angle_after_deg", json_number(s.max_angle_after_deg)},
+          {"improve_below20_before", fmt::format("{}", s.below20_before)},
+          {"improve_below20_after", fmt::format("{}", s.below20_after)},
+          {"improve_below30_before", fmt::format("{}", s.below30_before)},
+          {"improve_below30_after", fmt::format("{}", s.below30_after)},
+          {"improve_flips", fmt::format("{}", s.flips)},
+          {"improve_relocations", fmt::format("{}", s.relocations)},
+          {"improve_collapses", fmt::format("{}", s.collapses)},
+          {"improve_active_vertices", fmt::format("{}", s.active_vertices)},
+          {"improve_fixed_vertices", fmt::format("{}", s.fixed_vertices)},
+          {"improve_sweeps", fmt::format("{}", s.sweeps)},
+          {"improve_remaining_below_target", fmt::format("{}", s.remaining_below_target)},
+          {"improve_s", json_number(s.improve_s)}};
+}
+
+/// One warning line when triangles remain below the target: the pass never gives up silently.
+inline void warn_remaining(const mesher::ImproveStats& s, double target_deg) {
+  if (s.remaining_below_target > 0)
+    fmt::print(stderr, "snapmc: warning: improve: {} triangle{} still below {} deg (min angle {:.2f} deg)\n",
+               s.remaining_below_target, s.remaining_below_target == 1 ? "" : "s", target_deg, s.min_angle_after_deg);
+}
+
+}  // namespace snapmc::cli

@@ -1,0 +1,88 @@
+#pragma once
+/// \file improve.hpp
+/// A quality pass for isosurfaces: raises the minimum angle of a (SnapMC, manifold-repaired)
+/// surface by local operations that keep every vertex on the input's own isosurface.
+///
+/// Where it works. Only around bad triangles: those whose smallest angle is below
+/// `ImproveOptions::target_angle_deg`. Their vertices and `rings` rings of neighbours are
+/// *active*: their stars (the triangles around them) are copied into a small local mesh, and
+/// operations only ever touch active vertices, so the rest of the surface is read once (angles,
+/// ring marking, coincident positions) and copied. The local work is sequential, in the order of
+/// the input's triangle slots, so the output does not depend on the thread count (threads only
+/// speed up the linear passes).
+///
+/// Operations, in this order per bad triangle and repeated in sweeps until nothing changes:
+///  - *edge flip* of one of its edges: the edge has exactly two triangles, their normals differ by
+///    at most `flip_max_dihedral_deg`, the new edge does not exist yet;
+///  - *relocation* of one of its vertices: a few deterministic candidates in the tangent plane (the
+///    centroid of the vertex's link, the apex of an equilateral triangle over the worst
+///    triangle's opposite edge, and halfway moves toward each), each projected onto the
+///    interpolant's isosurface by Newton steps along the gradient (`IsoField::evaluate`);
+///  - *collapse* of its shortest edge when nothing else fixed it: both ends interior, the link
+///    condition holds (the ends' common neighbours are exactly the two opposite vertices), the
+///    kept vertex stays, moves to the removed one's position, or to the projected midpoint.
+/// Each proposal is checked by one function (accept_move in src/improve) against every invariant
+/// below, and taken only if it strictly raises the smallest angle of the triangles it changes.
+///
+/// Invariants (each tested):
+///  - no degenerate triangle is created and no index repeats; orientation is kept (flips and
+///    collapses rewrite triangles with their input's orientation);
+///  - a manifold input stays manifold: no new non-manifold edge or vertex, no new boundary edge;
+///  - no fold-over: every output triangle's normal is within `max_normal_change_deg` of the
+///    normal its triangle slot had in the input (`source_triangle`);
+///  - every moved vertex lies on the isosurface, |f − iso| ≤ iso_tolerance·|∇f|·cell_size (a
+///    distance of iso_tolerance cells: rounding level), and in the cell its input position lies
+///    in (`IsoField::locate(p, -1)`) or a neighbour of it;
+///  - the overall minimum angle never decreases (each operation raises its own local minimum).
+/// Fixed vertices: a vertex that shares its position with another vertex (the copies
+/// `repair::make_manifold` makes where it unglued sheets) and a vertex with a boundary or
+/// non-manifold edge, or whose triangles form more than one fan, never moves and is never removed
+/// (its edges may still be flipped when the flip keeps every invariant).
+///
+/// The pass never gives up silently: `ImproveStats::remaining_below_target` counts the triangles
+/// still below the target.
+
+#include <cstdint>
+#include <vector>
+
+#include <snapmc/core/surface_mesh.hpp>
+#include <snapmc/mesher/iso_field.hpp>
+
+namespace snapmc::mesher {
+
+struct ImproveOptions {
+  double target_angle_deg = 20.0;       ///< triangles below this smallest angle are worked on
+  double flip_max_dihedral_deg = 20.0;  ///< a flip needs its two triangles this close to coplanar
+  double max_normal_change_deg = 35.0;  ///< bound on each triangle's normal change (vs its input slot)
+  int rings = 1;                        ///< neighbour rings around bad triangles that may move
+  int max_sweeps = 10;                  ///< sweeps over the bad triangles (each stops early when idle)
+  bool flips = true, relocations = true, collapses = true;
+  double iso_tolerance = 1e-9;          ///< on-surface tolerance, in cells (see the file comment)
+  int threads = 0;                      ///< for the linear passes; 0 = TBB's default
+  /// Optional outputs: for each output triangle the input slot it occupies, for each output point
+  /// the input point it is (collapses remove points; the rest keep their order).
+  std::vector<std::uint32_t>* source_triangle = nullptr;
+  std::vector<std::uint32_t>* source_point = nullptr;
+};
+
+struct ImproveStats {
+  double min_angle_before_deg = 0, max_angle_before_deg = 0;
+  double min_angle_after_deg = 0, max_angle_after_deg = 0;
+  std::uint64_t below20_before = 0, below30_before = 0;  ///< triangles with smallest angle < 20°, < 30°
+  std::uint64_t below20_after = 0, below30_after = 0;
+  std::uint64_t flips = 0, relocations = 0, collapses = 0;
+  std::uint64_t active_vertices = 0;      ///< vertices the pass was allowed to touch
+  std::uint64_t fixed_vertices = 0;       ///< of those, fixed (copies, boundary, non-manifold)
+  std::uint64_t sweeps = 0;
+  std::uint64_t remaining_below_target = 0;  ///< triangles still below target_angle_deg
+  double improve_s = 0;                   ///< wall time of the whole pass
+};
+
+/// The improved surface (see the file comment). `in` must be consistently oriented where it is to
+/// be improved; its vertices must lie on `field`'s isosurface (true of the mesher's output for
+/// the field of the same volume and isovalue). Throws std::invalid_argument for an index out of
+/// range or a bad option.
+[[nodiscard]] SurfaceMesh improve_mesh(const SurfaceMesh& in, const IsoField& field, const ImproveOptions& options = {},
+                                       ImproveStats* stats = nullptr);
+
+}  // namespace snapmc::mesher

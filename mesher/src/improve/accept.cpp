@@ -1,0 +1,81 @@
+// accept_move: the one decision whether a proposed local change keeps every invariant, and
+// apply_change, which carries it out.
+#include "local_mesh.hpp"
+
+#include <algorithm>
+
+namespace snapmc::mesher::improve_detail {
+
+namespace {
+
+/// A moved vertex must be movable, on the isosurface and in its input cell or a neighbour of it.
+bool vertex_move_ok(Context& ctx, std::uint32_t v, const Point3& p) {
+  const LocalMesh& m = ctx.m;
+  if (!(m.flags[v] & kActive) || (m.flags[v] & (kFixed | kRemoved))) return false;
+  const std::int64_t start = m.start_cell[v];
+  if (start < 0 || !on_surface(ctx.field, ctx.opt.iso_tolerance, p)) return false;
+  if (ctx.field.contains(start, p)) return true;
+  ctx.field.neighbours(start, ctx.cells);
+  return std::any_of(ctx.cells.begin(), ctx.cells.end(), [&](std::int64_t c) { return ctx.field.contains(c, p); });
+}
+
+}  // namespace
+
+double accept_move(Context& ctx, const Change& c) {
+  constexpr double kRefused = std::numeric_limits<double>::quiet_NaN();
+  const LocalMesh& m = ctx.m;
+  if (c.moved != kNone && !vertex_move_ok(ctx, c.moved, c.new_pos)) return kRefused;
+  if (c.removed_vertex != kNone && (m.flags[c.removed_vertex] & (kFixed | kRemoved))) return kRefused;
+  double old_worst = ring_max_cos(m, c.slots);
+  old_worst = std::max(old_worst, ring_max_cos(m, c.removed_tris));
+  double new_worst = -1;
+  for (std::size_t i = 0; i < c.slots.size(); ++i) {
+    const Tri& t = c.tris[i];
+    if (t[0] == t[1] || t[1] == t[2] || t[2] == t[0]) return kRefused;
+    if (c.removed_vertex != kNone && (t[0] == c.removed_vertex || t[1] == c.removed_vertex || t[2] == c.removed_vertex))
+      return kRefused;
+    const auto at = [&](std::uint32_t v) -> const Point3& { return v == c.moved ? c.new_pos : m.pos[v]; };
+    const Shape s = shape(at(t[0]), at(t[1]), at(t[2]));
+    const Point3& r = m.ref_normal[c.slots[i]];
+    if (!(s.normal[0] * r[0] + s.normal[1] * r[1] + s.normal[2] * r[2] >= ctx.cos_normal)) return kRefused;  // fold-over
+    new_worst = std::max(new_worst, s.max_cos);
+  }
+  // Strictly better smallest angle than before, by more than rounding: so sweeps terminate and
+  // the overall minimum never decreases.
+  if (!(new_worst < old_worst - 1e-12)) return kRefused;
+  return new_worst;
+}
+
+namespace {
+void erase_one(std::vector<std::uint32_t>& s, std::uint32_t t) {
+  const auto it = std::find(s.begin(), s.end(), t);
+  if (it != s.end()) s.erase(it);
+}
+bool has(const Tri& t, std::uint32_t v) { return t[0] == v || t[1] == v || t[2] == v; }
+}  // namespace
+
+void apply_change(LocalMesh& m, const Change& c) {
+  for (const auto t : c.removed_tris) {
+    m.alive[t] = 0;
+    for (const auto v : m.tri[t]) erase_one(m.star[v], t);
+  }
+  for (std::size_t i = 0; i < c.slots.size(); ++i) {
+    const auto t = c.slots[i];
+    const Tri old = m.tri[t], now = c.tris[i];
+    for (const auto v : old)
+      if (!has(now, v)) erase_one(m.star[v], t);
+    for (const auto v : now)
+      if (!has(old, v)) m.star[v].push_back(t);
+    m.tri[t] = now;
+  }
+  if (c.moved != kNone) {
+    m.pos[c.moved] = c.new_pos;
+    m.flags[c.moved] |= kMoved;
+  }
+  if (c.removed_vertex != kNone) {
+    m.flags[c.removed_vertex] |= kRemoved;
+    m.star[c.removed_vertex].clear();
+  }
+}
+
+}  // namespace snapmc::mesher::improve_detail

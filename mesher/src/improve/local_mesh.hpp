@@ -1,0 +1,113 @@
+#pragma once
+// The quality pass's working state: the stars of the active vertices copied out of the input
+// (local ids), the proposal an operation makes (Change), and the passes' declarations. Every
+// floating-point decision has one owner: shape() the triangle measures, project_to_surface() the
+// Newton projection, accept_move() the acceptance of a proposal.
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include <snapmc/core/surface_mesh.hpp>
+#include <snapmc/mesher/improve.hpp>
+#include <snapmc/mesher/iso_field.hpp>
+
+namespace snapmc::mesher::improve_detail {
+
+inline constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
+using Tri = std::array<std::uint32_t, 3>;
+
+/// kFixed: never moves nor is removed (a coincident copy, or kBoundary); kBoundary: a boundary or
+/// non-manifold edge, or more than one fan, around it.
+enum VertexFlag : std::uint8_t { kActive = 1, kFixed = 2, kMoved = 4, kRemoved = 8, kBoundary = 16 };
+
+struct LocalMesh {
+  // vertices (local ids)
+  std::vector<std::uint32_t> global;   ///< local -> input point
+  std::vector<Point3> pos;
+  std::vector<std::uint8_t> flags;
+  std::vector<std::vector<std::uint32_t>> star;  ///< local triangles around it (complete iff active)
+  std::vector<std::int64_t> start_cell;          ///< cell of the input position; -2 = not located yet
+  // triangles (local ids)
+  std::vector<Tri> tri;
+  std::vector<std::uint32_t> slot;     ///< local -> input triangle slot
+  std::vector<Point3> ref_normal;      ///< unit normal of the slot's input triangle
+  std::vector<std::uint8_t> alive;
+};
+
+/// A proposal: triangles rewritten (same slot), triangles removed, at most one vertex moved and
+/// one removed.
+struct Change {
+  std::vector<std::uint32_t> slots;  ///< local triangles whose corners change (they stay alive)
+  std::vector<Tri> tris;             ///< their new corners
+  std::vector<std::uint32_t> removed_tris;
+  std::uint32_t moved = kNone;       ///< local vertex moved to new_pos
+  Point3 new_pos{};
+  std::uint32_t removed_vertex = kNone;
+  void clear() {
+    slots.clear();
+    tris.clear();
+    removed_tris.clear();
+    moved = removed_vertex = kNone;
+  }
+};
+
+struct Shape {
+  double max_cos = 1;  ///< cosine of the smallest angle (1 for a degenerate or non-finite triangle)
+  double min_cos = 1;  ///< cosine of the largest angle
+  Point3 normal{};     ///< unit normal (zero when degenerate)
+};
+/// The one measure of a triangle every decision and statistic uses.
+Shape shape(const Point3& a, const Point3& b, const Point3& c);
+inline double cos_deg(double deg) { return std::cos(deg * 3.14159265358979323846 / 180.0); }
+inline double deg_of_cos(double c) { return std::acos(std::max(-1.0, std::min(1.0, c))) * 180.0 / 3.14159265358979323846; }
+
+/// Everything the operations share.
+struct Context {
+  const IsoField& field;
+  const ImproveOptions& opt;
+  LocalMesh& m;
+  double cos_target, cos_dihedral, cos_normal;
+  Change change;                        ///< scratch, reused
+  std::vector<std::int64_t> cells;      ///< scratch for neighbours()
+  ImproveStats counts;                  ///< flips / relocations / collapses
+};
+
+// geometry.cpp
+[[nodiscard]] double ring_max_cos(const LocalMesh& m, const std::vector<std::uint32_t>& tris);
+[[nodiscard]] Point3 vertex_normal(const LocalMesh& m, std::uint32_t v);
+// project.cpp
+[[nodiscard]] bool project_to_surface(const IsoField& field, double tolerance, Point3& p);
+[[nodiscard]] bool on_surface(const IsoField& field, double tolerance, const Point3& p);
+// accept.cpp
+/// Checks every invariant of `c` and returns the cosine of the smallest angle of its new
+/// triangles, or NaN when it must be refused (including: not strictly better than before).
+[[nodiscard]] double accept_move(Context& ctx, const Change& c);
+void apply_change(LocalMesh& m, const Change& c);
+// topology.cpp: combinatorial questions about the local mesh (exact, no tolerance)
+/// The triangles of edge {a,b} (from a's star, which must be complete); true iff exactly two,
+/// `first` using it as a->b, `second` as b->a, with their third corners.
+[[nodiscard]] bool edge_pair(const LocalMesh& m, std::uint32_t a, std::uint32_t b, std::uint32_t& first,
+                             std::uint32_t& second, std::uint32_t& c, std::uint32_t& d);
+[[nodiscard]] bool adjacent(const LocalMesh& m, std::uint32_t a, std::uint32_t b);  ///< a's star complete
+void neighbours_of(const LocalMesh& m, std::uint32_t v, std::vector<std::uint32_t>& out);  ///< sorted
+/// Rotation of triangle t's corners that puts v first.
+[[nodiscard]] Tri rotate_to(const Tri& t, std::uint32_t v);
+// operations
+[[nodiscard]] bool try_flip(Context& ctx, std::uint32_t t);
+[[nodiscard]] bool try_relocate(Context& ctx, std::uint32_t t);
+[[nodiscard]] bool try_collapse(Context& ctx, std::uint32_t t);
+// region.cpp: the local mesh around the bad triangles of `in`: their vertices and `rings` rings
+// of neighbours are active (stars complete), fixed vertices marked.
+[[nodiscard]] LocalMesh build_region(const SurfaceMesh& in, const std::vector<std::uint32_t>& bad, int rings);
+// stats.cpp: angle figures of a whole mesh (parallel)
+struct AngleFigures {
+  double max_cos_min = -1, min_cos_max = 1;  ///< smallest angle's cosine (max), largest's (min)
+  std::uint64_t below20 = 0, below30 = 0, below_target = 0;
+};
+/// Also appends the triangles below the target to `bad` (in slot order) when given. Throws
+/// std::invalid_argument for an index out of range.
+AngleFigures angle_figures(const SurfaceMesh& mesh, double cos_target, std::vector<std::uint32_t>* bad = nullptr);
+
+}  // namespace snapmc::mesher::improve_detail

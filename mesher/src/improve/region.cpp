@@ -1,0 +1,142 @@
+// The local mesh the pass works on: the stars of the vertices near bad triangles, found by a few
+// linear passes over the input (parallel, results in per-block lists so the order is fixed).
+#include "local_mesh.hpp"
+
+#include <algorithm>
+#include <bit>
+#include <cstring>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+namespace snapmc::mesher::improve_detail {
+
+namespace {
+
+constexpr std::size_t kBlock = 1 << 14;
+
+/// The triangles using a vertex whose level is in [lo, hi], in slot order.
+std::vector<std::uint32_t> triangles_touching(const SurfaceMesh& in, const std::vector<std::uint8_t>& level, int lo,
+                                              int hi) {
+  const std::size_t n = in.triangles.size(), blocks = (n + kBlock - 1) / kBlock;
+  std::vector<std::vector<std::uint32_t>> lists(blocks);
+  tbb::parallel_for(std::size_t{0}, blocks, [&](std::size_t b) {
+    for (std::size_t t = b * kBlock; t < std::min(n, (b + 1) * kBlock); ++t)
+      for (const auto v : in.triangles[t])
+        if (level[v] >= lo && level[v] <= hi) {
+          lists[b].push_back(static_cast<std::uint32_t>(t));
+          break;
+        }
+  });
+  std::vector<std::uint32_t> out;
+  for (const auto& l : lists) out.insert(out.end(), l.begin(), l.end());
+  return out;
+}
+
+/// kBoundary for an active vertex whose star is not one closed, consistently oriented fan.
+bool closed_fan(const LocalMesh& m, std::uint32_t v) {
+  const auto& s = m.star[v];
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> next;  // (x, y) for each triangle (v, x, y)
+  for (const auto t : s) {
+    const Tri r = rotate_to(m.tri[t], v);
+    if (r[0] != v || r[1] == v || r[2] == v || r[1] == r[2]) return false;
+    next.emplace_back(r[1], r[2]);
+  }
+  std::sort(next.begin(), next.end());
+  for (std::size_t i = 1; i < next.size(); ++i)
+    if (next[i].first == next[i - 1].first) return false;  // an edge used twice in one direction
+  if (next.size() < 3) return false;
+  // Walk x -> y around v: one cycle through every triangle.
+  std::uint32_t x = next[0].first;
+  for (std::size_t steps = 0; steps < next.size(); ++steps) {
+    const auto it = std::lower_bound(next.begin(), next.end(), std::pair{x, std::uint32_t{0}});
+    if (it == next.end() || it->first != x) return false;  // boundary
+    x = it->second;
+    if (x == next[0].first) return steps + 1 == next.size();
+  }
+  return false;
+}
+
+std::uint64_t position_hash(const Point3& p) {
+  std::uint64_t h = 0x9e3779b97f4a7c15ull;
+  for (const double x : p) h = (h ^ std::bit_cast<std::uint64_t>(x + 0.0)) * 0xff51afd7ed558ccdull;  // -0 == +0
+  return h ^ (h >> 29);
+}
+
+/// kFixed for every active vertex that shares its position with another input point.
+void mark_coincident(const SurfaceMesh& in, LocalMesh& m) {
+  std::size_t cap = 64;
+  while (cap < 2 * m.pos.size()) cap *= 2;
+  std::vector<std::uint32_t> table(cap, kNone);  // local ids of active vertices, open addressing
+  for (std::uint32_t v = 0; v < m.pos.size(); ++v) {
+    if (!(m.flags[v] & kActive)) continue;
+    std::size_t h = position_hash(m.pos[v]) & (cap - 1);
+    while (table[h] != kNone) h = (h + 1) & (cap - 1);
+    table[h] = v;
+  }
+  const std::size_t n = in.points.size(), blocks = (n + kBlock - 1) / kBlock;
+  std::vector<std::vector<std::uint32_t>> hits(blocks);
+  tbb::parallel_for(std::size_t{0}, blocks, [&](std::size_t b) {
+    for (std::size_t i = b * kBlock; i < std::min(n, (b + 1) * kBlock); ++i) {
+      const Point3& p = in.points[i];
+      for (std::size_t h = position_hash(p) & (cap - 1); table[h] != kNone; h = (h + 1) & (cap - 1)) {
+        const auto v = table[h];
+        if (m.global[v] != i && m.pos[v] == p) hits[b].push_back(v);
+      }
+    }
+  });
+  for (const auto& l : hits)
+    for (const auto v : l) m.flags[v] |= kFixed;
+}
+
+}  // namespace
+
+LocalMesh build_region(const SurfaceMesh& in, const std::vector<std::uint32_t>& bad, int rings) {
+  std::vector<std::uint8_t> level(in.points.size(), 0);
+  for (const auto t : bad)
+    for (const auto v : in.triangles[t]) level[v] = 1;
+  const int top = 1 + std::clamp(rings, 0, 8);
+  for (int r = 1; r < top; ++r)
+    for (const auto t : triangles_touching(in, level, r, r))
+      for (const auto v : in.triangles[t])
+        if (level[v] == 0) level[v] = static_cast<std::uint8_t>(r + 1);
+  LocalMesh m;
+  std::vector<std::uint32_t> local(0);
+  const auto region = triangles_touching(in, level, 1, top);
+  // Local ids in order of first use over the region's triangles (slot order).
+  std::vector<std::uint32_t> ids;
+  ids.reserve(region.size() * 3);
+  for (const auto t : region)
+    for (const auto v : in.triangles[t]) ids.push_back(v);
+  std::sort(ids.begin(), ids.end());
+  ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+  m.global = ids;  // sorted input ids: a fixed order
+  const auto to_local = [&](std::uint32_t g) {
+    return static_cast<std::uint32_t>(std::lower_bound(ids.begin(), ids.end(), g) - ids.begin());
+  };
+  m.pos.resize(ids.size());
+  m.flags.assign(ids.size(), 0);
+  m.star.resize(ids.size());
+  m.start_cell.assign(ids.size(), -1);
+  for (std::size_t i = 0; i < ids.size(); ++i) {
+    m.pos[i] = in.points[ids[i]];
+    if (level[ids[i]] != 0) m.flags[i] = kActive;
+  }
+  for (const auto t : region) {
+    const auto& g = in.triangles[t];
+    const Tri q{to_local(g[0]), to_local(g[1]), to_local(g[2])};
+    const auto lt = static_cast<std::uint32_t>(m.tri.size());
+    m.tri.push_back(q);
+    m.slot.push_back(t);
+    m.ref_normal.push_back(shape(m.pos[q[0]], m.pos[q[1]], m.pos[q[2]]).normal);
+    m.alive.push_back(1);
+    for (const auto v : q)
+      if (m.star[v].empty() || m.star[v].back() != lt) m.star[v].push_back(lt);
+  }
+  for (std::uint32_t v = 0; v < m.pos.size(); ++v)
+    if ((m.flags[v] & kActive) && !closed_fan(m, v)) m.flags[v] |= kBoundary | kFixed;
+  mark_coincident(in, m);
+  return m;
+}
+
+}  // namespace snapmc::mesher::improve_detail
