@@ -44,14 +44,14 @@ void run_improve(const ImproveArgs& a) {
   std::optional<tbb::global_control> limit;
   if (a.threads > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(a.threads));
 
-  const SurfaceMesh in = formats::read_surface(a.in);
+  SurfaceMesh in = formats::read_surface(a.in);
   const Volume vol = formats::read_volume(a.volume, {}, a.field);
   const auto field = mesher::grid_iso_field(vol, a.iso);
   mesher::ImproveOptions o;
   o.target_angle_deg = a.target_angle;
   o.threads = a.threads;
   mesher::ImproveStats st;
-  const SurfaceMesh out = mesher::improve_mesh(in, *field, o, &st);
+  const SurfaceMesh out = mesher::improve_mesh(std::move(in), *field, o, &st);
 
   formats::WriteOptions wo;
   wo.ascii = a.ascii;

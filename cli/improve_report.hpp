@@ -29,7 +29,11 @@ inline std::vector<std::pair<std::string, std::string>> improve_figures(const me
           {"improve_fixed_vertices", fmt::format("{}", s.fixed_vertices)},
           {"improve_sweeps", fmt::format("{}", s.sweeps)},
           {"improve_remaining_below_target", fmt::format("{}", s.remaining_below_target)},
-          {"improve_s", json_number(s.improve_s)}};
+          {"improve_s", json_number(s.improve_s)},
+          {"improve_figures_s", json_number(s.figures_s)},
+          {"improve_region_s", json_number(s.region_s)},
+          {"improve_work_s", json_number(s.work_s)},
+          {"improve_write_s", json_number(s.write_s)}};
 }
 
 /// One warning line when triangles remain below the target: the pass never gives up silently.

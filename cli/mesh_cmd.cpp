@@ -250,7 +250,7 @@ void improve_surface(const MeshArgs& a, const Volume& vol, SurfaceMesh& mesh, Re
   io.target_angle_deg = a.target_angle;
   io.threads = a.threads;
   mesher::ImproveStats is;
-  mesh = mesher::improve_mesh(mesh, *field, io, &is);
+  mesh = mesher::improve_mesh(std::move(mesh), *field, io, &is);
   r.phases.emplace_back("improve", is.improve_s);
   r.mesh_s += is.improve_s;
   for (auto& [k, v] : r.counts) {

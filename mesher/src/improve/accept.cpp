@@ -47,26 +47,23 @@ double accept_move(Context& ctx, const Change& c) {
 }
 
 namespace {
-void erase_one(std::vector<std::uint32_t>& s, std::uint32_t t) {
-  const auto it = std::find(s.begin(), s.end(), t);
-  if (it != s.end()) s.erase(it);
-}
 bool has(const Tri& t, std::uint32_t v) { return t[0] == v || t[1] == v || t[2] == v; }
 }  // namespace
 
 void apply_change(LocalMesh& m, const Change& c) {
   for (const auto t : c.removed_tris) {
     m.alive[t] = 0;
-    for (const auto v : m.tri[t]) erase_one(m.star[v], t);
+    for (const auto v : m.tri[t]) m.star.erase(v, t);
   }
   for (std::size_t i = 0; i < c.slots.size(); ++i) {
     const auto t = c.slots[i];
     const Tri old = m.tri[t], now = c.tris[i];
     for (const auto v : old)
-      if (!has(now, v)) erase_one(m.star[v], t);
+      if (!has(now, v)) m.star.erase(v, t);
     for (const auto v : now)
-      if (!has(old, v)) m.star[v].push_back(t);
+      if (!has(old, v)) m.star.push(v, t);
     m.tri[t] = now;
+    m.touched.push_back(t);
   }
   if (c.moved != kNone) {
     m.pos[c.moved] = c.new_pos;
@@ -74,7 +71,7 @@ void apply_change(LocalMesh& m, const Change& c) {
   }
   if (c.removed_vertex != kNone) {
     m.flags[c.removed_vertex] |= kRemoved;
-    m.star[c.removed_vertex].clear();
+    m.star.clear(c.removed_vertex);
   }
 }
 

@@ -29,7 +29,7 @@ Shape shape(const Point3& a, const Point3& b, const Point3& c) {
   return s;
 }
 
-double ring_max_cos(const LocalMesh& m, const std::vector<std::uint32_t>& tris) {
+double ring_max_cos(const LocalMesh& m, std::span<const std::uint32_t> tris) {
   double worst = -1;
   for (const auto t : tris) {
     const auto& v = m.tri[t];

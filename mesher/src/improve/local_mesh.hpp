@@ -3,10 +3,12 @@
 // (local ids), the proposal an operation makes (Change), and the passes' declarations. Every
 // floating-point decision has one owner: shape() the triangle measures, project_to_surface() the
 // Newton projection, accept_move() the acceptance of a proposal.
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <span>
 #include <vector>
 
 #include <snapmc/core/surface_mesh.hpp>
@@ -22,18 +24,62 @@ using Tri = std::array<std::uint32_t, 3>;
 /// non-manifold edge, or more than one fan, around it.
 enum VertexFlag : std::uint8_t { kActive = 1, kFixed = 2, kMoved = 4, kRemoved = 8, kBoundary = 16 };
 
+/// The triangles around each local vertex: one flat buffer, each list with room to grow; a list
+/// that outgrows its room moves to the end of the buffer (a fixed rule, so runs repeat exactly).
+class Stars {
+ public:
+  /// Lists of the given initial sizes, each with `slack` spare entries.
+  void reset(const std::vector<std::uint32_t>& sizes, std::uint32_t slack) {
+    begin_.resize(sizes.size());
+    size_.assign(sizes.size(), 0);
+    cap_.resize(sizes.size());
+    std::size_t at = 0;
+    for (std::size_t v = 0; v < sizes.size(); ++v) {
+      begin_[v] = at;
+      cap_[v] = sizes[v] + slack;
+      at += cap_[v];
+    }
+    data_.resize(at);
+  }
+  [[nodiscard]] std::span<const std::uint32_t> operator[](std::uint32_t v) const {
+    return {data_.data() + begin_[v], size_[v]};
+  }
+  void push(std::uint32_t v, std::uint32_t t) {
+    if (size_[v] == cap_[v]) {
+      const std::size_t at = data_.size();
+      data_.resize(at + 2 * cap_[v] + 4);
+      std::copy_n(data_.begin() + static_cast<std::ptrdiff_t>(begin_[v]), size_[v], data_.begin() + static_cast<std::ptrdiff_t>(at));
+      begin_[v] = at;
+      cap_[v] = 2 * cap_[v] + 4;
+    }
+    data_[begin_[v] + size_[v]++] = t;
+  }
+  void erase(std::uint32_t v, std::uint32_t t) {  // keeps the order of the others
+    std::uint32_t* d = data_.data() + begin_[v];
+    std::uint32_t* e = std::remove(d, d + size_[v], t);
+    size_[v] = static_cast<std::uint32_t>(e - d);
+  }
+  void clear(std::uint32_t v) { size_[v] = 0; }
+
+ private:
+  std::vector<std::uint32_t> data_;
+  std::vector<std::size_t> begin_;
+  std::vector<std::uint32_t> size_, cap_;
+};
+
 struct LocalMesh {
   // vertices (local ids)
   std::vector<std::uint32_t> global;   ///< local -> input point
   std::vector<Point3> pos;
   std::vector<std::uint8_t> flags;
-  std::vector<std::vector<std::uint32_t>> star;  ///< local triangles around it (complete iff active)
-  std::vector<std::int64_t> start_cell;          ///< cell of the input position; -2 = not located yet
+  Stars star;                          ///< local triangles around it (complete iff active)
+  std::vector<std::int64_t> start_cell;  ///< cell of the input position (-1: not movable)
   // triangles (local ids)
   std::vector<Tri> tri;
   std::vector<std::uint32_t> slot;     ///< local -> input triangle slot
   std::vector<Point3> ref_normal;      ///< unit normal of the slot's input triangle
   std::vector<std::uint8_t> alive;
+  std::vector<std::uint32_t> touched;  ///< triangles apply_change rewrote (the next sweep's candidates)
 };
 
 /// A proposal: triangles rewritten (same slot), triangles removed, at most one vertex moved and
@@ -75,7 +121,7 @@ struct Context {
 };
 
 // geometry.cpp
-[[nodiscard]] double ring_max_cos(const LocalMesh& m, const std::vector<std::uint32_t>& tris);
+[[nodiscard]] double ring_max_cos(const LocalMesh& m, std::span<const std::uint32_t> tris);
 [[nodiscard]] Point3 vertex_normal(const LocalMesh& m, std::uint32_t v);
 // project.cpp
 [[nodiscard]] bool project_to_surface(const IsoField& field, double tolerance, Point3& p);

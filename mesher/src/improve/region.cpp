@@ -35,8 +35,9 @@ std::vector<std::uint32_t> triangles_touching(const SurfaceMesh& in, const std::
 
 /// kBoundary for an active vertex whose star is not one closed, consistently oriented fan.
 bool closed_fan(const LocalMesh& m, std::uint32_t v) {
-  const auto& s = m.star[v];
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> next;  // (x, y) for each triangle (v, x, y)
+  const auto s = m.star[v];
+  thread_local std::vector<std::pair<std::uint32_t, std::uint32_t>> next;  // (x, y) per triangle (v, x, y)
+  next.clear();
   for (const auto t : s) {
     const Tri r = rotate_to(m.tri[t], v);
     if (r[0] != v || r[1] == v || r[2] == v || r[1] == r[2]) return false;
@@ -57,11 +58,43 @@ bool closed_fan(const LocalMesh& m, std::uint32_t v) {
   return false;
 }
 
-std::uint64_t position_hash(const Point3& p) {
-  std::uint64_t h = 0x9e3779b97f4a7c15ull;
-  for (const double x : p) h = (h ^ std::bit_cast<std::uint64_t>(x + 0.0)) * 0xff51afd7ed558ccdull;  // -0 == +0
-  return h ^ (h >> 29);
+std::uint64_t mix(std::uint64_t x) {  // splitmix64's finaliser
+  x ^= x >> 30;
+  x *= 0xbf58476d1ce4e5b9ull;
+  x ^= x >> 27;
+  x *= 0x94d049bb133111ebull;
+  return x ^ (x >> 31);
 }
+
+std::uint64_t position_hash(const Point3& p) {
+  std::uint64_t h = 0;
+  for (const double x : p) h = mix(h ^ std::bit_cast<std::uint64_t>(x + 0.0));  // -0 == +0
+  return h;
+}
+
+/// Open-addressing map from input point ids to local ids (keys distinct, inserted once).
+class IdMap {
+ public:
+  explicit IdMap(std::size_t n) {
+    while (cap_ < 2 * n) cap_ *= 2;
+    keys_.assign(cap_, kNone);
+    vals_.resize(cap_);
+  }
+  void insert(std::uint32_t k, std::uint32_t v) {
+    std::size_t h = mix(k) & (cap_ - 1);
+    while (keys_[h] != kNone) h = (h + 1) & (cap_ - 1);
+    keys_[h] = k, vals_[h] = v;
+  }
+  [[nodiscard]] std::uint32_t at(std::uint32_t k) const {
+    std::size_t h = mix(k) & (cap_ - 1);
+    while (keys_[h] != k) h = (h + 1) & (cap_ - 1);
+    return vals_[h];
+  }
+
+ private:
+  std::size_t cap_ = 64;
+  std::vector<std::uint32_t> keys_, vals_;
+};
 
 /// kFixed for every active vertex that shares its position with another input point.
 void mark_coincident(const SurfaceMesh& in, LocalMesh& m) {
@@ -100,40 +133,43 @@ LocalMesh build_region(const SurfaceMesh& in, const std::vector<std::uint32_t>& 
     for (const auto t : triangles_touching(in, level, r, r))
       for (const auto v : in.triangles[t])
         if (level[v] == 0) level[v] = static_cast<std::uint8_t>(r + 1);
-  LocalMesh m;
-  std::vector<std::uint32_t> local(0);
   const auto region = triangles_touching(in, level, 1, top);
-  // Local ids in order of first use over the region's triangles (slot order).
-  std::vector<std::uint32_t> ids;
-  ids.reserve(region.size() * 3);
-  for (const auto t : region)
-    for (const auto v : in.triangles[t]) ids.push_back(v);
-  std::sort(ids.begin(), ids.end());
-  ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
-  m.global = ids;  // sorted input ids: a fixed order
-  const auto to_local = [&](std::uint32_t g) {
-    return static_cast<std::uint32_t>(std::lower_bound(ids.begin(), ids.end(), g) - ids.begin());
-  };
-  m.pos.resize(ids.size());
-  m.flags.assign(ids.size(), 0);
-  m.star.resize(ids.size());
-  m.start_cell.assign(ids.size(), -1);
-  for (std::size_t i = 0; i < ids.size(); ++i) {
-    m.pos[i] = in.points[ids[i]];
-    if (level[ids[i]] != 0) m.flags[i] = kActive;
+  for (const auto t : region)  // the region's border: in it, not active
+    for (const auto v : in.triangles[t])
+      if (level[v] == 0) level[v] = static_cast<std::uint8_t>(top + 1);
+  LocalMesh m;
+  for (std::uint32_t v = 0; v < level.size(); ++v)  // local ids in input order
+    if (level[v] != 0) m.global.push_back(v);
+  const std::size_t nv = m.global.size();
+  IdMap map(nv);
+  m.pos.resize(nv);
+  m.flags.assign(nv, 0);
+  m.start_cell.assign(nv, -1);
+  for (std::uint32_t i = 0; i < nv; ++i) {
+    map.insert(m.global[i], i);
+    m.pos[i] = in.points[m.global[i]];
+    if (level[m.global[i]] <= top) m.flags[i] = kActive;
   }
-  for (const auto t : region) {
-    const auto& g = in.triangles[t];
-    const Tri q{to_local(g[0]), to_local(g[1]), to_local(g[2])};
-    const auto lt = static_cast<std::uint32_t>(m.tri.size());
-    m.tri.push_back(q);
-    m.slot.push_back(t);
-    m.ref_normal.push_back(shape(m.pos[q[0]], m.pos[q[1]], m.pos[q[2]]).normal);
-    m.alive.push_back(1);
-    for (const auto v : q)
-      if (m.star[v].empty() || m.star[v].back() != lt) m.star[v].push_back(lt);
+  m.tri.resize(region.size());
+  m.slot = region;
+  m.ref_normal.resize(region.size());
+  m.alive.assign(region.size(), 1);
+  std::vector<std::uint32_t> degree(nv, 0);
+  for (std::size_t t = 0; t < region.size(); ++t) {
+    const auto& g = in.triangles[region[t]];
+    const Tri q{map.at(g[0]), map.at(g[1]), map.at(g[2])};
+    m.tri[t] = q;
+    m.ref_normal[t] = shape(m.pos[q[0]], m.pos[q[1]], m.pos[q[2]]).normal;
+    for (int k = 0; k < 3; ++k)
+      if (k == 0 || (q[k] != q[0] && (k == 1 || q[k] != q[1]))) ++degree[q[k]];
   }
-  for (std::uint32_t v = 0; v < m.pos.size(); ++v)
+  m.star.reset(degree, 4);
+  for (std::uint32_t t = 0; t < m.tri.size(); ++t) {
+    const Tri& q = m.tri[t];
+    for (int k = 0; k < 3; ++k)
+      if (k == 0 || (q[k] != q[0] && (k == 1 || q[k] != q[1]))) m.star.push(q[k], t);
+  }
+  for (std::uint32_t v = 0; v < nv; ++v)
     if ((m.flags[v] & kActive) && !closed_fan(m, v)) m.flags[v] |= kBoundary | kFixed;
   mark_coincident(in, m);
   return m;

@@ -55,7 +55,7 @@ bool relocate_vertex(Context& ctx, std::uint32_t v, std::vector<Point3>& cand) {
   candidates(m, v, n, cand);
   Change& ch = ctx.change;
   ch.clear();
-  ch.slots = m.star[v];
+  ch.slots.assign(m.star[v].begin(), m.star[v].end());
   for (const auto t : ch.slots) ch.tris.push_back(m.tri[t]);
   ch.moved = v;
   double best = std::numeric_limits<double>::infinity();

@@ -54,7 +54,7 @@ struct ImproveOptions {
   double target_angle_deg = 20.0;       ///< triangles below this smallest angle are worked on
   double flip_max_dihedral_deg = 20.0;  ///< a flip needs its two triangles this close to coplanar
   double max_normal_change_deg = 35.0;  ///< bound on each triangle's normal change (vs its input slot)
-  int rings = 1;                        ///< neighbour rings around bad triangles that may move
+  int rings = 0;                        ///< neighbour rings around bad triangles that may move
   int max_sweeps = 10;                  ///< sweeps over the bad triangles (each stops early when idle)
   bool flips = true, relocations = true, collapses = true;
   double iso_tolerance = 1e-9;          ///< on-surface tolerance, in cells (see the file comment)
@@ -75,7 +75,8 @@ struct ImproveStats {
   std::uint64_t fixed_vertices = 0;       ///< of those, fixed (copies, boundary, non-manifold)
   std::uint64_t sweeps = 0;
   std::uint64_t remaining_below_target = 0;  ///< triangles still below target_angle_deg
-  double improve_s = 0;                   ///< wall time of the whole pass
+  double improve_s = 0;                   ///< wall time of the whole pass, of which:
+  double figures_s = 0, region_s = 0, work_s = 0, write_s = 0;  ///< angle passes, region, sweeps, write-back
 };
 
 /// The improved surface (see the file comment). `in` must be consistently oriented where it is to
@@ -83,6 +84,9 @@ struct ImproveStats {
 /// the field of the same volume and isovalue). Throws std::invalid_argument for an index out of
 /// range or a bad option.
 [[nodiscard]] SurfaceMesh improve_mesh(const SurfaceMesh& in, const IsoField& field, const ImproveOptions& options = {},
+                                       ImproveStats* stats = nullptr);
+/// The same, reusing `in`'s arrays (no copy of the untouched part of the surface).
+[[nodiscard]] SurfaceMesh improve_mesh(SurfaceMesh&& in, const IsoField& field, const ImproveOptions& options = {},
                                        ImproveStats* stats = nullptr);
 
 }  // namespace snapmc::mesher

@@ -1,0 +1,239 @@
+// improve_mesh: every invariant of improve.hpp, checked on random tie-heavy SnapMC surfaces
+// (after the manifold repair) and on smooth analytic fields.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <functional>
+#include <algorithm>
+#include <limits>
+#include <random>
+#include <string>
+
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+
+#include <snapmc/mesher/builtin_tables.hpp>
+#include <snapmc/mesher/grid_mesher.hpp>
+#include <snapmc/mesher/improve.hpp>
+#include <snapmc/mesher/iso_field.hpp>
+#include <snapmc/quality/analyze.hpp>
+#include <snapmc/repair/manifold.hpp>
+
+namespace {
+
+using namespace snapmc;
+
+SurfaceMesh snapmc_manifold(const Volume& v, double iso, double gamma) {
+  mesher::GridMeshOptions o;
+  o.isovalue = iso;
+  o.snap = gamma;
+  o.table = &mesher::cube_table(tablegen::Labels::Ternary);
+  return repair::make_manifold(mesher::mesh_grid(v, o)).mesh;
+}
+
+std::size_t degenerate(const SurfaceMesh& m) {
+  using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+  std::size_t n = 0;
+  for (const auto& t : m.triangles) {
+    const auto p = [&](int k) { const auto& q = m.points[t[k]]; return K::Point_3(q[0], q[1], q[2]); };
+    n += t[0] == t[1] || t[1] == t[2] || t[0] == t[2] || CGAL::collinear(p(0), p(1), p(2));
+  }
+  return n;
+}
+
+Point3 unit_normal(const SurfaceMesh& m, const std::array<std::uint32_t, 3>& t) {
+  const auto &a = m.points[t[0]], &b = m.points[t[1]], &c = m.points[t[2]];
+  const Point3 u{b[0] - a[0], b[1] - a[1], b[2] - a[2]}, w{c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+  Point3 n{u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]};
+  const double l = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+  for (auto& x : n) x /= l;
+  return n;
+}
+
+struct Totals {
+  std::uint64_t flips = 0, relocations = 0, collapses = 0, moved = 0;
+};
+
+/// Runs the pass (1 and 2 threads) and checks every invariant of improve.hpp; returns its stats.
+mesher::ImproveStats check_pass(const SurfaceMesh& in, const mesher::IsoField& field, mesher::ImproveOptions o,
+                                const std::string& what, Totals* totals = nullptr) {
+  std::vector<std::uint32_t> src_tri, src_pt, src_tri2, src_pt2;
+  o.source_triangle = &src_tri, o.source_point = &src_pt, o.threads = 1;
+  mesher::ImproveStats st;
+  const SurfaceMesh out = mesher::improve_mesh(in, field, o, &st);
+  o.source_triangle = &src_tri2, o.source_point = &src_pt2, o.threads = 2;
+  const SurfaceMesh out2 = mesher::improve_mesh(in, field, o);
+  // deterministic: byte-identical whatever the thread count
+  EXPECT_TRUE(out.points.size() == out2.points.size() &&
+              std::memcmp(out.points.data(), out2.points.data(), out.points.size() * sizeof(Point3)) == 0) << what;
+  EXPECT_EQ(out.triangles, out2.triangles) << what;
+  EXPECT_EQ(src_tri, src_tri2) << what;
+  // degenerate triangles, topology, orientation
+  const std::size_t deg_in = degenerate(in);
+  EXPECT_LE(degenerate(out), deg_in) << what;
+  const auto qi = quality::analyze(in), qo = quality::analyze(out);
+  EXPECT_EQ(qo.boundary_edges, qi.boundary_edges) << what;
+  EXPECT_LE(qo.non_manifold_edges, qi.non_manifold_edges) << what;
+  EXPECT_LE(qo.non_manifold_vertices, qi.non_manifold_vertices) << what;
+  EXPECT_LE(qo.inconsistent_edges, qi.inconsistent_edges) << what;
+  // the overall minimum angle never decreases; the figures agree with quality::analyze
+  EXPECT_GE(qo.min_angle_deg, qi.min_angle_deg - 1e-9) << what;
+  if (!in.triangles.empty()) {
+    EXPECT_NEAR(st.min_angle_before_deg, qi.min_angle_deg, 1e-6) << what;
+    EXPECT_NEAR(st.min_angle_after_deg, qo.min_angle_deg, 1e-6) << what;
+  }
+  // no fold-over: each triangle's normal within the bound of its input slot's
+  EXPECT_EQ(src_tri.size(), out.triangles.size());
+  const double cos_bound = std::cos((o.max_normal_change_deg + 1e-6) * M_PI / 180);
+  for (std::size_t t = 0; t < out.triangles.size(); ++t) {
+    const Point3 a = unit_normal(out, out.triangles[t]), b = unit_normal(in, in.triangles[src_tri[t]]);
+    if (out.triangles[t] == in.triangles[src_tri[t]] && a == b) continue;
+    EXPECT_GE(a[0] * b[0] + a[1] * b[1] + a[2] * b[2], cos_bound) << what << " triangle " << t;
+  }
+  // moved vertices: on the isosurface, in their input cell or a neighbour of it
+  std::vector<std::int64_t> nb;
+  for (std::size_t v = 0; v < out.points.size(); ++v) {
+    const Point3 &p = out.points[v], &p0 = in.points[src_pt[v]];
+    if (p == p0) continue;
+    if (totals) ++totals->moved;
+    const auto c = field.locate(p, -1);
+    EXPECT_GE(c, 0) << what;
+    if (c < 0) continue;
+    double f = 0;
+    Point3 g{};
+    field.evaluate(c, p, f, g);
+    EXPECT_LE(std::abs(f - field.isovalue()), o.iso_tolerance * std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]) * field.cell_size(c))
+        << what << " vertex " << v;
+    const auto start = field.locate(p0, -1);
+    field.neighbours(start, nb);
+    nb.push_back(start);
+    EXPECT_TRUE(std::any_of(nb.begin(), nb.end(), [&](std::int64_t d) { return field.contains(d, p); })) << what;
+  }
+  EXPECT_EQ(st.remaining_below_target, static_cast<std::uint64_t>(std::count_if(
+                                           out.triangles.begin(), out.triangles.end(), [&](const auto& t) {
+                                             const auto &a = out.points[t[0]], &b = out.points[t[1]], &c = out.points[t[2]];
+                                             const auto ang = [](const Point3& x, const Point3& y, const Point3& z) {
+                                               const Point3 u{y[0] - x[0], y[1] - x[1], y[2] - x[2]}, w{z[0] - x[0], z[1] - x[1], z[2] - x[2]};
+                                               return std::acos((u[0] * w[0] + u[1] * w[1] + u[2] * w[2]) /
+                                                                std::sqrt((u[0] * u[0] + u[1] * u[1] + u[2] * u[2]) * (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]))) * 180 / M_PI;
+                                             };
+                                             return std::min({ang(a, b, c), ang(b, c, a), ang(c, a, b)}) < o.target_angle_deg - 1e-9;
+                                           })))
+      << what;
+  if (totals) totals->flips += st.flips, totals->relocations += st.relocations, totals->collapses += st.collapses;
+  return st;
+}
+
+template <class T>
+Volume level_volume(std::mt19937& rng, std::array<std::int64_t, 3> dims, const std::vector<double>& levels, double nan_rate) {
+  Volume v;
+  v.dims = dims;
+  std::vector<T> a(static_cast<std::size_t>(dims[0] * dims[1] * dims[2]));
+  std::uniform_int_distribution<std::size_t> pick(0, levels.size() - 1);
+  std::uniform_real_distribution<double> u(0, 1);
+  for (auto& x : a) {
+    x = static_cast<T>(levels[pick(rng)]);
+    if constexpr (std::is_floating_point_v<T>)
+      if (u(rng) < nan_rate) x = std::numeric_limits<T>::quiet_NaN();
+  }
+  v.values = std::move(a);
+  return v;
+}
+
+TEST(Improve, RandomTieHeavyVolumesKeepEveryInvariant) {
+  std::mt19937 rng(20240611);
+  std::uniform_int_distribution<std::int64_t> dim(3, 9);
+  const double gammas[] = {0.1, 0.3, 0.5};
+  Totals totals;
+  int meshed = 0;
+  for (int n = 0; n < 240; ++n) {
+    const std::array<std::int64_t, 3> dims{dim(rng), dim(rng), dim(rng)};
+    const bool floats = n % 3 == 2;
+    Volume v = floats ? level_volume<float>(rng, dims, {-1, 0, 1, 2}, n % 6 == 5 ? 0.05 : 0.0)
+                      : level_volume<std::uint8_t>(rng, dims, {0, 1, 2, 3}, 0);
+    v.spacing = {1.0, n % 4 == 1 ? 0.7 : 1.0, n % 5 == 2 ? 1.6 : 1.0};
+    v.origin = {n % 2 ? -2.5 : 0.0, 0.25, 0.0};
+    const double iso = floats ? (n % 2 ? 0.0 : 0.5) : (n % 2 ? 1.0 : 1.5);
+    const double gamma = gammas[n % 3];
+    const SurfaceMesh in = snapmc_manifold(v, iso, gamma);
+    if (in.triangles.empty()) continue;
+    ++meshed;
+    const auto field = mesher::grid_iso_field(v, iso);
+    mesher::ImproveOptions o;
+    o.target_angle_deg = n % 2 ? 30 : 20;  // 30: the pass works on far more triangles
+    check_pass(in, *field, o, "volume " + std::to_string(n), &totals);
+    if (HasFatalFailure() || HasFailure()) return;
+  }
+  EXPECT_GE(meshed, 200);
+  // every operation was exercised
+  EXPECT_GT(totals.flips, 0u);
+  EXPECT_GT(totals.relocations, 0u);
+  EXPECT_GT(totals.collapses, 0u);
+  EXPECT_GT(totals.moved, 0u);
+}
+
+Volume analytic(std::int64_t n, const std::function<double(double, double, double)>& f) {
+  Volume v;
+  v.dims = {n, n, n};
+  std::vector<double> a;
+  for (std::int64_t k = 0; k < n; ++k)
+    for (std::int64_t j = 0; j < n; ++j)
+      for (std::int64_t i = 0; i < n; ++i) a.push_back(f(static_cast<double>(i), static_cast<double>(j), static_cast<double>(k)));
+  v.values = std::move(a);
+  return v;
+}
+
+void smooth_case(const Volume& v, double iso, const std::string& what) {
+  const auto field = mesher::grid_iso_field(v, iso);
+  for (const double gamma : {0.1, 0.3, 0.5}) {
+    const SurfaceMesh in = snapmc_manifold(v, iso, gamma);
+    ASSERT_FALSE(in.triangles.empty());
+    const auto st = check_pass(in, *field, {}, what + " gamma " + std::to_string(gamma));
+    EXPECT_GE(st.min_angle_after_deg, 20.0) << what << " gamma " << gamma;
+    EXPECT_EQ(st.remaining_below_target, 0u);
+    if (st.min_angle_before_deg < 20) EXPECT_GT(st.min_angle_after_deg, st.min_angle_before_deg);
+  }
+}
+
+TEST(Improve, SphereReachesTwentyDegrees) {
+  smooth_case(analytic(28, [](double x, double y, double z) {
+                return std::sqrt((x - 13.3) * (x - 13.3) + (y - 13.6) * (y - 13.6) + (z - 12.9) * (z - 12.9));
+              }),
+              10.7, "sphere");
+}
+
+TEST(Improve, TorusReachesTwentyDegrees) {
+  smooth_case(analytic(32, [](double x, double y, double z) {
+                const double a = std::sqrt((x - 15.5) * (x - 15.5) + (y - 15.2) * (y - 15.2)) - 9.0;
+                return a * a + (z - 15.7) * (z - 15.7);
+              }),
+              12.0, "torus");
+}
+
+TEST(Improve, NothingToDoIsTheIdentity) {
+  const Volume v = analytic(12, [](double x, double y, double z) { return x + 0.1 * y + 0.05 * z; });
+  const SurfaceMesh in = snapmc_manifold(v, 5.5, 0.3);
+  const auto field = mesher::grid_iso_field(v, 5.5);
+  mesher::ImproveOptions o;
+  o.target_angle_deg = 1;
+  mesher::ImproveStats st;
+  const SurfaceMesh out = mesher::improve_mesh(in, *field, o, &st);
+  EXPECT_EQ(out.triangles, in.triangles);
+  EXPECT_EQ(out.points, in.points);
+  EXPECT_EQ(st.flips + st.relocations + st.collapses, 0u);
+}
+
+TEST(Improve, RejectsBadOptionsAndIndices) {
+  const Volume v = analytic(6, [](double x, double, double) { return x; });
+  const auto field = mesher::grid_iso_field(v, 2.5);
+  SurfaceMesh m;
+  m.points = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+  m.triangles = {{0, 1, 3}};
+  EXPECT_THROW((void)mesher::improve_mesh(m, *field), std::invalid_argument);
+  m.triangles = {{0, 1, 2}};
+  mesher::ImproveOptions o;
+  o.target_angle_deg = 75;
+  EXPECT_THROW((void)mesher::improve_mesh(m, *field, o), std::invalid_argument);
+}
+
+}  // namespace
