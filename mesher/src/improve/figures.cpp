@@ -9,7 +9,7 @@
 
 namespace snapmc::mesher::improve_detail {
 
-AngleFigures angle_figures(const SurfaceMesh& mesh, double cos_target, std::vector<std::uint32_t>* bad) {
+AngleFigures angle_figures(const SurfaceMesh& mesh, double cos_target, std::vector<std::uint32_t>* bad, bool skip_dead) {
   const double c20 = cos_deg(20), c30 = cos_deg(30);
   const std::size_t n = mesh.triangles.size(), np = mesh.points.size();
   constexpr std::size_t kBlock = 1 << 14;
@@ -32,6 +32,7 @@ AngleFigures angle_figures(const SurfaceMesh& mesh, double cos_target, std::vect
         for (std::size_t b = r.begin(); b != r.end(); ++b)
           for (std::size_t t = b * kBlock; t < std::min(n, (b + 1) * kBlock); ++t) {
             const auto& q = mesh.triangles[t];
+            if (skip_dead && q[0] == kNone) continue;
             if (q[0] >= np || q[1] >= np || q[2] >= np) {
               a.bad_index = true;
               continue;

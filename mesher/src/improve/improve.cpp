@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <unordered_map>
 #include <optional>
 #include <stdexcept>
 
@@ -24,12 +26,6 @@ void check_options(const ImproveOptions& o) {
     throw std::invalid_argument("improve: angle bounds must be in [0, 180] degrees");
   if (o.rings < 0 || o.max_sweeps < 0 || !(o.iso_tolerance > 0))
     throw std::invalid_argument("improve: rings and max_sweeps must be >= 0, iso_tolerance > 0");
-}
-
-/// The cell each movable vertex's input position lies in (its moves stay in it or a neighbour).
-void locate_start_cells(const IsoField& field, LocalMesh& m) {
-  for (std::uint32_t v = 0; v < m.pos.size(); ++v)
-    if ((m.flags[v] & kActive) && !(m.flags[v] & kFixed)) m.start_cell[v] = field.locate(m.pos[v], -1);
 }
 
 bool is_bad(const Context& ctx, std::uint32_t t) {
@@ -63,55 +59,80 @@ bool sweep(Context& ctx, std::vector<std::uint32_t>& work) {
   return changed;
 }
 
-/// Removes the removed points (keeping the order of the rest) and renumbers the triangles.
-void compact_points(SurfaceMesh& out, const LocalMesh& m, const ImproveOptions& opt) {
-  std::vector<std::uint32_t> remap(out.points.size(), 0);
-  for (std::uint32_t v = 0; v < m.pos.size(); ++v)
-    if (m.flags[v] & kRemoved) remap[m.global[v]] = kNone;
-  std::uint32_t next = 0;
-  for (std::size_t i = 0; i < remap.size(); ++i) {
-    if (remap[i] == kNone) continue;
-    remap[i] = next;
-    out.points[next] = out.points[i];
-    if (!out.normals.empty()) out.normals[next] = out.normals[i];
-    if (opt.source_point) opt.source_point->push_back(static_cast<std::uint32_t>(i));
-    ++next;
+/// What a round must know of the earlier ones: the input cells of moved vertices and the input
+/// normals of rewritten triangle slots (the invariants refer to the input, not to the last round).
+struct Memory {
+  std::unordered_map<std::uint32_t, std::int64_t> start_cell;
+  std::unordered_map<std::uint32_t, Point3> ref_normal;
+  bool removed = false;  ///< some points removed, some slots dead (kNone corners)
+};
+
+/// The cell each movable vertex's input position lies in (its moves stay in it or a neighbour),
+/// and each slot's input normal.
+void restore(const IsoField& field, const Memory& mem, LocalMesh& m) {
+  for (std::uint32_t v = 0; v < m.pos.size(); ++v) {
+    if (!(m.flags[v] & kActive) || (m.flags[v] & kFixed)) continue;
+    const auto it = mem.start_cell.find(m.global[v]);
+    m.start_cell[v] = it != mem.start_cell.end() ? it->second : field.locate(m.pos[v], -1);
   }
-  out.points.resize(next);
-  if (!out.normals.empty()) out.normals.resize(next);
-  for (auto& q : out.triangles)
-    for (auto& x : q) x = remap[x];
+  if (mem.ref_normal.empty()) return;
+  for (std::uint32_t t = 0; t < m.tri.size(); ++t)
+    if (const auto it = mem.ref_normal.find(m.slot[t]); it != mem.ref_normal.end()) m.ref_normal[t] = it->second;
 }
 
-/// The local mesh's changes written into `out` (the input, in place); removed points and
-/// triangles dropped.
-void write_back(SurfaceMesh& out, const LocalMesh& m, const ImproveOptions& opt) {
-  bool removed = false;
+/// The round's changes written into `out` in place (dead slots get kNone corners), remembered.
+void write_round(SurfaceMesh& out, const LocalMesh& m, Memory& mem) {
   for (std::uint32_t v = 0; v < m.pos.size(); ++v) {
-    if (m.flags[v] & kMoved) out.points[m.global[v]] = m.pos[v];
-    removed = removed || (m.flags[v] & kRemoved);
+    if (m.flags[v] & kMoved) {
+      out.points[m.global[v]] = m.pos[v];
+      mem.start_cell.emplace(m.global[v], m.start_cell[v]);
+    }
+    if (m.flags[v] & kRemoved) {  // unreferenced from now on; NaN so no position test matches it
+      out.points[m.global[v]] = {std::nan(""), std::nan(""), std::nan("")};
+      mem.removed = true;
+    }
   }
-  const std::size_t n_in = out.triangles.size();
+  for (const auto t : m.touched) mem.ref_normal.emplace(m.slot[t], m.ref_normal[t]);
   for (std::uint32_t t = 0; t < m.tri.size(); ++t)
     for (int k = 0; k < 3; ++k) out.triangles[m.slot[t]][k] = m.alive[t] ? m.global[m.tri[t][k]] : kNone;
+}
+
+/// Drops dead slots and unreferenced removed points (keeping the order of the rest); fills the
+/// source maps.
+void finish(SurfaceMesh& out, const Memory& mem, const ImproveOptions& opt) {
+  const std::size_t n_in = out.triangles.size(), np = out.points.size();
+  if (opt.source_triangle) opt.source_triangle->clear();
   if (opt.source_point) opt.source_point->clear();
-  if (removed) {
-    std::size_t k = 0;  // drop the dead triangles first, so compact_points sees valid indices only
-    for (std::size_t t = 0; t < n_in; ++t)
-      if (out.triangles[t][0] != kNone) out.triangles[k++] = out.triangles[t];
-    out.triangles.resize(k);
-    compact_points(out, m, opt);
+  std::vector<std::uint32_t> remap;
+  if (mem.removed) {
+    remap.assign(np, kNone);
+    for (const auto& q : out.triangles)
+      if (q[0] != kNone)
+        for (const auto x : q) remap[x] = 0;
+    std::uint32_t next = 0;
+    for (std::uint32_t i = 0; i < np; ++i) {
+      if (remap[i] == kNone) continue;  // removed by a collapse (or unreferenced in the input: kept)
+      remap[i] = next;
+      out.points[next] = out.points[i];
+      if (!out.normals.empty()) out.normals[next] = out.normals[i];
+      if (opt.source_point) opt.source_point->push_back(i);
+      ++next;
+    }
+    out.points.resize(next);
+    if (!out.normals.empty()) out.normals.resize(next);
   } else if (opt.source_point) {
-    opt.source_point->resize(out.points.size());
-    for (std::uint32_t i = 0; i < out.points.size(); ++i) (*opt.source_point)[i] = i;
+    for (std::uint32_t i = 0; i < np; ++i) opt.source_point->push_back(i);
   }
-  if (opt.source_triangle) {
-    opt.source_triangle->clear();
-    std::vector<std::uint8_t> dead(n_in, 0);
-    for (std::uint32_t t = 0; t < m.tri.size(); ++t) dead[m.slot[t]] = !m.alive[t];
-    for (std::uint32_t t = 0; t < n_in; ++t)
-      if (!dead[t]) opt.source_triangle->push_back(t);
+  std::size_t k = 0;
+  for (std::uint32_t t = 0; t < n_in; ++t) {
+    auto q = out.triangles[t];
+    if (q[0] == kNone) continue;
+    if (mem.removed)
+      for (auto& x : q) x = remap[x];
+    out.triangles[k++] = q;
+    if (opt.source_triangle) opt.source_triangle->push_back(t);
   }
+  out.triangles.resize(k);
 }
 
 void fill_figures(const AngleFigures& f, bool before, std::size_t triangles, ImproveStats& s) {
@@ -130,35 +151,62 @@ double since(Clock::time_point& t) {
   return s;
 }
 
-void run(SurfaceMesh& in, const IsoField& field, const ImproveOptions& opt, ImproveStats& st) {
+/// One round: the region around `bad`, sweeps until nothing changes, the changes written back.
+/// Returns whether anything changed.
+bool round(SurfaceMesh& mesh, const IsoField& field, const ImproveOptions& opt, const std::vector<std::uint32_t>& bad,
+           Memory& mem, ImproveStats& st) {
   auto t = Clock::now();
-  const double cos_target = cos_deg(opt.target_angle_deg);
-  std::vector<std::uint32_t> bad;
-  fill_figures(angle_figures(in, cos_target, &bad), true, in.triangles.size(), st);
-  st.figures_s = since(t);
-  LocalMesh m = bad.empty() ? LocalMesh{} : build_region(in, bad, opt.rings);
-  locate_start_cells(field, m);
-  st.region_s = since(t);
-  Context ctx{field, opt, m, cos_target, cos_deg(opt.flip_max_dihedral_deg), cos_deg(opt.max_normal_change_deg), {}, {}, {}};
+  LocalMesh m = build_region(mesh, bad, opt.rings);
+  restore(field, mem, m);
+  st.region_s += since(t);
+  Context ctx{field, opt, m, cos_deg(opt.target_angle_deg), cos_deg(opt.flip_max_dihedral_deg),
+              cos_deg(opt.max_normal_change_deg), {}, {}, {}};
   for (std::uint32_t v = 0; v < m.pos.size(); ++v) {
     st.active_vertices += (m.flags[v] & kActive) != 0;
     st.fixed_vertices += (m.flags[v] & kActive) && (m.flags[v] & kFixed);
   }
-  std::vector<std::uint32_t> work;
+  std::vector<std::uint32_t> work, touched;
   for (std::uint32_t lt = 0; lt < m.tri.size(); ++lt)
     if (is_bad(ctx, lt)) work.push_back(lt);
-  while (!work.empty() && st.sweeps < static_cast<std::uint64_t>(opt.max_sweeps)) {
+  bool changed = false;
+  for (int s = 0; s < opt.max_sweeps && !work.empty(); ++s) {
     ++st.sweeps;
     if (!sweep(ctx, work)) break;
+    changed = true;
+    touched.insert(touched.end(), m.touched.begin(), m.touched.end());
   }
-  st.flips = ctx.counts.flips, st.relocations = ctx.counts.relocations, st.collapses = ctx.counts.collapses;
-  st.work_s = since(t);
-  write_back(in, m, opt);
-  st.write_s = since(t);
-  const AngleFigures after = angle_figures(in, cos_target);
+  m.touched = std::move(touched);
+  st.flips += ctx.counts.flips, st.relocations += ctx.counts.relocations, st.collapses += ctx.counts.collapses;
+  st.work_s += since(t);
+  write_round(mesh, m, mem);
+  st.write_s += since(t);
+  return changed;
+}
+
+void run(SurfaceMesh& mesh, const IsoField& field, const ImproveOptions& opt, ImproveStats& st) {
+  auto t = Clock::now();
+  const double cos_target = cos_deg(opt.target_angle_deg);
+  std::vector<std::uint32_t> bad;
+  AngleFigures f = angle_figures(mesh, cos_target, &bad, false);
+  fill_figures(f, true, mesh.triangles.size(), st);
   st.figures_s += since(t);
-  fill_figures(after, false, in.triangles.size(), st);
-  st.remaining_below_target = after.below_target;
+  Memory mem;
+  // Rounds: an operation may leave a triangle below the target at the edge of its region, where
+  // its vertices could not move; the next round's region is centred on what is left.
+  for (int r = 0; r < opt.rounds && !bad.empty(); ++r) {
+    ++st.rounds;
+    const bool changed = round(mesh, field, opt, bad, mem, st);
+    t = Clock::now();
+    bad.clear();
+    f = angle_figures(mesh, cos_target, &bad, true);
+    st.figures_s += since(t);
+    if (!changed) break;
+  }
+  t = Clock::now();
+  finish(mesh, mem, opt);
+  st.write_s += since(t);
+  fill_figures(f, false, mesh.triangles.size(), st);
+  st.remaining_below_target = f.below_target;
 }
 
 }  // namespace

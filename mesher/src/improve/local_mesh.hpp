@@ -145,7 +145,7 @@ void neighbours_of(const LocalMesh& m, std::uint32_t v, std::vector<std::uint32_
 [[nodiscard]] bool try_relocate(Context& ctx, std::uint32_t t);
 [[nodiscard]] bool try_collapse(Context& ctx, std::uint32_t t);
 // region.cpp: the local mesh around the bad triangles of `in`: their vertices and `rings` rings
-// of neighbours are active (stars complete), fixed vertices marked.
+// of neighbours are active (stars complete), fixed vertices marked. Dead slots (kNone) are skipped.
 [[nodiscard]] LocalMesh build_region(const SurfaceMesh& in, const std::vector<std::uint32_t>& bad, int rings);
 // stats.cpp: angle figures of a whole mesh (parallel)
 struct AngleFigures {
@@ -153,7 +153,8 @@ struct AngleFigures {
   std::uint64_t below20 = 0, below30 = 0, below_target = 0;
 };
 /// Also appends the triangles below the target to `bad` (in slot order) when given. Throws
-/// std::invalid_argument for an index out of range.
-AngleFigures angle_figures(const SurfaceMesh& mesh, double cos_target, std::vector<std::uint32_t>* bad = nullptr);
+/// std::invalid_argument for an index out of range; with `skip_dead`, slots with kNone corners
+/// (removed by an earlier round) are left out instead.
+AngleFigures angle_figures(const SurfaceMesh& mesh, double cos_target, std::vector<std::uint32_t>* bad, bool skip_dead);
 
 }  // namespace snapmc::mesher::improve_detail

@@ -21,12 +21,14 @@ std::vector<std::uint32_t> triangles_touching(const SurfaceMesh& in, const std::
   const std::size_t n = in.triangles.size(), blocks = (n + kBlock - 1) / kBlock;
   std::vector<std::vector<std::uint32_t>> lists(blocks);
   tbb::parallel_for(std::size_t{0}, blocks, [&](std::size_t b) {
-    for (std::size_t t = b * kBlock; t < std::min(n, (b + 1) * kBlock); ++t)
+    for (std::size_t t = b * kBlock; t < std::min(n, (b + 1) * kBlock); ++t) {
+      if (in.triangles[t][0] == kNone) continue;  // removed by an earlier round
       for (const auto v : in.triangles[t])
         if (level[v] >= lo && level[v] <= hi) {
           lists[b].push_back(static_cast<std::uint32_t>(t));
           break;
         }
+    }
   });
   std::vector<std::uint32_t> out;
   for (const auto& l : lists) out.insert(out.end(), l.begin(), l.end());

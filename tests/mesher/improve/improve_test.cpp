@@ -191,7 +191,9 @@ void smooth_case(const Volume& v, double iso, const std::string& what) {
     const auto st = check_pass(in, *field, {}, what + " gamma " + std::to_string(gamma));
     EXPECT_GE(st.min_angle_after_deg, 20.0) << what << " gamma " << gamma;
     EXPECT_EQ(st.remaining_below_target, 0u);
-    if (st.min_angle_before_deg < 20) EXPECT_GT(st.min_angle_after_deg, st.min_angle_before_deg);
+    if (st.min_angle_before_deg < 20) {
+      EXPECT_GT(st.min_angle_after_deg, st.min_angle_before_deg);
+    }
   }
 }
 

@@ -55,7 +55,8 @@ struct ImproveOptions {
   double flip_max_dihedral_deg = 20.0;  ///< a flip needs its two triangles this close to coplanar
   double max_normal_change_deg = 35.0;  ///< bound on each triangle's normal change (vs its input slot)
   int rings = 0;                        ///< neighbour rings around bad triangles that may move
-  int max_sweeps = 10;                  ///< sweeps over the bad triangles (each stops early when idle)
+  int max_sweeps = 10;                  ///< sweeps per round (a round stops early when idle)
+  int rounds = 3;                       ///< regions rebuilt around what is left (each stops early when idle)
   bool flips = true, relocations = true, collapses = true;
   double iso_tolerance = 1e-9;          ///< on-surface tolerance, in cells (see the file comment)
   int threads = 0;                      ///< for the linear passes; 0 = TBB's default
@@ -73,7 +74,7 @@ struct ImproveStats {
   std::uint64_t flips = 0, relocations = 0, collapses = 0;
   std::uint64_t active_vertices = 0;      ///< vertices the pass was allowed to touch
   std::uint64_t fixed_vertices = 0;       ///< of those, fixed (copies, boundary, non-manifold)
-  std::uint64_t sweeps = 0;
+  std::uint64_t rounds = 0, sweeps = 0;
   std::uint64_t remaining_below_target = 0;  ///< triangles still below target_angle_deg
   double improve_s = 0;                   ///< wall time of the whole pass, of which:
   double figures_s = 0, region_s = 0, work_s = 0, write_s = 0;  ///< angle passes, region, sweeps, write-back
