@@ -233,4 +233,29 @@ one_error "table gen -o = --cell-file" "would overwrite the --cell-file"
 "$snapmc" table gen --cell cube -o "$tmp/no/dir/c.xit" 2>"$tmp/err" >/dev/null && fail "table gen in a missing directory accepted"
 one_error "table gen in a missing directory" "does not exist"
 ok "outputs checked before the run, committed together"
+
+# the quality pass: mesh --improve, and improve on a surface file + its volume
+"$snapmc" mesh "$fuel" --iso 80 --snap 0.3 --manifold --improve --stats-json "$tmp/i.json" -o "$tmp/i.ply" >/dev/null 2>"$tmp/err" \
+  || fail "mesh --improve ($(cat "$tmp/err"))"
+python3 - "$tmp/i.json" <<'PY' || fail "mesh --improve stats"
+import json, sys
+j = json.load(open(sys.argv[1]))
+assert j["improve_min_angle_before_deg"] < 20 <= j["improve_min_angle_after_deg"], j
+assert j["improve_below20_after"] == 0 and j["improve_remaining_below_target"] == 0, j
+assert j["degenerate_triangles"] == 0 and j["non_manifold_edges"] == 0 and j["min_angle_deg"] >= 20, j
+assert j["improve_relocations"] > 0 and j["improve_s"] >= 0, j
+PY
+"$snapmc" mesh "$fuel" --iso 80 --snap 0.3 --manifold -o "$tmp/m.ply" >/dev/null || fail "mesh --manifold"
+"$snapmc" improve "$tmp/m.ply" --volume "$fuel" --iso 80 --threads 1 -o "$tmp/i1.ply" >/dev/null || fail "improve 1 thread"
+"$snapmc" improve "$tmp/m.ply" --volume "$fuel" --iso 80 --threads 2 --stats -o "$tmp/i2.ply" > "$tmp/out" || fail "improve 2 threads"
+cmp -s "$tmp/i1.ply" "$tmp/i2.ply" || fail "improve output depends on the thread count"
+cmp -s "$tmp/i1.ply" "$tmp/i.ply" || fail "improve on the file differs from mesh --improve"
+grep -qE "^improve_below20_after +0$" "$tmp/out" || fail "improve --stats"
+"$snapmc" quality "$tmp/i1.ply" | grep -q "degenerate triangles 0 " || fail "improve: degenerate triangles"
+"$snapmc" improve "$tmp/m.ply" --volume "$tmp/nope.nhdr" --iso 80 -o "$tmp/x.ply" 2>"$tmp/err" >/dev/null && fail "improve without its volume"
+one_error "improve --volume missing" "nope.nhdr"
+"$snapmc" mesh "$fuel" --iso 80 --snap 0.3 --manifold --separate 0.01 --improve -o "$tmp/x.ply" 2>"$tmp/err" >/dev/null \
+  && fail "--improve after --separate accepted"
+one_error "--improve with --separate" "--separate"
+ok "mesh --improve / improve: 20 degrees, deterministic, same result either way"
 echo "all CLI checks passed"

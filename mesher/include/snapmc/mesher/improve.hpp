@@ -7,9 +7,11 @@
 /// `ImproveOptions::target_angle_deg`. Their vertices and `rings` rings of neighbours are
 /// *active*: their stars (the triangles around them) are copied into a small local mesh, and
 /// operations only ever touch active vertices, so the rest of the surface is read once (angles,
-/// ring marking, coincident positions) and copied. The local work is sequential, in the order of
-/// the input's triangle slots, so the output does not depend on the thread count (threads only
-/// speed up the linear passes).
+/// ring marking, coincident positions) and, by the `&&` overload, not even copied. The local work
+/// is sequential, in the order of the input's triangle slots, so the output does not depend on the
+/// thread count (threads only speed up the linear passes). An operation may leave a triangle
+/// below the target at the edge of its region; up to `rounds` regions are built, each around the
+/// triangles still bad, with the invariants still referring to the input.
 ///
 /// Operations, in this order per bad triangle and repeated in sweeps until nothing changes:
 ///  - *edge flip* of one of its edges: the edge has exactly two triangles, their normals differ by
