@@ -55,7 +55,7 @@ namespace snapmc::mesher {
 struct ImproveOptions {
   double target_angle_deg = 20.0;       ///< triangles below this smallest angle are worked on
   double flip_max_dihedral_deg = 20.0;  ///< a flip needs its two triangles this close to coplanar
-  double max_normal_change_deg = 35.0;  ///< bound on each triangle's normal change (vs its input slot)
+  double max_normal_change_deg = 60.0;  ///< bound on each triangle's normal change (vs its input slot)
   int rings = 0;                        ///< neighbour rings around bad triangles that may move
   int max_sweeps = 10;                  ///< sweeps per round (a round stops early when idle)
   int rounds = 3;                       ///< regions rebuilt around what is left (each stops early when idle)
