@@ -4,6 +4,7 @@
 #include "json.hpp"
 #include "input_kind.hpp"
 #include "outputs.hpp"
+#include "improve_report.hpp"
 
 #include <snapmc/formats/surface_io.hpp>
 #include <snapmc/formats/volume_io.hpp>
@@ -11,6 +12,8 @@
 #include <snapmc/mesher/builtin_tables.hpp>
 #include <snapmc/formats/unstructured_io.hpp>
 #include <snapmc/mesher/grid_mesher.hpp>
+#include <snapmc/mesher/improve.hpp>
+#include <snapmc/mesher/iso_field.hpp>
 #include <snapmc/repair/manifold.hpp>
 #include <snapmc/repair/pillows.hpp>
 #include <snapmc/mesher/unstructured_mesher.hpp>
@@ -45,8 +48,9 @@ struct MeshArgs {
   bool classic = false, no_boundary = false, normals = false, ascii = false, progress = false, stats = false;
   int threads = 0;
   std::string stats_json, field, table_cache;
-  bool manifold = false, drop_pillows = false, keep_pillows = false, keep_components = false, distances = false;
-  double separate = 0;
+  bool manifold = false, drop_pillows = false, keep_pillows = false, keep_components = false, distances = false,
+       improve = false;
+  double separate = 0, target_angle = 20;
   std::vector<std::int64_t> dims;
   std::vector<double> spacing, origin;
 };
@@ -86,7 +90,7 @@ struct Report {
   std::vector<std::pair<std::string, double>> phases;  ///< seconds
   double mesh_s = 0;                                    ///< loaded input -> finished mesh in memory
   double grid_unit = 1;                                 ///< length unit of the quality figures
-  std::vector<std::pair<std::string, double>> figures;  ///< other measured values (distances)
+  std::vector<std::pair<std::string, std::string>> figures;  ///< extra (key, JSON value) pairs
   std::optional<SurfaceMesh> unsnapped;                 ///< --distances: the unsnapped extended-MC surface
 };
 
@@ -118,7 +122,8 @@ void warn_if_outside(double iso, std::optional<std::pair<double, double>> range,
                range->first, range->second);
 }
 
-SurfaceMesh mesh_volume(const MeshArgs& a, Report& r, Progress& progress) {
+/// `vol` keeps the volume for the quality pass.
+SurfaceMesh mesh_volume(const MeshArgs& a, Report& r, Progress& progress, Volume& vol) {
   formats::RawOptions raw;
   if (!a.dims.empty()) raw.dims = std::array<std::int64_t, 3>{a.dims[0], a.dims[1], a.dims[2]};
   if (!a.type.empty()) raw.type = formats::parse_scalar_type(a.type);  // checked in check_mesh_args
@@ -138,7 +143,7 @@ SurfaceMesh mesh_volume(const MeshArgs& a, Report& r, Progress& progress) {
   } else {
     table = &mesher::cube_table(a.classic ? tablegen::Labels::Binary : tablegen::Labels::Ternary);
   }
-  const Volume vol = formats::read_volume(a.input, raw, a.field);
+  vol = formats::read_volume(a.input, raw, a.field);
   mesher::GridMeshOptions o;
   o.isovalue = a.iso;
   o.snap = a.snap;
@@ -180,8 +185,9 @@ SurfaceMesh mesh_volume(const MeshArgs& a, Report& r, Progress& progress) {
   return mesh;
 }
 
-SurfaceMesh mesh_cells(const MeshArgs& a, Report& r, Progress& progress) {
-  const UnstructuredGrid grid = formats::read_unstructured(a.input);
+/// Meshes unstructured input; `grid` keeps what was read (the quality pass needs its field).
+SurfaceMesh mesh_cells(const MeshArgs& a, Report& r, Progress& progress, UnstructuredGrid& grid) {
+  grid = formats::read_unstructured(a.input);
   if (!a.field.empty() && std::none_of(grid.point_fields.begin(), grid.point_fields.end(),
                                        [&](const PointField& f) { return f.name == a.field; })) {
     std::string have;
@@ -238,8 +244,8 @@ void add_distances(const SurfaceMesh& mesh, const SurfaceMesh& unsnapped, Report
   quality::DistanceOptions d;
   d.length_unit = r.grid_unit;
   if (mesh.triangles.empty() || unsnapped.triangles.empty()) return;  // nothing to measure against
-  r.figures.emplace_back("hausdorff_to_unsnapped", quality::directed_distance(mesh, unsnapped, d).hausdorff);
-  r.figures.emplace_back("hausdorff_from_unsnapped", quality::directed_distance(unsnapped, mesh, d).hausdorff);
+  r.figures.emplace_back("hausdorff_to_unsnapped", json_number(quality::directed_distance(mesh, unsnapped, d).hausdorff));
+  r.figures.emplace_back("hausdorff_from_unsnapped", json_number(quality::directed_distance(unsnapped, mesh, d).hausdorff));
 }
 
 /// Every check that needs no file: run before anything is read, so a bad argument fails at once
@@ -257,6 +263,10 @@ void check_mesh_args(const MeshArgs& a) {
   if (a.keep_components && !(a.snap > 0)) throw std::invalid_argument("--keep-components applies with --snap only");
   if (a.distances && !a.stats && a.stats_json.empty())
     throw std::invalid_argument("--distances is a figure of --stats / --stats-json: give one of them");
+  if (a.improve && a.separate > 0)
+    throw std::invalid_argument("--improve keeps vertices on the isosurface; it cannot follow --separate");
+  if (!(a.target_angle > 0 && a.target_angle < 60))
+    throw std::invalid_argument(fmt::format("--target-angle must be in (0, 60) degrees, got {}", a.target_angle));
   if (!a.type.empty() && !formats::parse_scalar_type(a.type))
     throw std::invalid_argument("--type: unknown scalar type '" + a.type + "'");
   for (const auto d : a.dims)
@@ -270,6 +280,23 @@ void check_mesh_args(const MeshArgs& a) {
     throw std::invalid_argument(fmt::format("{}: --dims, --type, --spacing and --origin apply to .raw input only",
                                             a.input));
   (void)formats::surface_format_from_path(a.output);  // an unknown output extension
+}
+
+/// The quality pass on the finished (snapped, repaired) mesh, against the volume's interpolant.
+void improve_surface(const MeshArgs& a, const mesher::IsoField& field, SurfaceMesh& mesh, Report& r) {
+  mesher::ImproveOptions io;
+  io.target_angle_deg = a.target_angle;
+  io.threads = a.threads;
+  mesher::ImproveStats is;
+  mesh = mesher::improve_mesh(std::move(mesh), field, io, &is);
+  r.phases.emplace_back("improve", is.improve_s);
+  r.mesh_s += is.improve_s;
+  for (auto& [k, v] : r.counts) {
+    if (k == "vertices") v = mesh.points.size();
+    if (k == "triangles") v = mesh.triangles.size();
+  }
+  for (auto& kv : improve_figures(is)) r.figures.push_back(std::move(kv));
+  warn_remaining(is, a.target_angle);
 }
 
 void run_mesh(const MeshArgs& a) {
@@ -289,7 +316,9 @@ void run_mesh(const MeshArgs& a) {
 
   Report r;
   Progress progress;
-  SurfaceMesh mesh = unstructured ? mesh_cells(a, r, progress) : mesh_volume(a, r, progress);
+  Volume vol;
+  UnstructuredGrid cells;
+  SurfaceMesh mesh = unstructured ? mesh_cells(a, r, progress, cells) : mesh_volume(a, r, progress, vol);
   if (progress.printed) fmt::print(stderr, "\n");
   if (a.manifold) {
     const auto t0 = std::chrono::steady_clock::now();
@@ -322,6 +351,10 @@ void run_mesh(const MeshArgs& a) {
     }
   }
 
+  if (a.improve)  // against the input's own interpolant: trilinear per voxel, linear per tetrahedron
+    improve_surface(a, *(unstructured ? mesher::unstructured_iso_field(cells, a.field, a.iso) : mesher::grid_iso_field(vol, a.iso)),
+                    mesh, r);
+
   // Every output goes to its temporary first; the targets change only once all are written.
   formats::WriteOptions wo;
   wo.ascii = a.ascii;
@@ -341,13 +374,13 @@ void run_mesh(const MeshArgs& a) {
                      json_string(a.input), json_number(a.iso), json_number(a.snap), a.classic ? "true" : "false",
                      a.manifold ? "true" : "false");
     for (const auto& [k, v] : r.counts) j += fmt::format("  \"{}\": {},\n", k, v);
+    for (const auto& [k, v] : r.figures) j += fmt::format("  \"{}\": {},\n", k, v);
     j += fmt::format("  \"min_angle_deg\": {},\n  \"max_angle_deg\": {},\n  \"min_edge_length\": {},\n  \"min_area\": {},\n",
                      json_number(q.min_angle_deg), json_number(q.max_angle_deg), json_number(q.min_edge_length),
                      json_number(q.min_area));
     j += fmt::format("  \"min_radius_ratio\": {},\n  \"degenerate_triangles\": {},\n  \"duplicate_triangles\": {},\n"
                      "  \"non_manifold_edges\": {},\n",
                      json_number(q.min_radius_ratio), q.degenerate_triangles, q.duplicate_triangles, q.non_manifold_edges);
-    for (const auto& [k, v] : r.figures) j += fmt::format("  \"{}\": {},\n", k, json_number(v));
     for (const auto& [k, v] : r.phases) j += fmt::format("  \"{}_s\": {},\n", k, json_number(v));
     j += fmt::format("  \"mesh_s\": {},\n", json_number(r.mesh_s));
     j += "  \"quality\": " + quality::to_json(q) + "\n}\n";
@@ -356,6 +389,7 @@ void run_mesh(const MeshArgs& a) {
   files.commit();
   if (a.stats) {
     for (const auto& [k, v] : r.counts) fmt::print("{:<32} {}\n", k, v);
+    for (const auto& [k, v] : r.figures) fmt::print("{:<32} {}\n", k, v);
     fmt::print("{:<32} {:.4f} deg\n", "min_angle", q.min_angle_deg);
     fmt::print("{:<32} {:.4f} deg\n", "max_angle", q.max_angle_deg);
     fmt::print("{:<32} {:.6g}{}\n", "min_edge_length", q.min_edge_length, r.grid_unit != 1 || !is_unstructured_input(a.input) ? " (grid units)" : "");
@@ -365,7 +399,6 @@ void run_mesh(const MeshArgs& a) {
     fmt::print("{:<32} {}\n", "duplicate_triangles", q.duplicate_triangles);
     fmt::print("{:<32} {}\n", "non_manifold_edges", q.non_manifold_edges);
     fmt::print("{:<32} {}\n", "non_manifold_vertices", q.non_manifold_vertices);
-    for (const auto& [k, v] : r.figures) fmt::print("{:<32} {:.6g}{}\n", k, v, r.grid_unit != 1 || !is_unstructured_input(a.input) ? " (grid units)" : "");
     std::string times;
     for (const auto& [k, v] : r.phases) times += fmt::format("{} {:.3f} s, ", k, v);
     fmt::print("time: {}mesh total {:.3f} s\n", times, r.mesh_s);
@@ -402,6 +435,10 @@ void add_mesh_command(CLI::App& app) {
   cmd->add_flag("--keep-pillows", a->keep_pillows,
                 "With --manifold: keep the pillows (the output then has the same triangles as without --manifold)");
   cmd->add_option("--separate", a->separate, "With --manifold: move vertex copies apart by this distance along their sheet normals");
+  cmd->add_flag("--improve", a->improve,
+                "Quality pass after snapping (and --manifold): flips, relocations on the isosurface and "
+                "collapses until every triangle's smallest angle reaches --target-angle (regular volumes)");
+  cmd->add_option("--target-angle", a->target_angle, "With --improve: the smallest angle to reach, degrees (default 20)");
   cmd->add_option("--table-cache", a->table_cache, "Unstructured input: directory caching generated tables as .xit");
   cmd->add_flag("--normals", a->normals, "Per-vertex normals (gradient), pointing to the '-' side");
   cmd->add_flag("--ascii", a->ascii, "ASCII output (PLY, STL, VTP)");

@@ -1,0 +1,235 @@
+// improve_mesh: figures, region, sweeps of local operations over the bad triangles, write-back.
+#include <snapmc/mesher/improve.hpp>
+
+#include "local_mesh.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <unordered_map>
+#include <optional>
+#include <stdexcept>
+
+#include <tbb/task_arena.h>
+
+namespace snapmc::mesher {
+
+namespace {
+
+using namespace improve_detail;
+
+void check_options(const ImproveOptions& o) {
+  if (!(o.target_angle_deg > 0 && o.target_angle_deg < 60))
+    throw std::invalid_argument("improve: target_angle_deg must be in (0, 60)");
+  if (!(o.flip_max_dihedral_deg >= 0 && o.flip_max_dihedral_deg <= 180) ||
+      !(o.max_normal_change_deg >= 0 && o.max_normal_change_deg <= 180))
+    throw std::invalid_argument("improve: angle bounds must be in [0, 180] degrees");
+  if (o.rings < 0 || o.max_sweeps < 0 || !(o.iso_tolerance > 0))
+    throw std::invalid_argument("improve: rings and max_sweeps must be >= 0, iso_tolerance > 0");
+}
+
+bool is_bad(const Context& ctx, std::uint32_t t) {
+  const Tri& q = ctx.m.tri[t];
+  if (!ctx.m.alive[t] || q[0] == q[1] || q[1] == q[2] || q[2] == q[0]) return false;
+  return shape(ctx.m.pos[q[0]], ctx.m.pos[q[1]], ctx.m.pos[q[2]]).max_cos > ctx.cos_target;
+}
+
+/// One sweep over the work list (bad local triangles, in slot order); returns whether anything
+/// changed, and leaves in `work` the next sweep's list: the bad ones among those it had and those
+/// the sweep rewrote.
+bool sweep(Context& ctx, std::vector<std::uint32_t>& work) {
+  bool changed = false;
+  ctx.m.touched.clear();
+  for (const auto t : work) {
+    if (!is_bad(ctx, t)) continue;
+    if (ctx.opt.flips && try_flip(ctx, t)) {
+      changed = true;
+      if (!is_bad(ctx, t)) continue;
+    }
+    if (ctx.opt.relocations && try_relocate(ctx, t)) {
+      changed = true;
+      if (!is_bad(ctx, t)) continue;
+    }
+    if (ctx.opt.collapses && try_collapse(ctx, t)) changed = true;
+  }
+  work.insert(work.end(), ctx.m.touched.begin(), ctx.m.touched.end());
+  std::sort(work.begin(), work.end());
+  work.erase(std::unique(work.begin(), work.end()), work.end());
+  std::erase_if(work, [&](std::uint32_t t) { return !is_bad(ctx, t); });
+  return changed;
+}
+
+/// What a round must know of the earlier ones: the input cells of moved vertices and the input
+/// normals of rewritten triangle slots (the invariants refer to the input, not to the last round).
+struct Memory {
+  std::unordered_map<std::uint32_t, std::int64_t> start_cell;
+  std::unordered_map<std::uint32_t, Point3> ref_normal;
+  bool removed = false;  ///< some points removed, some slots dead (kNone corners)
+};
+
+/// The cell each movable vertex's input position lies in (its moves stay in it or a neighbour),
+/// and each slot's input normal.
+void restore(const IsoField& field, const Memory& mem, LocalMesh& m) {
+  for (std::uint32_t v = 0; v < m.pos.size(); ++v) {
+    if (!(m.flags[v] & kActive) || (m.flags[v] & kFixed)) continue;
+    const auto it = mem.start_cell.find(m.global[v]);
+    m.start_cell[v] = it != mem.start_cell.end() ? it->second : field.locate(m.pos[v], -1);
+  }
+  if (mem.ref_normal.empty()) return;
+  for (std::uint32_t t = 0; t < m.tri.size(); ++t)
+    if (const auto it = mem.ref_normal.find(m.slot[t]); it != mem.ref_normal.end()) m.ref_normal[t] = it->second;
+}
+
+/// The round's changes written into `out` in place (dead slots get kNone corners), remembered.
+void write_round(SurfaceMesh& out, const LocalMesh& m, Memory& mem) {
+  for (std::uint32_t v = 0; v < m.pos.size(); ++v) {
+    if (m.flags[v] & kMoved) {
+      out.points[m.global[v]] = m.pos[v];
+      mem.start_cell.emplace(m.global[v], m.start_cell[v]);
+    }
+    if (m.flags[v] & kRemoved) {  // unreferenced from now on; NaN so no position test matches it
+      out.points[m.global[v]] = {std::nan(""), std::nan(""), std::nan("")};
+      mem.removed = true;
+    }
+  }
+  for (const auto t : m.touched) mem.ref_normal.emplace(m.slot[t], m.ref_normal[t]);
+  for (std::uint32_t t = 0; t < m.tri.size(); ++t)
+    for (int k = 0; k < 3; ++k) out.triangles[m.slot[t]][k] = m.alive[t] ? m.global[m.tri[t][k]] : kNone;
+}
+
+/// Drops dead slots and unreferenced removed points (keeping the order of the rest); fills the
+/// source maps.
+void finish(SurfaceMesh& out, const Memory& mem, const ImproveOptions& opt) {
+  const std::size_t n_in = out.triangles.size(), np = out.points.size();
+  if (opt.source_triangle) opt.source_triangle->clear();
+  if (opt.source_point) opt.source_point->clear();
+  std::vector<std::uint32_t> remap;
+  if (mem.removed) {
+    remap.assign(np, kNone);
+    for (const auto& q : out.triangles)
+      if (q[0] != kNone)
+        for (const auto x : q) remap[x] = 0;
+    std::uint32_t next = 0;
+    for (std::uint32_t i = 0; i < np; ++i) {
+      if (remap[i] == kNone) continue;  // removed by a collapse (or unreferenced in the input: kept)
+      remap[i] = next;
+      out.points[next] = out.points[i];
+      if (!out.normals.empty()) out.normals[next] = out.normals[i];
+      if (opt.source_point) opt.source_point->push_back(i);
+      ++next;
+    }
+    out.points.resize(next);
+    if (!out.normals.empty()) out.normals.resize(next);
+  } else if (opt.source_point) {
+    for (std::uint32_t i = 0; i < np; ++i) opt.source_point->push_back(i);
+  }
+  std::size_t k = 0;
+  for (std::uint32_t t = 0; t < n_in; ++t) {
+    auto q = out.triangles[t];
+    if (q[0] == kNone) continue;
+    if (mem.removed)
+      for (auto& x : q) x = remap[x];
+    out.triangles[k++] = q;
+    if (opt.source_triangle) opt.source_triangle->push_back(t);
+  }
+  out.triangles.resize(k);
+}
+
+void fill_figures(const AngleFigures& f, bool before, std::size_t triangles, ImproveStats& s) {
+  const double lo = triangles ? deg_of_cos(f.max_cos_min) : 0, hi = triangles ? deg_of_cos(f.min_cos_max) : 0;
+  (before ? s.min_angle_before_deg : s.min_angle_after_deg) = lo;
+  (before ? s.max_angle_before_deg : s.max_angle_after_deg) = hi;
+  (before ? s.below20_before : s.below20_after) = f.below20;
+  (before ? s.below30_before : s.below30_after) = f.below30;
+}
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point& t) {
+  const auto now = Clock::now();
+  const double s = std::chrono::duration<double>(now - t).count();
+  t = now;
+  return s;
+}
+
+/// One round: the region around `bad`, sweeps until nothing changes, the changes written back.
+/// Returns whether anything changed.
+bool round(SurfaceMesh& mesh, const IsoField& field, const ImproveOptions& opt, const std::vector<std::uint32_t>& bad,
+           Memory& mem, ImproveStats& st) {
+  auto t = Clock::now();
+  LocalMesh m = build_region(mesh, bad, opt.rings);
+  restore(field, mem, m);
+  st.region_s += since(t);
+  Context ctx{field, opt, m, cos_deg(opt.target_angle_deg), cos_deg(opt.flip_max_dihedral_deg),
+              cos_deg(opt.max_normal_change_deg), {}, {}, {}};
+  for (std::uint32_t v = 0; v < m.pos.size(); ++v) {
+    st.active_vertices += (m.flags[v] & kActive) != 0;
+    st.fixed_vertices += (m.flags[v] & kActive) && (m.flags[v] & kFixed);
+  }
+  std::vector<std::uint32_t> work, touched;
+  for (std::uint32_t lt = 0; lt < m.tri.size(); ++lt)
+    if (is_bad(ctx, lt)) work.push_back(lt);
+  bool changed = false;
+  for (int s = 0; s < opt.max_sweeps && !work.empty(); ++s) {
+    ++st.sweeps;
+    if (!sweep(ctx, work)) break;
+    changed = true;
+    touched.insert(touched.end(), m.touched.begin(), m.touched.end());
+  }
+  m.touched = std::move(touched);
+  st.flips += ctx.counts.flips, st.relocations += ctx.counts.relocations, st.collapses += ctx.counts.collapses;
+  st.work_s += since(t);
+  write_round(mesh, m, mem);
+  st.write_s += since(t);
+  return changed;
+}
+
+void run(SurfaceMesh& mesh, const IsoField& field, const ImproveOptions& opt, ImproveStats& st) {
+  auto t = Clock::now();
+  const double cos_target = cos_deg(opt.target_angle_deg);
+  std::vector<std::uint32_t> bad;
+  AngleFigures f = angle_figures(mesh, cos_target, &bad, false);
+  fill_figures(f, true, mesh.triangles.size(), st);
+  st.figures_s += since(t);
+  Memory mem;
+  // Rounds: an operation may leave a triangle below the target at the edge of its region, where
+  // its vertices could not move; the next round's region is centred on what is left.
+  for (int r = 0; r < opt.rounds && !bad.empty(); ++r) {
+    ++st.rounds;
+    const bool changed = round(mesh, field, opt, bad, mem, st);
+    t = Clock::now();
+    bad.clear();
+    f = angle_figures(mesh, cos_target, &bad, true);
+    st.figures_s += since(t);
+    if (!changed) break;
+  }
+  t = Clock::now();
+  finish(mesh, mem, opt);
+  st.write_s += since(t);
+  fill_figures(f, false, mesh.triangles.size(), st);
+  st.remaining_below_target = f.below_target;
+}
+
+}  // namespace
+
+SurfaceMesh improve_mesh(SurfaceMesh&& in, const IsoField& field, const ImproveOptions& options, ImproveStats* stats) {
+  const auto t0 = std::chrono::steady_clock::now();
+  check_options(options);
+  ImproveStats st;
+  SurfaceMesh out = std::move(in);
+  if (options.threads > 0) {
+    tbb::task_arena arena(options.threads);
+    arena.execute([&] { run(out, field, options, st); });
+  } else {
+    run(out, field, options, st);
+  }
+  st.improve_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (stats) *stats = st;
+  return out;
+}
+
+SurfaceMesh improve_mesh(const SurfaceMesh& in, const IsoField& field, const ImproveOptions& options,
+                         ImproveStats* stats) {
+  return improve_mesh(SurfaceMesh(in), field, options, stats);
+}
+
+}  // namespace snapmc::mesher

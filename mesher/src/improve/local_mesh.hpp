@@ -1,0 +1,160 @@
+#pragma once
+// The quality pass's working state: the stars of the active vertices copied out of the input
+// (local ids), the proposal an operation makes (Change), and the passes' declarations. Every
+// floating-point decision has one owner: shape() the triangle measures, project_to_surface() the
+// Newton projection, accept_move() the acceptance of a proposal.
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <span>
+#include <vector>
+
+#include <snapmc/core/surface_mesh.hpp>
+#include <snapmc/mesher/improve.hpp>
+#include <snapmc/mesher/iso_field.hpp>
+
+namespace snapmc::mesher::improve_detail {
+
+inline constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
+using Tri = std::array<std::uint32_t, 3>;
+
+/// kFixed: never moves nor is removed (a coincident copy, or kBoundary); kBoundary: a boundary or
+/// non-manifold edge, or more than one fan, around it.
+enum VertexFlag : std::uint8_t { kActive = 1, kFixed = 2, kMoved = 4, kRemoved = 8, kBoundary = 16 };
+
+/// The triangles around each local vertex: one flat buffer, each list with room to grow; a list
+/// that outgrows its room moves to the end of the buffer (a fixed rule, so runs repeat exactly).
+class Stars {
+ public:
+  /// Lists of the given initial sizes, each with `slack` spare entries.
+  void reset(const std::vector<std::uint32_t>& sizes, std::uint32_t slack) {
+    begin_.resize(sizes.size());
+    size_.assign(sizes.size(), 0);
+    cap_.resize(sizes.size());
+    std::size_t at = 0;
+    for (std::size_t v = 0; v < sizes.size(); ++v) {
+      begin_[v] = at;
+      cap_[v] = sizes[v] + slack;
+      at += cap_[v];
+    }
+    data_.resize(at);
+  }
+  [[nodiscard]] std::span<const std::uint32_t> operator[](std::uint32_t v) const {
+    return {data_.data() + begin_[v], size_[v]};
+  }
+  void push(std::uint32_t v, std::uint32_t t) {
+    if (size_[v] == cap_[v]) {
+      const std::size_t at = data_.size();
+      data_.resize(at + 2 * cap_[v] + 4);
+      std::copy_n(data_.begin() + static_cast<std::ptrdiff_t>(begin_[v]), size_[v], data_.begin() + static_cast<std::ptrdiff_t>(at));
+      begin_[v] = at;
+      cap_[v] = 2 * cap_[v] + 4;
+    }
+    data_[begin_[v] + size_[v]++] = t;
+  }
+  void erase(std::uint32_t v, std::uint32_t t) {  // keeps the order of the others
+    std::uint32_t* d = data_.data() + begin_[v];
+    std::uint32_t* e = std::remove(d, d + size_[v], t);
+    size_[v] = static_cast<std::uint32_t>(e - d);
+  }
+  void clear(std::uint32_t v) { size_[v] = 0; }
+
+ private:
+  std::vector<std::uint32_t> data_;
+  std::vector<std::size_t> begin_;
+  std::vector<std::uint32_t> size_, cap_;
+};
+
+struct LocalMesh {
+  // vertices (local ids)
+  std::vector<std::uint32_t> global;   ///< local -> input point
+  std::vector<Point3> pos;
+  std::vector<std::uint8_t> flags;
+  Stars star;                          ///< local triangles around it (complete iff active)
+  std::vector<std::int64_t> start_cell;  ///< cell of the input position (-1: not movable)
+  // triangles (local ids)
+  std::vector<Tri> tri;
+  std::vector<std::uint32_t> slot;     ///< local -> input triangle slot
+  std::vector<Point3> ref_normal;      ///< unit normal of the slot's input triangle
+  std::vector<std::uint8_t> alive;
+  std::vector<std::uint32_t> touched;  ///< triangles apply_change rewrote (the next sweep's candidates)
+};
+
+/// A proposal: triangles rewritten (same slot), triangles removed, at most one vertex moved and
+/// one removed.
+struct Change {
+  std::vector<std::uint32_t> slots;  ///< local triangles whose corners change (they stay alive)
+  std::vector<Tri> tris;             ///< their new corners
+  std::vector<std::uint32_t> removed_tris;
+  std::uint32_t moved = kNone;       ///< local vertex moved to new_pos
+  Point3 new_pos{};
+  std::uint32_t removed_vertex = kNone;
+  void clear() {
+    slots.clear();
+    tris.clear();
+    removed_tris.clear();
+    moved = removed_vertex = kNone;
+  }
+};
+
+struct Shape {
+  double max_cos = 1;  ///< cosine of the smallest angle (1 for a degenerate or non-finite triangle)
+  double min_cos = 1;  ///< cosine of the largest angle
+  Point3 normal{};     ///< unit normal (zero when degenerate)
+};
+/// The one measure of a triangle every decision and statistic uses.
+Shape shape(const Point3& a, const Point3& b, const Point3& c);
+inline double cos_deg(double deg) { return std::cos(deg * 3.14159265358979323846 / 180.0); }
+inline double deg_of_cos(double c) { return std::acos(std::max(-1.0, std::min(1.0, c))) * 180.0 / 3.14159265358979323846; }
+
+/// Everything the operations share.
+struct Context {
+  const IsoField& field;
+  const ImproveOptions& opt;
+  LocalMesh& m;
+  double cos_target, cos_dihedral, cos_normal;
+  Change change;                        ///< scratch, reused
+  std::vector<std::int64_t> cells;      ///< scratch for neighbours()
+  ImproveStats counts;                  ///< flips / relocations / collapses
+};
+
+// geometry.cpp
+[[nodiscard]] double ring_max_cos(const LocalMesh& m, std::span<const std::uint32_t> tris);
+[[nodiscard]] Point3 vertex_normal(const LocalMesh& m, std::uint32_t v);
+// project.cpp
+[[nodiscard]] bool project_to_surface(const IsoField& field, double tolerance, Point3& p);
+[[nodiscard]] bool on_surface(const IsoField& field, double tolerance, const Point3& p);
+// accept.cpp
+/// Checks every invariant of `c` and returns the cosine of the smallest angle of its new
+/// triangles, or NaN when it must be refused (including: not strictly better than before).
+[[nodiscard]] double accept_move(Context& ctx, const Change& c);
+void apply_change(LocalMesh& m, const Change& c);
+// topology.cpp: combinatorial questions about the local mesh (exact, no tolerance)
+/// The triangles of edge {a,b} (from a's star, which must be complete); true iff exactly two,
+/// `first` using it as a->b, `second` as b->a, with their third corners.
+[[nodiscard]] bool edge_pair(const LocalMesh& m, std::uint32_t a, std::uint32_t b, std::uint32_t& first,
+                             std::uint32_t& second, std::uint32_t& c, std::uint32_t& d);
+[[nodiscard]] bool adjacent(const LocalMesh& m, std::uint32_t a, std::uint32_t b);  ///< a's star complete
+void neighbours_of(const LocalMesh& m, std::uint32_t v, std::vector<std::uint32_t>& out);  ///< sorted
+/// Rotation of triangle t's corners that puts v first.
+[[nodiscard]] Tri rotate_to(const Tri& t, std::uint32_t v);
+// operations
+[[nodiscard]] bool try_flip(Context& ctx, std::uint32_t t);
+[[nodiscard]] bool try_relocate(Context& ctx, std::uint32_t t);
+[[nodiscard]] bool try_collapse(Context& ctx, std::uint32_t t);
+// region.cpp: the local mesh around the bad triangles of `in`: their vertices and `rings` rings
+// of neighbours are active (stars complete), fixed vertices marked. Dead slots (kNone) are skipped.
+[[nodiscard]] LocalMesh build_region(const SurfaceMesh& in, const std::vector<std::uint32_t>& bad, int rings);
+// stats.cpp: angle figures of a whole mesh (parallel)
+struct AngleFigures {
+  double max_cos_min = -1, min_cos_max = 1;  ///< smallest angle's cosine (max), largest's (min)
+  std::uint64_t below20 = 0, below30 = 0, below_target = 0;
+};
+/// Also appends the triangles below the target to `bad` (in slot order) when given. Throws
+/// std::invalid_argument for an index out of range; with `skip_dead`, slots with kNone corners
+/// (removed by an earlier round) are left out instead.
+AngleFigures angle_figures(const SurfaceMesh& mesh, double cos_target, std::vector<std::uint32_t>* bad, bool skip_dead);
+
+}  // namespace snapmc::mesher::improve_detail
