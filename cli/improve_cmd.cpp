@@ -1,11 +1,13 @@
-// `snapmc improve IN -o OUT --volume VOL --iso V`: the quality pass on a surface file, against
-// the trilinear interpolant of the volume it was meshed from.
+// `snapmc improve IN -o OUT --volume VOL|--mesh GRID --iso V`: the quality pass on a surface file,
+// against the interpolant of the input it was meshed from (trilinear per voxel of a volume,
+// linear per tetrahedron of an unstructured mesh).
 #include "commands.hpp"
 #include "improve_report.hpp"
 #include "json.hpp"
 #include "outputs.hpp"
 
 #include <snapmc/formats/surface_io.hpp>
+#include <snapmc/formats/unstructured_io.hpp>
 #include <snapmc/formats/volume_io.hpp>
 #include <snapmc/mesher/improve.hpp>
 #include <snapmc/mesher/iso_field.hpp>
@@ -24,7 +26,7 @@ namespace snapmc::cli {
 namespace {
 
 struct ImproveArgs {
-  std::string in, out, volume, field, stats_json;
+  std::string in, out, volume, mesh, field, stats_json;
   double iso = 0, target_angle = 20;
   int threads = 0;
   bool stats = false, ascii = false;
@@ -34,10 +36,13 @@ void run_improve(const ImproveArgs& a) {
   if (!std::isfinite(a.iso)) throw std::invalid_argument(fmt::format("--iso must be a finite number, got {}", a.iso));
   if (!(a.target_angle > 0 && a.target_angle < 60))
     throw std::invalid_argument(fmt::format("--target-angle must be in (0, 60) degrees, got {}", a.target_angle));
+  if (a.volume.empty() == a.mesh.empty())
+    throw std::invalid_argument("give the field's source: --volume VOL or --mesh GRID (one of them)");
   (void)formats::surface_format_from_path(a.out);
   RunFiles files;
   files.input("input", a.in);
   files.input("--volume", a.volume);
+  files.input("--mesh", a.mesh);
   files.output("-o", a.out);
   files.output("--stats-json", a.stats_json);
   files.validate();
@@ -45,8 +50,16 @@ void run_improve(const ImproveArgs& a) {
   if (a.threads > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(a.threads));
 
   SurfaceMesh in = formats::read_surface(a.in);
-  const Volume vol = formats::read_volume(a.volume, {}, a.field);
-  const auto field = mesher::grid_iso_field(vol, a.iso);
+  Volume vol;
+  UnstructuredGrid grid;
+  std::unique_ptr<mesher::IsoField> field;
+  if (!a.volume.empty()) {
+    vol = formats::read_volume(a.volume, {}, a.field);
+    field = mesher::grid_iso_field(vol, a.iso);
+  } else {
+    grid = formats::read_unstructured(a.mesh);
+    field = mesher::unstructured_iso_field(grid, a.field, a.iso);
+  }
   mesher::ImproveOptions o;
   o.target_angle_deg = a.target_angle;
   o.threads = a.threads;
@@ -60,7 +73,7 @@ void run_improve(const ImproveArgs& a) {
   if (!a.stats_json.empty()) {
     std::string j = fmt::format("{{\n  \"input\": {},\n  \"volume\": {},\n  \"isovalue\": {},\n  \"triangles\": {},\n"
                                 "  \"vertices\": {}",
-                                json_string(a.in), json_string(a.volume), json_number(a.iso), out.triangles.size(),
+                                json_string(a.in), json_string(a.volume.empty() ? a.mesh : a.volume), json_number(a.iso), out.triangles.size(),
                                 out.points.size());
     for (const auto& [k, v] : figures) j += fmt::format(",\n  \"{}\": {}", k, v);
     files.write_text("--stats-json", j + "\n}\n");
@@ -77,14 +90,16 @@ void run_improve(const ImproveArgs& a) {
 
 void add_improve_command(CLI::App& app) {
   auto a = std::make_shared<ImproveArgs>();
-  auto* cmd = app.add_subcommand("improve", "Quality pass on a surface meshed from a volume: edge flips, vertex "
-                                            "relocations kept on the volume's isosurface, edge collapses");
+  auto* cmd = app.add_subcommand("improve", "Quality pass on a surface meshed from a volume or a tetrahedral mesh: edge "
+                                            "flips, vertex relocations kept on the input's isosurface, edge collapses");
   cmd->add_option("input", a->in, "Surface mesh (.ply .off .obj .stl .vtp), e.g. `snapmc mesh --manifold` output")
       ->required();
   cmd->add_option("-o,--output", a->out, "Output surface: .ply .off .obj .stl .vtp")->required();
-  cmd->add_option("--volume", a->volume, "The volume the surface was meshed from (.nrrd .nhdr .vtk .vti)")->required();
+  cmd->add_option("--volume", a->volume, "The volume the surface was meshed from (.raw .nrrd .nhdr .vtk .vti)");
+  cmd->add_option("--mesh", a->mesh,
+                  "Or the unstructured mesh it was meshed from (.vtu .msh .vtk): its tetrahedra carry the field");
   cmd->add_option("--iso", a->iso, "The isovalue it was meshed at")->required();
-  cmd->add_option("--field", a->field, "Point scalar array of the volume (default: the first scalar one)");
+  cmd->add_option("--field", a->field, "Point scalar array of the volume or mesh (default: the first scalar one)");
   cmd->add_option("--target-angle", a->target_angle, "Smallest angle to reach, degrees (default 20)");
   cmd->add_option("--threads", a->threads, "Worker threads (0 = all)")->check(CLI::Range(0, 1 << 20));
   cmd->add_flag("--stats", a->stats, "Print the pass's figures");

@@ -273,4 +273,61 @@ one_error "improve --volume missing" "nope.nhdr"
   && fail "--improve after --separate accepted"
 one_error "--improve with --separate" "--separate"
 ok "mesh --improve / improve: 20 degrees, deterministic, same result either way"
+# --keep-components: a one-voxel '+' blob whose crossings all lie within γ of it vanishes under
+# SnapMC; with --keep-components it stays (one protected component), and --distances reports it
+python3 - "$tmp/blob.raw" <<'PY'
+import sys
+d = bytearray(8 * 8 * 8)
+d[3 + 8 * (3 + 8 * 3)] = 3
+open(sys.argv[1], "wb").write(bytes(d))
+PY
+"$snapmc" mesh "$tmp/blob.raw" --dims 8 8 8 --type uint8 --iso 2.5 --snap 0.3 -o "$tmp/b0.ply" --stats-json "$tmp/b0.json" \
+  2>/dev/null >/dev/null || fail "mesh blob"
+"$snapmc" mesh "$tmp/blob.raw" --dims 8 8 8 --type uint8 --iso 2.5 --snap 0.3 --keep-components --distances \
+  -o "$tmp/b1.ply" --stats-json "$tmp/b1.json" >/dev/null || fail "mesh blob --keep-components"
+python3 - "$tmp/b0.json" "$tmp/b1.json" <<'PY' || fail "--keep-components keeps the blob"
+import json, sys
+b0, b1 = json.load(open(sys.argv[1])), json.load(open(sys.argv[2]))
+assert b0["triangles"] == 0, b0
+assert b1["triangles"] == 8 and b1["protected_components"] == 1 and b1["protected_vertices"] == 1, b1
+assert b1["degenerate_triangles"] == 0 and b1["hausdorff_from_unsnapped"] <= 0.3 + 1e-9, b1
+PY
+bad_arg "--keep-components applies with --snap only" --iso 80 --keep-components
+bad_arg "--distances is a figure of --stats" --iso 80 --distances
+ok "--keep-components keeps a component snapping would remove; --distances"
+# the quality pass on a tetrahedral mesh (a Kuhn split of a 7^3 lattice, field = distance to a point)
+python3 - "$tmp/tets.vtk" <<'PY'
+import sys, math
+n = 7
+pts = [(i, j, k) for k in range(n) for j in range(n) for i in range(n)]
+idx = lambda i, j, k: i + n * (j + n * k)
+kuhn = [(0, 1, 3, 7), (0, 1, 5, 7), (0, 2, 3, 7), (0, 2, 6, 7), (0, 4, 5, 7), (0, 4, 6, 7)]
+tets = []
+for k in range(n - 1):
+    for j in range(n - 1):
+        for i in range(n - 1):
+            c = [idx(i + (q & 1), j + ((q >> 1) & 1), k + (q >> 2)) for q in range(8)]
+            tets += [[c[a] for a in t] for t in kuhn]
+f = [math.dist(p, (2.9, 3.1, 3.05)) for p in pts]
+with open(sys.argv[1], "w") as o:
+    o.write("# vtk DataFile Version 3.0\ntets\nASCII\nDATASET UNSTRUCTURED_GRID\n")
+    o.write("POINTS %d double\n" % len(pts) + "".join("%d %d %d\n" % p for p in pts))
+    o.write("CELLS %d %d\n" % (len(tets), 5 * len(tets)) + "".join("4 %d %d %d %d\n" % tuple(t) for t in tets))
+    o.write("CELL_TYPES %d\n" % len(tets) + "10\n" * len(tets))
+    o.write("POINT_DATA %d\nSCALARS r double 1\nLOOKUP_TABLE default\n" % len(pts) + "".join("%.17g\n" % v for v in f))
+PY
+"$snapmc" mesh "$tmp/tets.vtk" --iso 2.2 --snap 0.3 --manifold -o "$tmp/t0.ply" >/dev/null || fail "mesh tets"
+"$snapmc" mesh "$tmp/tets.vtk" --iso 2.2 --snap 0.3 --manifold --improve --stats-json "$tmp/t1.json" -o "$tmp/t1.ply" \
+  >/dev/null 2>&1 || fail "mesh tets --improve"
+"$snapmc" improve "$tmp/t0.ply" --mesh "$tmp/tets.vtk" --iso 2.2 -o "$tmp/t2.ply" >/dev/null 2>&1 || fail "improve --mesh"
+cmp -s "$tmp/t1.ply" "$tmp/t2.ply" || fail "improve --mesh differs from mesh --improve"
+python3 - "$tmp/t1.json" <<'PY' || fail "improve on tets"
+import json, sys
+j = json.load(open(sys.argv[1]))
+assert j["improve_min_angle_after_deg"] >= j["improve_min_angle_before_deg"], j
+assert j["degenerate_triangles"] == 0 and j["non_manifold_edges"] == 0, j
+PY
+"$snapmc" improve "$tmp/t0.ply" --iso 2.2 -o "$tmp/x.ply" 2>"$tmp/err" >/dev/null && fail "improve without a field source"
+one_error "improve without --volume/--mesh" "--volume VOL or --mesh GRID"
+ok "improve on tetrahedral input (mesh --improve and improve --mesh agree)"
 echo "all CLI checks passed"
