@@ -3,6 +3,7 @@
 // linear per tetrahedron of an unstructured mesh).
 #include "commands.hpp"
 #include "improve_report.hpp"
+#include "input_kind.hpp"
 #include "json.hpp"
 #include "outputs.hpp"
 
@@ -38,6 +39,9 @@ void run_improve(const ImproveArgs& a) {
     throw std::invalid_argument(fmt::format("--target-angle must be in (0, 60) degrees, got {}", a.target_angle));
   if (a.volume.empty() == a.mesh.empty())
     throw std::invalid_argument("give the field's source: --volume VOL or --mesh GRID (one of them)");
+  if (lower_extension(a.volume) == ".raw")  // its dims, type, byte order, spacing and origin are not known here
+    throw std::invalid_argument(fmt::format("{}: --volume needs a volume with a header (.nhdr, .nrrd, .vtk, .vti); "
+                                            "describe a raw file with a detached NRRD header", a.volume));
   (void)formats::surface_format_from_path(a.out);
   RunFiles files;
   files.input("input", a.in);
@@ -95,7 +99,7 @@ void add_improve_command(CLI::App& app) {
   cmd->add_option("input", a->in, "Surface mesh (.ply .off .obj .stl .vtp), e.g. `snapmc mesh --manifold` output")
       ->required();
   cmd->add_option("-o,--output", a->out, "Output surface: .ply .off .obj .stl .vtp")->required();
-  cmd->add_option("--volume", a->volume, "The volume the surface was meshed from (.raw .nrrd .nhdr .vtk .vti)");
+  cmd->add_option("--volume", a->volume, "The volume the surface was meshed from (.nrrd .nhdr .vtk .vti)");
   cmd->add_option("--mesh", a->mesh,
                   "Or the unstructured mesh it was meshed from (.vtu .msh .vtk): its tetrahedra carry the field");
   cmd->add_option("--iso", a->iso, "The isovalue it was meshed at")->required();

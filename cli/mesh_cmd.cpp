@@ -164,7 +164,7 @@ SurfaceMesh mesh_volume(const MeshArgs& a, Report& r, Progress& progress, Volume
     ref.keep_components = false;
     ref.normals = false;
     ref.progress = {};
-    if (a.table_file.empty()) ref.table = &mesher::cube_table(tablegen::Labels::Ternary);
+    if (ref.table->labels != tablegen::Labels::Ternary) ref.table = &mesher::cube_table(tablegen::Labels::Ternary);
     r.unsnapped = mesher::mesh_grid(vol, ref);
   }
   r.counts = {{"triangles", st.triangles},
@@ -263,6 +263,8 @@ void check_mesh_args(const MeshArgs& a) {
   if (a.keep_components && !(a.snap > 0)) throw std::invalid_argument("--keep-components applies with --snap only");
   if (a.distances && !a.stats && a.stats_json.empty())
     throw std::invalid_argument("--distances is a figure of --stats / --stats-json: give one of them");
+  if (a.improve && a.normals)
+    throw std::invalid_argument("--improve moves vertices, so --normals would be stale; compute normals afterwards");
   if (a.improve && a.separate > 0)
     throw std::invalid_argument("--improve keeps vertices on the isosurface; it cannot follow --separate");
   if (!(a.target_angle > 0 && a.target_angle < 60))
@@ -295,7 +297,8 @@ void improve_surface(const MeshArgs& a, const mesher::IsoField& field, SurfaceMe
     if (k == "vertices") v = mesh.points.size();
     if (k == "triangles") v = mesh.triangles.size();
   }
-  for (auto& kv : improve_figures(is)) r.figures.push_back(std::move(kv));
+  for (auto& kv : improve_figures(is))
+    if (kv.first != "improve_s") r.figures.push_back(std::move(kv));  // the pass's time is a phase here
   warn_remaining(is, a.target_angle);
 }
 
@@ -437,7 +440,7 @@ void add_mesh_command(CLI::App& app) {
   cmd->add_option("--separate", a->separate, "With --manifold: move vertex copies apart by this distance along their sheet normals");
   cmd->add_flag("--improve", a->improve,
                 "Quality pass after snapping (and --manifold): flips, relocations on the isosurface and "
-                "collapses until every triangle's smallest angle reaches --target-angle (regular volumes)");
+                "collapses until every triangle's smallest angle reaches --target-angle (volumes; tetrahedra of unstructured input)");
   cmd->add_option("--target-angle", a->target_angle, "With --improve: the smallest angle to reach, degrees (default 20)");
   cmd->add_option("--table-cache", a->table_cache, "Unstructured input: directory caching generated tables as .xit");
   cmd->add_flag("--normals", a->normals, "Per-vertex normals (gradient), pointing to the '-' side");

@@ -330,4 +330,11 @@ PY
 "$snapmc" improve "$tmp/t0.ply" --iso 2.2 -o "$tmp/x.ply" 2>"$tmp/err" >/dev/null && fail "improve without a field source"
 one_error "improve without --volume/--mesh" "--volume VOL or --mesh GRID"
 ok "improve on tetrahedral input (mesh --improve and improve --mesh agree)"
+"$snapmc" mesh "$fuel" --iso 80 --snap 0.3 --manifold --improve --normals -o "$tmp/x.ply" 2>"$tmp/err" >/dev/null \
+  && fail "--improve with --normals accepted"
+one_error "--improve with --normals" "stale"
+"$snapmc" improve "$tmp/m.ply" --volume "$tmp/fuel_64x64x64_uint8.raw" --iso 80 -o "$tmp/x.ply" 2>"$tmp/err" >/dev/null \
+  && fail "improve --volume on a headerless raw file accepted"
+one_error "improve --volume .raw" "needs a volume with a header"
+ok "improve: combinations it cannot honour are errors"
 echo "all CLI checks passed"

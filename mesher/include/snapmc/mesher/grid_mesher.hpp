@@ -93,7 +93,9 @@ struct GridMeshOptions {
   /// region (6-connected) vanish: a component whose every vertex would snap snaps none of them,
   /// and the crossings on their edges closer than snap·L are moved out to snap·L instead (so every
   /// crossing still lies at least snap·L from both ends of its edge: the paper's bounds hold, and
-  /// the piece stays within snap·L of the unsnapped surface). Needs the whole grid (no blocks).
+  /// the piece stays within snap·L of the unsnapped surface). A snapped vertex that no triangle
+  /// uses (its piece of surface gone) is kept strict the same way. Needs the whole grid (no
+  /// blocks). Normals are taken at the unclamped crossings.
   bool keep_components = false;
   int threads = 0;                 ///< 0 = TBB's default
   /// Called from the calling thread between passes with the fraction done in [0,1].
@@ -111,7 +113,7 @@ struct GridMeshStats {
   std::uint64_t duplicate_pairs = 0;          ///< flat triangle pairs found (whatever the policy)
   std::uint64_t boundary_triangles = 0;       ///< boundary triangles emitted
   std::uint64_t protected_components = 0;     ///< keep_components: components kept from vanishing
-  std::uint64_t protected_vertices = 0;       ///< keep_components: their vertices, left unsnapped
+  std::uint64_t protected_vertices = 0;       ///< keep_components: vertices left unsnapped (components + unused)
   // phase times in seconds
   double label_s = 0, snap_s = 0, count_s = 0, prefix_s = 0, write_s = 0, position_s = 0, normals_s = 0;
   double mesh_s = 0;  ///< total, volume in memory to mesh in memory

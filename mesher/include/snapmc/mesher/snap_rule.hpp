@@ -22,10 +22,12 @@
 ///    disagree, and inside it the formula decides. The decision pass and the winner search both
 ///    call `qualifies`, so a vertex that snapped always finds a winner.
 ///
-/// Range: the formulas need f_hi − f_lo to be finite. Values of magnitude ≥ ~9e307 on one edge
-/// (only float64 volumes can hold them) overflow the difference to infinity, the fraction to 0,
-/// and such an edge's crossing sits on its lower endpoint; the oracle in tests/mesher/grid follows
-/// the same formula, so this is a documented limit, not a disagreement.
+/// Range: the formulas need f_hi − f_lo to be finite and non-zero. Values of magnitude ≥ ~9e307 on
+/// one edge (only float64 volumes can hold them) overflow the difference to infinity and the
+/// fraction to 0, so such an edge's crossing sits on its lower endpoint; the prefilter then defers
+/// to the formula, so the two still agree (the oracle in tests/mesher/grid follows the same
+/// formula). int64/uint64 values above 2^53 on both sides of the isovalue can round to one double:
+/// the fraction is then NaN. Both are documented limits of double arithmetic.
 
 #include <cmath>
 #include <cstdint>
@@ -53,6 +55,7 @@ enum class Prefilter : std::uint8_t { Qualifies, Fails, NearTie };
 /// Division-free answer for the crossing on (u, w) against γ: |iso − f_u| against (γ ± kTieBand)·|f_w − f_u|.
 [[nodiscard]] inline Prefilter prefilter(double iso, double fu, double fw, double gamma) {
   const double du = std::abs(iso - fu), span = std::abs(fw - fu);
+  if (!std::isfinite(span)) return Prefilter::NearTie;  // an overflowed difference: the formula decides
   if (du < (gamma - kTieBand) * span) return Prefilter::Qualifies;
   if (du > (gamma + kTieBand) * span) return Prefilter::Fails;
   return Prefilter::NearTie;
