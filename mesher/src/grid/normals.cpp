@@ -5,6 +5,7 @@
 
 #include <snapmc/mesher/snap_rule.hpp>
 
+#include "grid/crossing.hpp"
 #include "grid/items.hpp"
 #include "grid/passes.hpp"
 
@@ -34,13 +35,14 @@ std::array<double, 3> gradient(const Grid& g, const Field<T>& f, i64 x, i64 j, i
 /// The unnormalised normal of the iso-vertex of kind `kind` at x of vertex row (j,k). Forced
 /// inline: it is the body of the pass's hot loop.
 template <class T>
-[[gnu::always_inline]] inline std::array<double, 3> item_gradient(const Grid& g, const Field<T>& f, int kind, i64 x,
-                                                                   i64 j, i64 k) {
+[[gnu::always_inline]] inline std::array<double, 3> item_gradient(const State& s, const Field<T>& f, int kind,
+                                                                   i64 x, i64 j, i64 k) {
+  const Grid& g = s.g;
   // '=' and snapped vertices: their crossing is within snap·L of the grid vertex
   if (kind == kEqVertex) return gradient(g, f, x, j, k);
   const int a = kind - 1;
   const i64 o = g.idx(x, j, k);
-  const double t = snap::crossing_fraction(f.iso, f[o], f[o + g.strides()[a]]);
+  const double t = edge_fraction(s, f, s.opt.snap, o, a);  // where positions.cpp put the vertex
   const auto g0 = gradient(g, f, x, j, k);
   const auto g1 = gradient(g, f, x + (a == 0), j + (a == 1), k + (a == 2));
   std::array<double, 3> gr;
@@ -58,7 +60,7 @@ void normal_pass(const State& s, const Field<T>& f, SurfaceMesh& mesh) {
     for (i64 j = g.lo[1]; j <= g.hi[1] + 1; ++j) {
       i64 id = s.vbase[g.row(j, k)];
       for_each_item(s, j, k, [&](int kind, i64 x) {
-        const std::array<double, 3> gr = item_gradient(g, f, kind, x, j, k);
+        const std::array<double, 3> gr = item_gradient(s, f, kind, x, j, k);
         const double len = std::sqrt(gr[0] * gr[0] + gr[1] * gr[1] + gr[2] * gr[2]);
         const double sc = len > 0 ? sign / len : 0.0;
         mesh.normals[id] = {static_cast<float>(gr[0] * sc), static_cast<float>(gr[1] * sc),

@@ -6,6 +6,7 @@
 
 #include <snapmc/mesher/snap_rule.hpp>
 
+#include "grid/crossing.hpp"
 #include "grid/items.hpp"
 #include "grid/passes.hpp"
 
@@ -79,19 +80,6 @@ Point3 snapped_point(const Grid& g, const Field<T>& f, double gamma, i64 x, i64 
   return edge_point(g, lx, ly, lz, w.axis, w.t);
 }
 
-/// The crossing fraction of the axis-a edge from vertex o (its lower end) to o + stride. With
-/// keep_components, a crossing closer than γ·L to a protected endpoint (one that would have
-/// snapped, see components.cpp) is moved out to exactly γ·L from it; snap::qualifies decides
-/// "closer", as it decides every snap.
-template <class T>
-double clamped_fraction(const State& s, const Field<T>& f, double gamma, i64 o, int a) {
-  const i64 hi = o + s.g.strides()[a];
-  const double flo = f[o], fhi = f[hi], L = s.g.sp[a];
-  if (s.is_protected(o) && snap::qualifies(f.iso, flo, fhi, true, L, gamma)) return gamma;
-  if (s.is_protected(hi) && snap::qualifies(f.iso, fhi, flo, false, L, gamma)) return 1.0 - gamma;
-  return snap::crossing_fraction(f.iso, flo, fhi);
-}
-
 /// Position and key of the iso-vertex of kind `kind` at x of vertex row (j,k). Forced inline:
 /// it is the body of the pass's hot loop, and GCC would otherwise call it per vertex.
 template <class T>
@@ -102,8 +90,7 @@ template <class T>
   if (kind != kEqVertex) {
     const int a = kind - 1;
     key = grid_vertex_key(g.gid(x, j, k), kind);
-    const double t = s.protect.empty() ? snap::crossing_fraction(f.iso, f[o], f[o + g.strides()[a]])
-                                       : clamped_fraction(s, f, gamma, o, a);
+    const double t = edge_fraction(s, f, gamma, o, a);
     return edge_point(g, x, j, k, a, t);
   }
   key = grid_vertex_key(g.gid(x, j, k), 0);

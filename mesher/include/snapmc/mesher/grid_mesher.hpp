@@ -95,7 +95,7 @@ struct GridMeshOptions {
   /// crossing still lies at least snap·L from both ends of its edge: the paper's bounds hold, and
   /// the piece stays within snap·L of the unsnapped surface). A snapped vertex that no triangle
   /// uses (its piece of surface gone) is kept strict the same way. Needs the whole grid (no
-  /// blocks). Normals are taken at the unclamped crossings.
+  /// blocks).
   bool keep_components = false;
   int threads = 0;                 ///< 0 = TBB's default
   /// Called from the calling thread between passes with the fraction done in [0,1].
