@@ -32,19 +32,6 @@ namespace {
 
 enum Mark : std::uint8_t { kUnseen = 0, kInSearch, kSurvives, kProtected };
 
-[[nodiscard]] bool bit(const std::vector<u64>& bits, const Grid& g, i64 o) {
-  const i64 x = o % g.nx, r = o / g.nx;
-  return (bits[r * g.words + (x >> 6)] >> (x & 63)) & 1u;
-}
-void clear_bit(std::vector<u64>& bits, const Grid& g, i64 o) {
-  const i64 x = o % g.nx, r = o / g.nx;
-  bits[r * g.words + (x >> 6)] &= ~(u64{1} << (x & 63));
-}
-void set_bit(std::vector<u64>& bits, const Grid& g, i64 o) {
-  const i64 x = o % g.nx, r = o / g.nx;
-  bits[r * g.words + (x >> 6)] |= u64{1} << (x & 63);
-}
-
 /// fn(neighbour) for the 26 (plus) or 6 (minus) grid neighbours of vertex o; stops when fn
 /// returns false, and then returns false.
 template <class Fn>
@@ -75,7 +62,7 @@ u64 search_component(const Grid& g, const Field<T>& f, i64 start, std::vector<u6
   for (std::size_t q = 0; q < seen.size() && !survives; ++q)
     survives = !for_neighbours(g, seen[q], sign == kPosCode, [&](i64 n) {
       if (f.label(n) != sign) return true;
-      if (mark[n] == kSurvives || !bit(snapbits, g, n)) return false;  // reaches a vertex that stays
+      if (mark[n] == kSurvives || !vertex_bit(g, n).in(snapbits)) return false;  // reaches a vertex that stays
       if (mark[n] == kUnseen) {
         mark[n] = kInSearch;
         seen.push_back(n);
@@ -85,8 +72,8 @@ u64 search_component(const Grid& g, const Field<T>& f, i64 start, std::vector<u6
   for (const i64 v : seen) mark[v] = survives ? kSurvives : kProtected;
   if (survives) return 0;
   for (const i64 v : seen) {
-    clear_bit(snapbits, g, v);
-    set_bit(protect, g, v);
+    vertex_bit(g, v).clear(snapbits);
+    vertex_bit(g, v).set(protect);
   }
   return seen.size();
 }
@@ -127,7 +114,7 @@ u64 protect_unused(State& s, const Field<T>& f) {
           const i64 o = g.idx(x, j, k);
           if (s.is_used(r, x) || f.label(o) == kZeroCode) return;  // on the surface, or '=' from the start
           set_label(R, x, f.label(o));
-          s.protect[r * g.words + (x >> 6)] |= u64{1} << (x & 63);
+          vertex_bit(g, o).set(s.protect);
           changed = true;
           ++local;
         });

@@ -172,6 +172,20 @@ struct CellExtra {
 enum ItemKind : int { kEqVertex = 0, kXEdge = 1, kYEdge = 2, kZEdge = 3 };
 
 /// The pipeline state: filled pass by pass, every array indexed by row r = j + ny·k.
+/// The bit of local vertex o in a per-row, word-aligned vertex bitset (g.words words per row), as
+/// the snap decisions, the used-'=' marks and the protected set lay them out.
+struct VertexBit {
+  i64 word;
+  u64 mask;
+  [[nodiscard]] bool in(const std::vector<u64>& bits) const { return (bits[word] & mask) != 0; }
+  void set(std::vector<u64>& bits) const { bits[word] |= mask; }
+  void clear(std::vector<u64>& bits) const { bits[word] &= ~mask; }
+};
+[[nodiscard]] inline VertexBit vertex_bit(const Grid& g, i64 o) {
+  const i64 x = o % g.nx, r = o / g.nx;
+  return {r * g.words + (x >> 6), u64{1} << (x & 63)};
+}
+
 struct State {
   const Grid& g;
   const CubeFlatTable& ft;
@@ -191,10 +205,7 @@ struct State {
   [[nodiscard]] std::uint8_t* label_row(i64 r) { return F.data() + g.rb * r; }
   [[nodiscard]] PRow prow(i64 r) const { return PRow{F.data() + g.rb * r}; }
   [[nodiscard]] bool is_used(i64 r, i64 x) const { return (used[r * g.words + (x >> 6)] >> (x & 63)) & 1u; }
-  [[nodiscard]] bool is_protected(i64 o) const {
-    const i64 x = o % g.nx, r = o / g.nx;
-    return (protect[r * g.words + (x >> 6)] >> (x & 63)) & 1u;
-  }
+  [[nodiscard]] bool is_protected(i64 o) const { return vertex_bit(g, o).in(protect); }
 };
 
 /// Vertex and triangle totals after the prefix sums.
