@@ -11,7 +11,7 @@
 #include <string>
 #include <type_traits>
 
-#include <tbb/task_arena.h>
+#include <snapmc/core/threads.hpp>
 
 #include "grid/passes.hpp"
 
@@ -145,12 +145,7 @@ SurfaceMesh mesh_grid(const Volume& volume, const GridMeshOptions& options, Grid
     const auto body = [&] {
       return std::visit([&](const auto& vals) { return run(vals, options, g, *ft, st); }, volume.values);
     };
-    if (options.threads > 0) {
-      tbb::task_arena arena(options.threads);
-      mesh = arena.execute(body);
-    } else {
-      mesh = body();
-    }
+    mesh = with_threads(options.threads, body);
   }
   st.triangles = mesh.triangles.size();
   st.vertices = mesh.points.size();

@@ -5,7 +5,7 @@
 #include <snapmc/mesher/builtin_tables.hpp>
 #include <snapmc/mesher/unstructured_mesher.hpp>
 
-#include <tbb/task_arena.h>
+#include <snapmc/core/threads.hpp>
 
 #include <stdexcept>
 #include <string>
@@ -134,12 +134,7 @@ SurfaceMesh mesh_unstructured(const UnstructuredGrid& grid, const UnstructuredMe
   if (!opt.tables) opt.tables = &builtin;
   UnstructuredMeshStats st;
   SurfaceMesh out;
-  if (opt.threads > 0) {
-    tbb::task_arena arena(opt.threads);
-    arena.execute([&] { out = run(grid, opt, st); });
-  } else {
-    out = run(grid, opt, st);
-  }
+  with_threads(opt.threads, [&] { out = run(grid, opt, st); });
   if (stats) *stats = st;
   return out;
 }

@@ -5,7 +5,7 @@
 #include "patch_geometry.hpp"
 
 #include <tbb/parallel_for.h>
-#include <tbb/task_arena.h>
+#include <snapmc/core/threads.hpp>
 
 #include <algorithm>
 #include <memory>
@@ -151,14 +151,7 @@ IsoTable generate_table(const cells::Cell& cell, const GenerateOptions& options)
       }
     });
   };
-  // A thread count goes through an arena of its own, as in the mesher: never a process-wide
-  // limit (tbb::global_control) that would change every other TBB user of the process.
-  if (options.threads > 0) {
-    tbb::task_arena arena(options.threads);
-    arena.execute(run);
-  } else {
-    run();
-  }
+  with_threads(options.threads, run);  // an arena of its own (core/threads.hpp)
   t.offsets.resize(entries + 1, 0);
   for (std::size_t e = 0; e < entries; ++e) t.offsets[e + 1] = t.offsets[e] + static_cast<std::uint32_t>(per[e].size());
   t.triangles.reserve(t.offsets.back());

@@ -8,7 +8,7 @@
 #include <CGAL/intersections.h>
 
 #include <fmt/format.h>
-#include <tbb/task_arena.h>
+#include <snapmc/core/threads.hpp>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -245,12 +245,7 @@ VerifyReport verify_table(const IsoTable& table, const VerifyOptions& options) {
       }
     });
   };
-  if (options.threads > 0) {  // an arena of its own, never a process-wide limit
-    tbb::task_arena arena(options.threads);
-    arena.execute(run);
-  } else {
-    run();
-  }
+  with_threads(options.threads, run);
   report.entries_checked = expected;
   for (std::size_t e = 0; e < expected; ++e) {
     report.triangles_checked += tri_counts[e];

@@ -10,7 +10,7 @@
 #include <optional>
 #include <stdexcept>
 
-#include <tbb/task_arena.h>
+#include <snapmc/core/threads.hpp>
 
 namespace snapmc::mesher {
 
@@ -216,12 +216,7 @@ SurfaceMesh improve_mesh(SurfaceMesh&& in, const IsoField& field, const ImproveO
   check_options(options);
   ImproveStats st;
   SurfaceMesh out = std::move(in);
-  if (options.threads > 0) {
-    tbb::task_arena arena(options.threads);
-    arena.execute([&] { run(out, field, options, st); });
-  } else {
-    run(out, field, options, st);
-  }
+  with_threads(options.threads, [&] { run(out, field, options, st); });
   st.improve_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (stats) *stats = st;
   return out;
