@@ -8,10 +8,13 @@ namespace snapmc::mesher::improve_detail {
 
 namespace {
 
-/// A moved vertex must be movable, on the isosurface and in its input cell or a neighbour of it.
+/// A moved vertex must be movable, on the isosurface and in its input cell or a neighbour of it;
+/// a sliding one must keep its face coordinate.
 bool vertex_move_ok(Context& ctx, std::uint32_t v, const Point3& p) {
   const LocalMesh& m = ctx.m;
   if (!(m.flags[v] & kActive) || (m.flags[v] & (kFixed | kRemoved))) return false;
+  if ((m.flags[v] & kBoundary) && !((m.flags[v] & kSlides) && p[m.slide_axis[v]] == m.pos[v][m.slide_axis[v]]))
+    return false;
   const std::int64_t start = m.start_cell[v];
   if (start < 0 || !on_surface(ctx.field, ctx.opt.iso_tolerance, p)) return false;
   if (ctx.field.contains(start, p)) return true;
@@ -19,12 +22,25 @@ bool vertex_move_ok(Context& ctx, std::uint32_t v, const Point3& p) {
   return std::any_of(ctx.cells.begin(), ctx.cells.end(), [&](std::int64_t c) { return ctx.field.contains(c, p); });
 }
 
+/// Copies move together: `moved` is one vertex's whole twin cycle.
+bool whole_group(const LocalMesh& m, const std::vector<std::uint32_t>& moved) {
+  std::size_t n = 0;
+  for (auto w = m.twin[moved[0]];; w = m.twin[w]) {
+    if (std::find(moved.begin(), moved.end(), w) == moved.end()) return false;
+    ++n;
+    if (w == moved[0]) break;
+  }
+  return n == moved.size();
+}
+
 }  // namespace
 
 double accept_move(Context& ctx, const Change& c) {
   constexpr double kRefused = std::numeric_limits<double>::quiet_NaN();
   const LocalMesh& m = ctx.m;
-  if (c.moved != kNone && !vertex_move_ok(ctx, c.moved, c.new_pos)) return kRefused;
+  for (const auto v : c.moved)
+    if (!vertex_move_ok(ctx, v, c.new_pos)) return kRefused;
+  if (!c.moved.empty() && !whole_group(m, c.moved)) return kRefused;
   if (c.removed_vertex != kNone && (m.flags[c.removed_vertex] & (kFixed | kRemoved))) return kRefused;
   double old_worst = ring_max_cos(m, c.slots);
   old_worst = std::max(old_worst, ring_max_cos(m, c.removed_tris));
@@ -34,9 +50,9 @@ double accept_move(Context& ctx, const Change& c) {
     if (t[0] == t[1] || t[1] == t[2] || t[2] == t[0]) return kRefused;
     if (c.removed_vertex != kNone && (t[0] == c.removed_vertex || t[1] == c.removed_vertex || t[2] == c.removed_vertex))
       return kRefused;
-    const auto at = [&](std::uint32_t v) -> const Point3& { return v == c.moved ? c.new_pos : m.pos[v]; };
+    const auto at = [&](std::uint32_t v) -> const Point3& { return c.moves(v) ? c.new_pos : m.pos[v]; };
     const Shape s = shape(at(t[0]), at(t[1]), at(t[2]));
-    const Point3& r = m.ref_normal[c.slots[i]];
+    const Point3& r = i < c.reference_slots ? c.reference : m.ref_normal[c.slots[i]];
     if (!(s.normal[0] * r[0] + s.normal[1] * r[1] + s.normal[2] * r[2] >= ctx.cos_normal)) return kRefused;  // fold-over
     new_worst = std::max(new_worst, s.max_cos);
   }
@@ -63,11 +79,12 @@ void apply_change(LocalMesh& m, const Change& c) {
     for (const auto v : now)
       if (!has(old, v)) m.star.push(v, t);
     m.tri[t] = now;
+    if (i < c.reference_slots) m.ref_normal[t] = c.reference;
     m.touched.push_back(t);
   }
-  if (c.moved != kNone) {
-    m.pos[c.moved] = c.new_pos;
-    m.flags[c.moved] |= kMoved;
+  for (const auto v : c.moved) {
+    m.pos[v] = c.new_pos;
+    m.flags[v] |= kMoved;
   }
   if (c.removed_vertex != kNone) {
     m.flags[c.removed_vertex] |= kRemoved;

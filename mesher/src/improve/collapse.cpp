@@ -1,4 +1,4 @@
-// Collapse of a bad triangle's shortest edge, when flips and relocations did not fix it.
+// Collapse of an edge of a bad triangle, when flips and relocations did not fix it.
 #include "local_mesh.hpp"
 
 #include <algorithm>
@@ -11,11 +11,20 @@ double length2(const Point3& a, const Point3& b) {
   return (a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]);
 }
 
-/// Edge {u,v} may collapse: both interior and active, exactly two triangles, and the link
-/// condition (common neighbours = the two opposite corners), so the result stays a manifold.
+bool has(const Tri& q, std::uint32_t v) { return q[0] == v || q[1] == v || q[2] == v; }
+
+/// Whether w's star has a triangle with corners c and d.
+bool star_has(const LocalMesh& m, std::uint32_t w, std::uint32_t c, std::uint32_t d) {
+  return std::any_of(m.star[w].begin(), m.star[w].end(), [&](std::uint32_t t) { return has(m.tri[t], c) && has(m.tri[t], d); });
+}
+
+/// Edge {u,v} may collapse: both interior, active and without copies, exactly two triangles, and
+/// the link condition (common neighbours = the two opposite corners c, d, and not both (u,c,d)
+/// and (v,c,d) triangles: a tetrahedron would fold into two coincident triangles), so the result
+/// stays a manifold without duplicate triangles.
 bool collapsible(const LocalMesh& m, std::uint32_t u, std::uint32_t v, std::uint32_t (&tris)[2]) {
   for (const auto w : {u, v})
-    if ((m.flags[w] & (kBoundary | kRemoved)) || !(m.flags[w] & kActive)) return false;
+    if ((m.flags[w] & (kBoundary | kRemoved)) || !(m.flags[w] & kActive) || m.twin[w] != w) return false;
   std::uint32_t c = kNone, d = kNone;
   if (!edge_pair(m, u, v, tris[0], tris[1], c, d) || c == d) return false;
   thread_local std::vector<std::uint32_t> nu, nv, common;
@@ -24,10 +33,26 @@ bool collapsible(const LocalMesh& m, std::uint32_t u, std::uint32_t v, std::uint
   common.clear();
   std::set_intersection(nu.begin(), nu.end(), nv.begin(), nv.end(), std::back_inserter(common));
   return common.size() == 2 && std::find(common.begin(), common.end(), c) != common.end() &&
-         std::find(common.begin(), common.end(), d) != common.end();
+         std::find(common.begin(), common.end(), d) != common.end() && !(star_has(m, u, c, d) && star_has(m, v, c, d));
 }
 
-/// Removes `gone` into `kept`, which moves to `p` (or stays, when p is its position).
+/// The area-weighted unit normal of the triangles around `gone`: the patch a collapse replaces,
+/// the reference its rewritten triangles must not fold against.
+Point3 patch_normal(const LocalMesh& m, std::uint32_t gone) {
+  Point3 n{0, 0, 0};
+  for (const auto t : m.star[gone]) {
+    const Tri& q = m.tri[t];
+    const Point3 &a = m.pos[q[0]], &b = m.pos[q[1]], &c = m.pos[q[2]];
+    const Point3 e{b[0] - a[0], b[1] - a[1], b[2] - a[2]}, f{c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+    n[0] += e[1] * f[2] - e[2] * f[1], n[1] += e[2] * f[0] - e[0] * f[2], n[2] += e[0] * f[1] - e[1] * f[0];
+  }
+  const double l = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+  return l > 0 ? Point3{n[0] / l, n[1] / l, n[2] / l} : n;
+}
+
+/// Removes `gone` into `kept`, which moves to `p` (or stays, when p is its position). The
+/// triangles that had `gone` come first in the change and refer to the patch normal; when `kept`
+/// moves, its other triangles follow with their own references.
 void propose_collapse(Context& ctx, std::uint32_t kept, std::uint32_t gone, const std::uint32_t (&tris)[2],
                       const Point3& p) {
   const LocalMesh& m = ctx.m;
@@ -35,26 +60,24 @@ void propose_collapse(Context& ctx, std::uint32_t kept, std::uint32_t gone, cons
   ch.clear();
   ch.removed_tris = {tris[0], tris[1]};
   ch.removed_vertex = gone;
-  for (const auto w : {kept, gone})
-    for (const auto t : m.star[w]) {
-      if (t == tris[0] || t == tris[1]) continue;
-      Tri q = m.tri[t];
-      for (auto& x : q) x = x == gone ? kept : x;
-      ch.slots.push_back(t);
-      ch.tris.push_back(q);
-    }
-  if (p != m.pos[kept]) ch.moved = kept, ch.new_pos = p;
+  for (const auto t : m.star[gone]) {
+    if (t == tris[0] || t == tris[1]) continue;
+    Tri q = m.tri[t];
+    for (auto& x : q) x = x == gone ? kept : x;
+    ch.slots.push_back(t);
+    ch.tris.push_back(q);
+  }
+  ch.reference_slots = ch.slots.size();
+  ch.reference = patch_normal(m, gone);
+  if (p == m.pos[kept]) return;
+  ch.moved = {kept}, ch.new_pos = p;
+  for (const auto t : m.star[kept])
+    if (t != tris[0] && t != tris[1]) ch.slots.push_back(t), ch.tris.push_back(m.tri[t]);
 }
 
-}  // namespace
-
-bool try_collapse(Context& ctx, std::uint32_t t) {
+/// The best accepted collapse of edge {u, v}; false if none.
+bool collapse_edge(Context& ctx, std::uint32_t u, std::uint32_t v) {
   const LocalMesh& m = ctx.m;
-  const Tri q = m.tri[t];
-  int e = 0;
-  for (int k = 1; k < 3; ++k)
-    if (length2(m.pos[q[k]], m.pos[q[(k + 1) % 3]]) < length2(m.pos[q[e]], m.pos[q[(e + 1) % 3]])) e = k;
-  const std::uint32_t u = q[e], v = q[(e + 1) % 3];
   std::uint32_t tris[2];
   if (!collapsible(m, u, v, tris)) return false;
   Point3 mid{(m.pos[u][0] + m.pos[v][0]) / 2, (m.pos[u][1] + m.pos[v][1]) / 2, (m.pos[u][2] + m.pos[v][2]) / 2};
@@ -75,6 +98,21 @@ bool try_collapse(Context& ctx, std::uint32_t t) {
   apply_change(ctx.m, ctx.change);
   ++ctx.counts.collapses;
   return true;
+}
+
+}  // namespace
+
+/// The edges of t from the shortest: the first that collapses (the shortest one often cannot, e.g.
+/// the base of a needle whose tip has three triangles).
+bool try_collapse(Context& ctx, std::uint32_t t) {
+  const LocalMesh& m = ctx.m;
+  const Tri q = m.tri[t];
+  int order[3] = {0, 1, 2};
+  const auto len = [&](int e) { return length2(m.pos[q[e]], m.pos[q[(e + 1) % 3]]); };
+  std::stable_sort(order, order + 3, [&](int a, int b) { return len(a) < len(b); });
+  for (const int e : order)
+    if (collapse_edge(ctx, q[e], q[(e + 1) % 3])) return true;
+  return false;
 }
 
 }  // namespace snapmc::mesher::improve_detail

@@ -92,7 +92,7 @@ void write_round(SurfaceMesh& out, const LocalMesh& m, Memory& mem) {
       mem.removed = true;
     }
   }
-  for (const auto t : m.touched) mem.ref_normal.emplace(m.slot[t], m.ref_normal[t]);
+  for (const auto t : m.touched) mem.ref_normal.insert_or_assign(m.slot[t], m.ref_normal[t]);
   for (std::uint32_t t = 0; t < m.tri.size(); ++t)
     for (int k = 0; k < 3; ++k) out.triangles[m.slot[t]][k] = m.alive[t] ? m.global[m.tri[t][k]] : kNone;
 }
@@ -102,6 +102,7 @@ void write_round(SurfaceMesh& out, const LocalMesh& m, Memory& mem) {
 void finish(SurfaceMesh& out, const Memory& mem, const ImproveOptions& opt) {
   const std::size_t n_in = out.triangles.size(), np = out.points.size();
   if (opt.source_triangle) opt.source_triangle->clear();
+  if (opt.reference_normal) opt.reference_normal->clear();
   if (opt.source_point) opt.source_point->clear();
   std::vector<std::uint32_t> remap;
   if (mem.removed) {
@@ -131,6 +132,12 @@ void finish(SurfaceMesh& out, const Memory& mem, const ImproveOptions& opt) {
       for (auto& x : q) x = remap[x];
     out.triangles[k++] = q;
     if (opt.source_triangle) opt.source_triangle->push_back(t);
+    if (opt.reference_normal) {
+      const auto it = mem.ref_normal.find(t);
+      opt.reference_normal->push_back(it != mem.ref_normal.end()
+                                          ? it->second
+                                          : shape(out.points[q[0]], out.points[q[1]], out.points[q[2]]).normal);
+    }
   }
   out.triangles.resize(k);
 }

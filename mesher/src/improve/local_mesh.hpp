@@ -20,9 +20,11 @@ namespace snapmc::mesher::improve_detail {
 inline constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
 using Tri = std::array<std::uint32_t, 3>;
 
-/// kFixed: never moves nor is removed (a coincident copy, or kBoundary); kBoundary: a boundary or
-/// non-manifold edge, or more than one fan, around it.
-enum VertexFlag : std::uint8_t { kActive = 1, kFixed = 2, kMoved = 4, kRemoved = 8, kBoundary = 16 };
+/// kBoundary: a boundary or non-manifold edge, or more than one fan, around it: never removed, and
+/// moved only by sliding (kSlides: one open fan whose two boundary edges lie in one coordinate
+/// plane with it, which the slide keeps). kFixed: never moves nor is removed (kBoundary without
+/// kSlides; or a coincident copy whose group cannot move as a whole, see LocalMesh::twin).
+enum VertexFlag : std::uint8_t { kActive = 1, kFixed = 2, kMoved = 4, kRemoved = 8, kBoundary = 16, kSlides = 32 };
 
 /// The triangles around each local vertex: one flat buffer, each list with room to grow; a list
 /// that outgrows its room moves to the end of the buffer (a fixed rule, so runs repeat exactly).
@@ -74,28 +76,41 @@ struct LocalMesh {
   std::vector<std::uint8_t> flags;
   Stars star;                          ///< local triangles around it (complete iff active)
   std::vector<std::int64_t> start_cell;  ///< cell of the input position (-1: not movable)
+  /// The next local vertex at the same position (a cycle through the copies `repair::make_manifold`
+  /// made of one point; itself when alone). Copies move together, to one position, or not at all.
+  std::vector<std::uint32_t> twin;
+  /// For kSlides vertices the axis whose coordinate they keep (-1 for the others).
+  std::vector<std::int8_t> slide_axis;
   // triangles (local ids)
   std::vector<Tri> tri;
   std::vector<std::uint32_t> slot;     ///< local -> input triangle slot
-  std::vector<Point3> ref_normal;      ///< unit normal of the slot's input triangle
+  std::vector<Point3> ref_normal;      ///< the fold-over reference: the slot's input normal, or a collapse's patch normal
   std::vector<std::uint8_t> alive;
   std::vector<std::uint32_t> touched;  ///< triangles apply_change rewrote (the next sweep's candidates)
 };
 
-/// A proposal: triangles rewritten (same slot), triangles removed, at most one vertex moved and
-/// one removed.
+/// A proposal: triangles rewritten (same slot), triangles removed, at most one group of
+/// coincident vertices moved (to one position) and one vertex removed.
 struct Change {
   std::vector<std::uint32_t> slots;  ///< local triangles whose corners change (they stay alive)
   std::vector<Tri> tris;             ///< their new corners
   std::vector<std::uint32_t> removed_tris;
-  std::uint32_t moved = kNone;       ///< local vertex moved to new_pos
+  std::vector<std::uint32_t> moved;  ///< local vertices moved to new_pos (a vertex and its twins)
   Point3 new_pos{};
   std::uint32_t removed_vertex = kNone;
+  /// Set by a collapse: the first `reference_slots` rewritten triangles' fold-over bound refers to
+  /// `reference` (the normal of the patch they replace) instead of their slots' reference
+  /// normals, now and from then on.
+  std::size_t reference_slots = 0;
+  Point3 reference{};
+  [[nodiscard]] bool moves(std::uint32_t v) const { return std::find(moved.begin(), moved.end(), v) != moved.end(); }
   void clear() {
     slots.clear();
     tris.clear();
     removed_tris.clear();
-    moved = removed_vertex = kNone;
+    moved.clear();
+    removed_vertex = kNone;
+    reference_slots = 0;
   }
 };
 
@@ -124,7 +139,9 @@ struct Context {
 [[nodiscard]] double ring_max_cos(const LocalMesh& m, std::span<const std::uint32_t> tris);
 [[nodiscard]] Point3 vertex_normal(const LocalMesh& m, std::uint32_t v);
 // project.cpp
-[[nodiscard]] bool project_to_surface(const IsoField& field, double tolerance, Point3& p);
+/// Newton steps along the gradient until p is on the isosurface; with lock_axis >= 0 the step
+/// leaves that coordinate exactly as it is (a vertex sliding in a domain face).
+[[nodiscard]] bool project_to_surface(const IsoField& field, double tolerance, Point3& p, int lock_axis = -1);
 [[nodiscard]] bool on_surface(const IsoField& field, double tolerance, const Point3& p);
 // accept.cpp
 /// Checks every invariant of `c` and returns the cosine of the smallest angle of its new
@@ -140,6 +157,11 @@ void apply_change(LocalMesh& m, const Change& c);
 void neighbours_of(const LocalMesh& m, std::uint32_t v, std::vector<std::uint32_t>& out);  ///< sorted
 /// Rotation of triangle t's corners that puts v first.
 [[nodiscard]] Tri rotate_to(const Tri& t, std::uint32_t v);
+/// The star of v as fans: kClosed one closed consistently oriented fan, kOpen one open fan (then
+/// `ends` are its first and last link vertices: the boundary edges are (v, ends[0]) and
+/// (ends[1], v)), kOther anything else (several fans, a repeated edge, a degenerate triangle).
+enum class Fan { kClosed, kOpen, kOther };
+[[nodiscard]] Fan fan_of(const LocalMesh& m, std::uint32_t v, std::uint32_t (&ends)[2]);
 // operations
 [[nodiscard]] bool try_flip(Context& ctx, std::uint32_t t);
 [[nodiscard]] bool try_relocate(Context& ctx, std::uint32_t t);

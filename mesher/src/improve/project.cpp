@@ -24,7 +24,7 @@ bool on_surface(const IsoField& field, double tolerance, const Point3& p) {
   return close_enough(field, tolerance, p, cell, r, g);
 }
 
-bool project_to_surface(const IsoField& field, double tolerance, Point3& p) {
+bool project_to_surface(const IsoField& field, double tolerance, Point3& p, int lock_axis) {
   std::int64_t cell = -1;
   Point3 q = p;
   for (int it = 0; it < 12; ++it) {
@@ -35,6 +35,7 @@ bool project_to_surface(const IsoField& field, double tolerance, Point3& p) {
       return true;
     }
     if (cell < 0) return false;
+    if (lock_axis >= 0) g[lock_axis] = 0;
     const double g2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
     if (!(g2 > 0) || !std::isfinite(r)) return false;
     for (int a = 0; a < 3; ++a) q[a] -= r / g2 * g[a];

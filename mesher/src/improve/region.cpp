@@ -35,31 +35,6 @@ std::vector<std::uint32_t> triangles_touching(const SurfaceMesh& in, const std::
   return out;
 }
 
-/// kBoundary for an active vertex whose star is not one closed, consistently oriented fan.
-bool closed_fan(const LocalMesh& m, std::uint32_t v) {
-  const auto s = m.star[v];
-  thread_local std::vector<std::pair<std::uint32_t, std::uint32_t>> next;  // (x, y) per triangle (v, x, y)
-  next.clear();
-  for (const auto t : s) {
-    const Tri r = rotate_to(m.tri[t], v);
-    if (r[0] != v || r[1] == v || r[2] == v || r[1] == r[2]) return false;
-    next.emplace_back(r[1], r[2]);
-  }
-  std::sort(next.begin(), next.end());
-  for (std::size_t i = 1; i < next.size(); ++i)
-    if (next[i].first == next[i - 1].first) return false;  // an edge used twice in one direction
-  if (next.size() < 3) return false;
-  // Walk x -> y around v: one cycle through every triangle.
-  std::uint32_t x = next[0].first;
-  for (std::size_t steps = 0; steps < next.size(); ++steps) {
-    const auto it = std::lower_bound(next.begin(), next.end(), std::pair{x, std::uint32_t{0}});
-    if (it == next.end() || it->first != x) return false;  // boundary
-    x = it->second;
-    if (x == next[0].first) return steps + 1 == next.size();
-  }
-  return false;
-}
-
 std::uint64_t mix(std::uint64_t x) {  // splitmix64's finaliser
   x ^= x >> 30;
   x *= 0xbf58476d1ce4e5b9ull;
@@ -98,30 +73,87 @@ class IdMap {
   std::vector<std::uint32_t> keys_, vals_;
 };
 
-/// kFixed for every active vertex that shares its position with another input point.
-void mark_coincident(const SurfaceMesh& in, LocalMesh& m) {
+/// Gives every input point that shares its position with a point of level 1..top (a copy
+/// `repair::make_manifold` made) that level too, the smallest if several, so a group of copies
+/// is in the region whole and can move as one (LocalMesh::twin).
+void add_copies(const SurfaceMesh& in, std::vector<std::uint8_t>& level, int top) {
+  std::vector<std::uint32_t> seeds;
+  for (std::uint32_t i = 0; i < level.size(); ++i)
+    if (level[i] >= 1 && level[i] <= top) seeds.push_back(i);
   std::size_t cap = 64;
-  while (cap < 2 * m.pos.size()) cap *= 2;
-  std::vector<std::uint32_t> table(cap, kNone);  // local ids of active vertices, open addressing
-  for (std::uint32_t v = 0; v < m.pos.size(); ++v) {
-    if (!(m.flags[v] & kActive)) continue;
-    std::size_t h = position_hash(m.pos[v]) & (cap - 1);
+  while (cap < 2 * seeds.size()) cap *= 2;
+  std::vector<std::uint32_t> table(cap, kNone);  // input ids of the seeds, open addressing by position
+  for (const auto i : seeds) {
+    std::size_t h = position_hash(in.points[i]) & (cap - 1);
     while (table[h] != kNone) h = (h + 1) & (cap - 1);
-    table[h] = v;
+    table[h] = i;
   }
   const std::size_t n = in.points.size(), blocks = (n + kBlock - 1) / kBlock;
-  std::vector<std::vector<std::uint32_t>> hits(blocks);
+  std::vector<std::vector<std::pair<std::uint32_t, std::uint8_t>>> hits(blocks);
   tbb::parallel_for(std::size_t{0}, blocks, [&](std::size_t b) {
     for (std::size_t i = b * kBlock; i < std::min(n, (b + 1) * kBlock); ++i) {
       const Point3& p = in.points[i];
+      std::uint8_t best = 0;
       for (std::size_t h = position_hash(p) & (cap - 1); table[h] != kNone; h = (h + 1) & (cap - 1)) {
-        const auto v = table[h];
-        if (m.global[v] != i && m.pos[v] == p) hits[b].push_back(v);
+        const auto j = table[h];
+        if (j != i && in.points[j] == p && (best == 0 || level[j] < best)) best = level[j];
       }
+      if (best != 0 && (level[i] == 0 || level[i] > top)) hits[b].emplace_back(static_cast<std::uint32_t>(i), best);
     }
   });
   for (const auto& l : hits)
-    for (const auto v : l) m.flags[v] |= kFixed;
+    for (const auto& [i, lv] : l) level[i] = lv;
+}
+
+/// LocalMesh::twin: a cycle through each group of active vertices at one position.
+void link_twins(LocalMesh& m) {
+  const auto nv = static_cast<std::uint32_t>(m.pos.size());
+  m.twin.resize(nv);
+  std::vector<std::uint32_t> order;
+  for (std::uint32_t v = 0; v < nv; ++v) {
+    m.twin[v] = v;
+    if (m.flags[v] & kActive) order.push_back(v);
+  }
+  std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
+    return m.pos[a] != m.pos[b] ? m.pos[a] < m.pos[b] : a < b;
+  });
+  for (std::size_t i = 0; i < order.size();) {
+    std::size_t j = i + 1;
+    while (j < order.size() && m.pos[order[j]] == m.pos[order[i]]) ++j;
+    for (std::size_t k = i; k < j; ++k) m.twin[order[k]] = order[k + 1 < j ? k + 1 : i];
+    i = j;
+  }
+}
+
+/// The movement rules of each active vertex (see VertexFlag): kBoundary and kSlides from its
+/// fan, then kFixed for a whole group of copies if one of them cannot move freely.
+void classify_vertices(LocalMesh& m) {
+  const auto nv = static_cast<std::uint32_t>(m.pos.size());
+  m.slide_axis.assign(nv, -1);
+  for (std::uint32_t v = 0; v < nv; ++v) {
+    if (!(m.flags[v] & kActive)) continue;
+    std::uint32_t ends[2];
+    const Fan f = fan_of(m, v, ends);
+    if (f == Fan::kClosed) continue;
+    m.flags[v] |= kBoundary | kFixed;
+    if (f != Fan::kOpen) continue;
+    for (int a = 0; a < 3; ++a)
+      if (m.pos[v][a] == m.pos[ends[0]][a] && m.pos[v][a] == m.pos[ends[1]][a]) {
+        m.slide_axis[v] = static_cast<std::int8_t>(a);
+        m.flags[v] = static_cast<std::uint8_t>((m.flags[v] & ~kFixed) | kSlides);
+        break;
+      }
+  }
+  link_twins(m);
+  for (std::uint32_t v = 0; v < nv; ++v) {
+    if (m.twin[v] == v) continue;
+    bool stuck = false;
+    for (auto w = m.twin[v];; w = m.twin[w]) {
+      stuck = stuck || (m.flags[w] & (kBoundary | kFixed));
+      if (w == v) break;
+    }
+    if (stuck) m.flags[v] |= kFixed;
+  }
 }
 
 }  // namespace
@@ -135,6 +167,7 @@ LocalMesh build_region(const SurfaceMesh& in, const std::vector<std::uint32_t>& 
     for (const auto t : triangles_touching(in, level, r, r))
       for (const auto v : in.triangles[t])
         if (level[v] == 0) level[v] = static_cast<std::uint8_t>(r + 1);
+  add_copies(in, level, top);
   const auto region = triangles_touching(in, level, 1, top);
   for (const auto t : region)  // the region's border: in it, not active
     for (const auto v : in.triangles[t])
@@ -171,9 +204,7 @@ LocalMesh build_region(const SurfaceMesh& in, const std::vector<std::uint32_t>& 
     for (int k = 0; k < 3; ++k)
       if (k == 0 || (q[k] != q[0] && (k == 1 || q[k] != q[1]))) m.star.push(q[k], t);
   }
-  for (std::uint32_t v = 0; v < nv; ++v)
-    if ((m.flags[v] & kActive) && !closed_fan(m, v)) m.flags[v] |= kBoundary | kFixed;
-  mark_coincident(in, m);
+  classify_vertices(m);
   return m;
 }
 

@@ -47,28 +47,128 @@ void candidates(const LocalMesh& m, std::uint32_t v, const Point3& n, std::vecto
   }
 }
 
-/// The best accepted relocation of v; false if none is accepted.
+double dot3(const Point3& a, const Point3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+
+Point3 unit(const Point3& a) {
+  const double l = std::sqrt(dot3(a, a));
+  return l > 0 ? Point3{a[0] / l, a[1] / l, a[2] / l} : Point3{0, 0, 0};
+}
+
+Point3 cross3(const Point3& a, const Point3& b) {
+  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+}
+
+/// The proposal "move v's group of copies": every copy's star rewritten in place.
+void propose_group_move(const LocalMesh& m, std::uint32_t v, Change& ch) {
+  ch.clear();
+  for (auto w = v;;) {
+    ch.moved.push_back(w);
+    for (const auto t : m.star[w])
+      if (std::find(ch.slots.begin(), ch.slots.end(), t) == ch.slots.end()) ch.slots.push_back(t), ch.tris.push_back(m.tri[t]);
+    w = m.twin[w];
+    if (w == v) break;
+  }
+}
+
+/// The best relocation found so far of one group (cosine of its worst new angle, and where).
+struct Best {
+  double cos = std::numeric_limits<double>::infinity();
+  Point3 p{};
+};
+
+/// Target q, projected onto the isosurface (keeping coordinate `lock` when >= 0) and checked by
+/// accept_move; kept if it beats `best`. Returns whether it did.
+bool consider(Context& ctx, Point3 q, int lock, Best& best) {
+  if (!project_to_surface(ctx.field, ctx.opt.iso_tolerance, q, lock)) return false;
+  ctx.change.new_pos = q;
+  const double w = accept_move(ctx, ctx.change);
+  if (!(w < best.cos)) return false;
+  best = {w, q};
+  return true;
+}
+
+/// Compass search around best.p in the plane of the unit directions d1, d2 (d2 zero: along d1
+/// only), step h halved after each round without gain: for the stars the fixed candidates leave
+/// below the target.
+void pattern_search(Context& ctx, const Point3& d1, const Point3& d2, double h, int lock, Best& best) {
+  const bool line = dot3(d2, d2) == 0;
+  const int dirs = line ? 2 : 6;
+  const double h_min = h / 64;
+  Point3 base = best.p;
+  for (int it = 0; it < 16 && h >= h_min && best.cos > ctx.cos_target; ++it) {
+    bool gained = false;
+    for (int k = 0; k < dirs; ++k) {
+      const double a = 2 * 3.14159265358979323846 * k / dirs, c = std::cos(a), s = std::sin(a);
+      const Point3 q{base[0] + h * (c * d1[0] + s * d2[0]), base[1] + h * (c * d1[1] + s * d2[1]),
+                     base[2] + h * (c * d1[2] + s * d2[2])};
+      gained = consider(ctx, q, lock, best) || gained;
+    }
+    if (gained) base = best.p;
+    else h /= 2;
+  }
+}
+
+double mean_link_length(const LocalMesh& m, std::uint32_t v) {
+  double sum = 0;
+  for (const auto t : m.star[v]) {
+    const Tri r = rotate_to(m.tri[t], v);
+    const Point3 e{m.pos[r[1]][0] - m.pos[v][0], m.pos[r[1]][1] - m.pos[v][1], m.pos[r[1]][2] - m.pos[v][2]};
+    sum += std::sqrt(dot3(e, e));
+  }
+  return sum / static_cast<double>(m.star[v].size());
+}
+
+/// A sliding vertex (kSlides): toward the midpoint of its two boundary neighbours and halfway,
+/// then along the face's trace of the surface, its face coordinate kept exactly.
+void slide(Context& ctx, std::uint32_t v, Best& best) {
+  const LocalMesh& m = ctx.m;
+  std::uint32_t ends[2];
+  if (fan_of(m, v, ends) != Fan::kOpen) return;
+  const int axis = m.slide_axis[v];
+  const Point3& p = m.pos[v];
+  Point3 mid = lerp(m.pos[ends[0]], m.pos[ends[1]], 0.5);
+  mid[axis] = p[axis];
+  Point3 half = lerp(p, mid, 0.5);
+  half[axis] = p[axis];
+  for (const auto& q : {mid, half}) (void)consider(ctx, q, axis, best);
+  Point3 face{0, 0, 0};
+  face[axis] = 1;
+  Point3 d = unit(cross3(face, vertex_normal(m, v)));
+  d[axis] = 0;
+  if (best.cos == std::numeric_limits<double>::infinity()) best.p = p;
+  pattern_search(ctx, d, {0, 0, 0}, 0.25 * mean_link_length(m, v), axis, best);
+}
+
+/// Every copy's candidates in its own tangent plane, then a pattern search in v's.
+void move_freely(Context& ctx, std::uint32_t v, std::vector<Point3>& cand, Best& best) {
+  const LocalMesh& m = ctx.m;
+  for (auto w = v;;) {
+    candidates(m, w, vertex_normal(m, w), cand);
+    for (const auto& q : cand) (void)consider(ctx, q, -1, best);
+    w = m.twin[w];
+    if (w == v) break;
+  }
+  const Point3 n = vertex_normal(m, v);
+  const int a = std::abs(n[0]) <= std::abs(n[1]) && std::abs(n[0]) <= std::abs(n[2]) ? 0 : (std::abs(n[1]) <= std::abs(n[2]) ? 1 : 2);
+  Point3 e{0, 0, 0};
+  e[a] = 1;
+  const Point3 d1 = unit(cross3(n, e)), d2 = cross3(n, d1);
+  if (dot3(d1, d1) == 0) return;
+  if (best.cos == std::numeric_limits<double>::infinity()) best.p = m.pos[v];
+  pattern_search(ctx, d1, d2, 0.25 * mean_link_length(m, v), -1, best);
+}
+
+/// The best accepted relocation of v (with its copies); false if none is accepted.
 bool relocate_vertex(Context& ctx, std::uint32_t v, std::vector<Point3>& cand) {
   LocalMesh& m = ctx.m;
   if (!(m.flags[v] & kActive) || (m.flags[v] & (kFixed | kRemoved)) || m.star[v].empty()) return false;
-  const Point3 n = vertex_normal(m, v);
-  candidates(m, v, n, cand);
-  Change& ch = ctx.change;
-  ch.clear();
-  ch.slots.assign(m.star[v].begin(), m.star[v].end());
-  for (const auto t : ch.slots) ch.tris.push_back(m.tri[t]);
-  ch.moved = v;
-  double best = std::numeric_limits<double>::infinity();
-  Point3 best_p{};
-  for (auto q : cand) {
-    if (!project_to_surface(ctx.field, ctx.opt.iso_tolerance, q)) continue;
-    ch.new_pos = q;
-    const double w = accept_move(ctx, ch);
-    if (w < best) best = w, best_p = q;
-  }
-  if (!(best < 2)) return false;
-  ch.new_pos = best_p;
-  apply_change(m, ch);
+  propose_group_move(m, v, ctx.change);
+  Best best;
+  if (m.flags[v] & kSlides) slide(ctx, v, best);
+  else move_freely(ctx, v, cand, best);
+  if (!(best.cos < 2)) return false;
+  ctx.change.new_pos = best.p;
+  apply_change(m, ctx.change);
   ++ctx.counts.relocations;
   return true;
 }

@@ -35,6 +35,43 @@ bool adjacent(const LocalMesh& m, std::uint32_t a, std::uint32_t b) {
   return false;
 }
 
+Fan fan_of(const LocalMesh& m, std::uint32_t v, std::uint32_t (&ends)[2]) {
+  thread_local std::vector<std::pair<std::uint32_t, std::uint32_t>> next;  // (x, y) per triangle (v, x, y)
+  next.clear();
+  for (const auto t : m.star[v]) {
+    const Tri r = rotate_to(m.tri[t], v);
+    if (r[0] != v || r[1] == v || r[2] == v || r[1] == r[2]) return Fan::kOther;
+    next.emplace_back(r[1], r[2]);
+  }
+  std::sort(next.begin(), next.end());
+  for (std::size_t i = 1; i < next.size(); ++i)
+    if (next[i].first == next[i - 1].first) return Fan::kOther;  // an edge used twice in one direction
+  if (next.empty()) return Fan::kOther;
+  const auto find = [&](std::uint32_t x) {
+    const auto it = std::lower_bound(next.begin(), next.end(), std::pair{x, std::uint32_t{0}});
+    return it != next.end() && it->first == x ? it : next.end();
+  };
+  // The start of an open fan: an x that is no triangle's y (at most one for a single fan).
+  std::uint32_t start = next[0].first;
+  int starts = 0;
+  for (const auto& [x, y] : next) {
+    (void)y;
+    if (std::none_of(next.begin(), next.end(), [&](const auto& e) { return e.second == x; })) start = x, ++starts;
+  }
+  if (starts > 1) return Fan::kOther;
+  // Walk x -> y around v from the start: one path (or cycle) through every triangle.
+  std::uint32_t x = start;
+  for (std::size_t steps = 0; steps < next.size(); ++steps) {
+    const auto it = find(x);
+    if (it == next.end()) return Fan::kOther;
+    x = it->second;
+    if (x == start) return steps + 1 == next.size() && starts == 0 && next.size() >= 3 ? Fan::kClosed : Fan::kOther;
+  }
+  if (starts != 1 || find(x) != next.end()) return Fan::kOther;
+  ends[0] = start, ends[1] = x;
+  return Fan::kOpen;
+}
+
 void neighbours_of(const LocalMesh& m, std::uint32_t v, std::vector<std::uint32_t>& out) {
   out.clear();
   for (const auto t : m.star[v])

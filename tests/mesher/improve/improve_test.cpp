@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <map>
 #include <functional>
 #include <algorithm>
 #include <limits>
@@ -51,17 +52,18 @@ Point3 unit_normal(const SurfaceMesh& m, const std::array<std::uint32_t, 3>& t) 
 }
 
 struct Totals {
-  std::uint64_t flips = 0, relocations = 0, collapses = 0, moved = 0;
+  std::uint64_t flips = 0, relocations = 0, collapses = 0, moved = 0, slid = 0, copies_moved = 0;
 };
 
 /// Runs the pass (1 and 2 threads) and checks every invariant of improve.hpp; returns its stats.
 mesher::ImproveStats check_pass(const SurfaceMesh& in, const mesher::IsoField& field, mesher::ImproveOptions o,
                                 const std::string& what, Totals* totals = nullptr) {
   std::vector<std::uint32_t> src_tri, src_pt, src_tri2, src_pt2;
-  o.source_triangle = &src_tri, o.source_point = &src_pt, o.threads = 1;
+  std::vector<Point3> ref;
+  o.source_triangle = &src_tri, o.source_point = &src_pt, o.reference_normal = &ref, o.threads = 1;
   mesher::ImproveStats st;
   const SurfaceMesh out = mesher::improve_mesh(in, field, o, &st);
-  o.source_triangle = &src_tri2, o.source_point = &src_pt2, o.threads = 2;
+  o.source_triangle = &src_tri2, o.source_point = &src_pt2, o.reference_normal = nullptr, o.threads = 2;
   const SurfaceMesh out2 = mesher::improve_mesh(in, field, o);
   // deterministic: byte-identical whatever the thread count
   EXPECT_TRUE(out.points.size() == out2.points.size() &&
@@ -76,19 +78,50 @@ mesher::ImproveStats check_pass(const SurfaceMesh& in, const mesher::IsoField& f
   EXPECT_LE(qo.non_manifold_edges, qi.non_manifold_edges) << what;
   EXPECT_LE(qo.non_manifold_vertices, qi.non_manifold_vertices) << what;
   EXPECT_LE(qo.inconsistent_edges, qi.inconsistent_edges) << what;
+  EXPECT_LE(qo.duplicate_triangles, qi.duplicate_triangles) << what;
   // the overall minimum angle never decreases; the figures agree with quality::analyze
   EXPECT_GE(qo.min_angle_deg, qi.min_angle_deg - 1e-9) << what;
   if (!in.triangles.empty()) {
     EXPECT_NEAR(st.min_angle_before_deg, qi.min_angle_deg, 1e-6) << what;
     EXPECT_NEAR(st.min_angle_after_deg, qo.min_angle_deg, 1e-6) << what;
   }
-  // no fold-over: each triangle's normal within the bound of its input slot's
+  // no fold-over: each triangle's normal within the bound of its reference normal, which is its
+  // input slot's normal unless a collapse rewrote the triangle
   EXPECT_EQ(src_tri.size(), out.triangles.size());
+  EXPECT_EQ(ref.size(), out.triangles.size());
   const double cos_bound = std::cos((o.max_normal_change_deg + 1e-6) * M_PI / 180);
-  for (std::size_t t = 0; t < out.triangles.size(); ++t) {
-    const Point3 a = unit_normal(out, out.triangles[t]), b = unit_normal(in, in.triangles[src_tri[t]]);
+  for (std::size_t t = 0; t < out.triangles.size() && t < ref.size(); ++t) {
+    const Point3 a = unit_normal(out, out.triangles[t]), b = unit_normal(in, in.triangles[src_tri[t]]), r = ref[t];
+    EXPECT_NEAR(r[0] * r[0] + r[1] * r[1] + r[2] * r[2], 1.0, 1e-9) << what;
+    if (std::abs(r[0] - b[0]) + std::abs(r[1] - b[1]) + std::abs(r[2] - b[2]) > 1e-12)
+      EXPECT_GT(st.collapses, 0u) << what << " triangle " << t << ": a reference other than the input's without a collapse";
     if (out.triangles[t] == in.triangles[src_tri[t]] && a == b) continue;
-    EXPECT_GE(a[0] * b[0] + a[1] * b[1] + a[2] * b[2], cos_bound) << what << " triangle " << t;
+    EXPECT_GE(a[0] * r[0] + a[1] * r[1] + a[2] * r[2], cos_bound) << what << " triangle " << t;
+  }
+  // a moved vertex of the input's boundary slides: it keeps one coordinate exactly
+  {
+    std::map<std::pair<std::uint32_t, std::uint32_t>, int> uses;
+    for (const auto& t : in.triangles)
+      for (int k = 0; k < 3; ++k) ++uses[std::minmax(t[k], t[(k + 1) % 3])];
+    std::vector<char> on_boundary(in.points.size(), 0);
+    for (const auto& [e, n] : uses)
+      if (n == 1) on_boundary[e.first] = on_boundary[e.second] = 1;
+    for (std::size_t v = 0; v < out.points.size(); ++v) {
+      const Point3 &p = out.points[v], &p0 = in.points[src_pt[v]];
+      if (on_boundary[src_pt[v]] && p != p0) {
+        EXPECT_TRUE(p[0] == p0[0] || p[1] == p0[1] || p[2] == p0[2]) << what << " boundary vertex " << v << " left its face";
+        if (totals) ++totals->slid;
+      }
+    }
+  }
+  // copies stay together: input points at one position are at one position after the pass
+  {
+    std::map<Point3, Point3> moved_to;
+    for (std::size_t v = 0; v < out.points.size(); ++v) {
+      const auto [it, fresh] = moved_to.emplace(in.points[src_pt[v]], out.points[v]);
+      if (!fresh) EXPECT_EQ(it->second, out.points[v]) << what << " copies of one point separated, vertex " << v;
+      if (!fresh && totals && out.points[v] != in.points[src_pt[v]]) ++totals->copies_moved;
+    }
   }
   // moved vertices: on the isosurface, in their input cell or a neighbour of it
   std::vector<std::int64_t> nb;
@@ -170,6 +203,8 @@ TEST(Improve, RandomTieHeavyVolumesKeepEveryInvariant) {
   EXPECT_GT(totals.relocations, 0u);
   EXPECT_GT(totals.collapses, 0u);
   EXPECT_GT(totals.moved, 0u);
+  EXPECT_GT(totals.slid, 0u);          // boundary vertices slid in their faces
+  EXPECT_GT(totals.copies_moved, 0u);  // copies moved together
 }
 
 Volume analytic(std::int64_t n, const std::function<double(double, double, double)>& f) {
@@ -210,6 +245,22 @@ TEST(Improve, TorusReachesTwentyDegrees) {
                 return a * a + (z - 15.7) * (z - 15.7);
               }),
               12.0, "torus");
+}
+
+TEST(Improve, SurfaceLeavingTheBoxSlidesAlongItsFaces) {
+  // A sphere cut by three faces of the grid: the surface has boundary curves on the faces, and
+  // the triangles there reach the target only if their boundary vertices slide along them.
+  Totals totals;
+  for (const double gamma : {0.1, 0.3, 0.5}) {
+    const Volume v = analytic(20, [](double x, double y, double z) {
+      return std::sqrt((x - 2.3) * (x - 2.3) + (y - 1.7) * (y - 1.7) + (z - 3.1) * (z - 3.1));
+    });
+    const SurfaceMesh in = snapmc_manifold(v, 11.3, gamma);
+    const auto field = mesher::grid_iso_field(v, 11.3);
+    const auto st = check_pass(in, *field, {}, "cut sphere gamma " + std::to_string(gamma), &totals);
+    EXPECT_GE(st.min_angle_after_deg, 20.0) << gamma;
+  }
+  EXPECT_GT(totals.slid, 0u);
 }
 
 TEST(Improve, NothingToDoIsTheIdentity) {

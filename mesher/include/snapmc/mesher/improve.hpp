@@ -18,11 +18,20 @@
 ///    at most `flip_max_dihedral_deg`, the new edge does not exist yet;
 ///  - *relocation* of one of its vertices: a few deterministic candidates in the tangent plane (the
 ///    centroid of the vertex's link, the apex of an equilateral triangle over the worst
-///    triangle's opposite edge, and halfway moves toward each), each projected onto the
-///    interpolant's isosurface by Newton steps along the gradient (`IsoField::evaluate`);
-///  - *collapse* of its shortest edge when nothing else fixed it: both ends interior, the link
-///    condition holds (the ends' common neighbours are exactly the two opposite vertices), the
-///    kept vertex stays, moves to the removed one's position, or to the projected midpoint.
+///    triangle's opposite edge, and halfway moves toward each), then, while the vertex's star is
+///    still below the target, a compass search in the tangent plane (six directions, the step
+///    halved when none gains); every target is projected onto the interpolant's isosurface by
+///    Newton steps along the gradient (`IsoField::evaluate`). The copies `repair::make_manifold`
+///    made of one point (a pinch, or the two sides of a flattened sheet) move together, to one
+///    position, so what was coincident stays coincident. A vertex on the surface's boundary with
+///    one open fan whose two boundary edges lie in a coordinate plane with it (the surface leaving
+///    a box domain) *slides*: it keeps that coordinate exactly, and the projection moves it in
+///    that plane only, so it stays on the trace of the isosurface on the domain face;
+///  - *collapse* of one of its edges, shortest first, when nothing else fixed it: both ends
+///    interior and without copies, the link condition holds (the ends' common neighbours are
+///    exactly the two opposite vertices, and they do not span a triangle with both ends: no
+///    tetrahedron folds into two coincident triangles), the kept vertex stays, moves to the
+///    removed one's position, or to the projected midpoint.
 /// Each proposal is checked by one function (accept_move in src/improve) against every invariant
 /// below, and taken only if it strictly raises the smallest angle of the triangles it changes.
 ///
@@ -30,16 +39,17 @@
 ///  - no degenerate triangle is created and no index repeats; orientation is kept (flips and
 ///    collapses rewrite triangles with their input's orientation);
 ///  - a manifold input stays manifold: no new non-manifold edge or vertex, no new boundary edge;
-///  - no fold-over: every output triangle's normal is within `max_normal_change_deg` of the
-///    normal its triangle slot had in the input (`source_triangle`);
+///  - no fold-over: every output triangle's normal is within `max_normal_change_deg` of its
+///    reference normal (`reference_normal`): the normal its triangle slot had in the input
+///    (`source_triangle`), or, for a triangle a collapse rewrote, the area-weighted normal of the
+///    patch the collapse replaced (the two stars of the collapsed edge);
 ///  - every moved vertex lies on the isosurface, |f − iso| ≤ iso_tolerance·|∇f|·cell_size (a
 ///    distance of iso_tolerance cells: rounding level), and in the cell its input position lies
 ///    in (`IsoField::locate(p, -1)`) or a neighbour of it;
 ///  - the overall minimum angle never decreases (each operation raises its own local minimum).
-/// Fixed vertices: a vertex that shares its position with another vertex (the copies
-/// `repair::make_manifold` makes where it unglued sheets) and a vertex with a boundary or
-/// non-manifold edge, or whose triangles form more than one fan, never moves and is never removed
-/// (its edges may still be flipped when the flip keeps every invariant).
+/// Fixed vertices: a vertex with a non-manifold edge, or whose triangles form more than one fan, a
+/// boundary vertex that cannot slide, and every copy of a point one of whose copies is fixed, never
+/// moves and is never removed (its edges may still be flipped when the flip keeps every invariant).
 ///
 /// The pass never gives up silently: `ImproveStats::remaining_below_target` counts the triangles
 /// still below the target.
@@ -66,6 +76,8 @@ struct ImproveOptions {
   /// the input point it is (collapses remove points; the rest keep their order).
   std::vector<std::uint32_t>* source_triangle = nullptr;
   std::vector<std::uint32_t>* source_point = nullptr;
+  /// Optional output: for each output triangle the unit normal its fold-over bound refers to.
+  std::vector<Point3>* reference_normal = nullptr;
 };
 
 struct ImproveStats {
