@@ -8,14 +8,13 @@ namespace snapmc::mesher::improve_detail {
 
 namespace {
 
-/// A moved vertex must be movable, on the isosurface and in its input cell or a neighbour of it;
-/// a sliding one must keep its face coordinate.
+/// A moved vertex must be movable, on the isosurface and in the cell it is moved in (the one it
+/// lies in now) or a neighbour of it; a sliding one must stay in its slide plane.
 bool vertex_move_ok(Context& ctx, std::uint32_t v, const Point3& p) {
   const LocalMesh& m = ctx.m;
   if (!(m.flags[v] & kActive) || (m.flags[v] & (kFixed | kRemoved))) return false;
-  if ((m.flags[v] & kBoundary) && !((m.flags[v] & kSlides) && p[m.slide_axis[v]] == m.pos[v][m.slide_axis[v]]))
-    return false;
-  const std::int64_t start = m.start_cell[v];
+  if ((m.flags[v] & kBoundary) && !((m.flags[v] & kSlides) && in_slide_plane(m, v, p))) return false;
+  const std::int64_t start = m.cell[v];
   if (start < 0 || !on_surface(ctx.field, ctx.opt.iso_tolerance, p)) return false;
   if (ctx.field.contains(start, p)) return true;
   ctx.field.neighbours(start, ctx.cells);
@@ -66,7 +65,8 @@ namespace {
 bool has(const Tri& t, std::uint32_t v) { return t[0] == v || t[1] == v || t[2] == v; }
 }  // namespace
 
-void apply_change(LocalMesh& m, const Change& c) {
+void apply_change(Context& ctx, const Change& c) {
+  LocalMesh& m = ctx.m;
   for (const auto t : c.removed_tris) {
     m.alive[t] = 0;
     for (const auto v : m.tri[t]) m.star.erase(v, t);
@@ -85,6 +85,7 @@ void apply_change(LocalMesh& m, const Change& c) {
   for (const auto v : c.moved) {
     m.pos[v] = c.new_pos;
     m.flags[v] |= kMoved;
+    m.cell[v] = ctx.field.locate(c.new_pos, m.cell[v]);
   }
   if (c.removed_vertex != kNone) {
     m.flags[c.removed_vertex] |= kRemoved;

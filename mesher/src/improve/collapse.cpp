@@ -95,7 +95,7 @@ bool collapse_edge(Context& ctx, std::uint32_t u, std::uint32_t v) {
   }
   if (pick < 0) return false;
   propose_collapse(ctx, options[pick].kept, options[pick].gone, tris, options[pick].p);
-  apply_change(ctx.m, ctx.change);
+  apply_change(ctx, ctx.change);
   ++ctx.counts.collapses;
   return true;
 }

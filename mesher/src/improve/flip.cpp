@@ -39,7 +39,7 @@ bool try_flip(Context& ctx, std::uint32_t t) {
   }
   if (best_a == kNone) return false;
   (void)propose_flip(ctx, best_a, best_b);
-  apply_change(ctx.m, ctx.change);
+  apply_change(ctx, ctx.change);
   ++ctx.counts.flips;
   return true;
 }

@@ -59,21 +59,25 @@ bool sweep(Context& ctx, std::vector<std::uint32_t>& work) {
   return changed;
 }
 
-/// What a round must know of the earlier ones: the input cells of moved vertices and the input
-/// normals of rewritten triangle slots (the invariants refer to the input, not to the last round).
+/// What a round must know of the earlier ones: the input positions of moved vertices and the
+/// reference normals of rewritten triangle slots (these invariants refer to the input, not to the
+/// last round).
 struct Memory {
-  std::unordered_map<std::uint32_t, std::int64_t> start_cell;
+  std::unordered_map<std::uint32_t, Point3> input_pos;  ///< of moved vertices (slide planes refer to the input)
   std::unordered_map<std::uint32_t, Point3> ref_normal;
   bool removed = false;  ///< some points removed, some slots dead (kNone corners)
 };
 
-/// The cell each movable vertex's input position lies in (its moves stay in it or a neighbour),
-/// and each slot's input normal.
+/// The slide planes (from the input), the cell each movable vertex lies in (its next move stays in
+/// it or a neighbour), and each slot's reference normal.
 void restore(const IsoField& field, const Memory& mem, LocalMesh& m) {
+  allow_slides(m, [&](std::uint32_t v) -> const Point3& {
+    const auto it = mem.input_pos.find(m.global[v]);
+    return it != mem.input_pos.end() ? it->second : m.pos[v];
+  });
   for (std::uint32_t v = 0; v < m.pos.size(); ++v) {
     if (!(m.flags[v] & kActive) || (m.flags[v] & kFixed)) continue;
-    const auto it = mem.start_cell.find(m.global[v]);
-    m.start_cell[v] = it != mem.start_cell.end() ? it->second : field.locate(m.pos[v], -1);
+    m.cell[v] = field.locate(m.pos[v], -1);
   }
   if (mem.ref_normal.empty()) return;
   for (std::uint32_t t = 0; t < m.tri.size(); ++t)
@@ -85,7 +89,7 @@ void write_round(SurfaceMesh& out, const LocalMesh& m, Memory& mem) {
   for (std::uint32_t v = 0; v < m.pos.size(); ++v) {
     if (m.flags[v] & kMoved) {
       out.points[m.global[v]] = m.pos[v];
-      mem.start_cell.emplace(m.global[v], m.start_cell[v]);
+      mem.input_pos.emplace(m.global[v], m.pos0[v]);
     }
     if (m.flags[v] & kRemoved) {  // unreferenced from now on; NaN so no position test matches it
       out.points[m.global[v]] = {std::nan(""), std::nan(""), std::nan("")};

@@ -7,6 +7,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <span>
 #include <vector>
@@ -21,9 +22,9 @@ inline constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max()
 using Tri = std::array<std::uint32_t, 3>;
 
 /// kBoundary: a boundary or non-manifold edge, or more than one fan, around it: never removed, and
-/// moved only by sliding (kSlides: one open fan whose two boundary edges lie in one coordinate
-/// plane with it, which the slide keeps). kFixed: never moves nor is removed (kBoundary without
-/// kSlides; or a coincident copy whose group cannot move as a whole, see LocalMesh::twin).
+/// moved only by sliding (kSlides: one open fan, no copies; it moves in the plane of its two
+/// boundary edges, see LocalMesh::slide_normal). kFixed: never moves nor is removed (kBoundary
+/// without kSlides; or a coincident copy whose group cannot move as a whole, see LocalMesh::twin).
 enum VertexFlag : std::uint8_t { kActive = 1, kFixed = 2, kMoved = 4, kRemoved = 8, kBoundary = 16, kSlides = 32 };
 
 /// The triangles around each local vertex: one flat buffer, each list with room to grow; a list
@@ -73,14 +74,17 @@ struct LocalMesh {
   // vertices (local ids)
   std::vector<std::uint32_t> global;   ///< local -> input point
   std::vector<Point3> pos;
+  std::vector<Point3> pos0;            ///< positions when the region was built
   std::vector<std::uint8_t> flags;
   Stars star;                          ///< local triangles around it (complete iff active)
-  std::vector<std::int64_t> start_cell;  ///< cell of the input position (-1: not movable)
+  std::vector<std::int64_t> cell;      ///< the cell it lies in: its next move stays in it or a neighbour (-1: not movable)
   /// The next local vertex at the same position (a cycle through the copies `repair::make_manifold`
   /// made of one point; itself when alone). Copies move together, to one position, or not at all.
   std::vector<std::uint32_t> twin;
-  /// For kSlides vertices the axis whose coordinate they keep (-1 for the others).
-  std::vector<std::int8_t> slide_axis;
+  /// For kSlides vertices the unit normal of the plane they slide in: the plane of their two
+  /// boundary edges. When the three points share a coordinate (the surface leaving a box domain
+  /// through a face) it is that axis, and the slide keeps the coordinate bit for bit.
+  std::vector<Point3> slide_normal;
   // triangles (local ids)
   std::vector<Tri> tri;
   std::vector<std::uint32_t> slot;     ///< local -> input triangle slot
@@ -139,15 +143,17 @@ struct Context {
 [[nodiscard]] double ring_max_cos(const LocalMesh& m, std::span<const std::uint32_t> tris);
 [[nodiscard]] Point3 vertex_normal(const LocalMesh& m, std::uint32_t v);
 // project.cpp
-/// Newton steps along the gradient until p is on the isosurface; with lock_axis >= 0 the step
-/// leaves that coordinate exactly as it is (a vertex sliding in a domain face).
-[[nodiscard]] bool project_to_surface(const IsoField& field, double tolerance, Point3& p, int lock_axis = -1);
+/// Newton steps along the gradient until p is on the isosurface; with a plane normal the steps
+/// stay in the plane through p (exactly so for a coordinate axis: a vertex sliding in a face).
+[[nodiscard]] bool project_to_surface(const IsoField& field, double tolerance, Point3& p, const Point3* plane = nullptr);
+/// Whether p lies in the slide plane of kSlides vertex v (bit for bit for an axis plane).
+[[nodiscard]] bool in_slide_plane(const LocalMesh& m, std::uint32_t v, const Point3& p);
 [[nodiscard]] bool on_surface(const IsoField& field, double tolerance, const Point3& p);
 // accept.cpp
 /// Checks every invariant of `c` and returns the cosine of the smallest angle of its new
 /// triangles, or NaN when it must be refused (including: not strictly better than before).
 [[nodiscard]] double accept_move(Context& ctx, const Change& c);
-void apply_change(LocalMesh& m, const Change& c);
+void apply_change(Context& ctx, const Change& c);
 // topology.cpp: combinatorial questions about the local mesh (exact, no tolerance)
 /// The triangles of edge {a,b} (from a's star, which must be complete); true iff exactly two,
 /// `first` using it as a->b, `second` as b->a, with their third corners.
@@ -169,6 +175,10 @@ enum class Fan { kClosed, kOpen, kOther };
 // region.cpp: the local mesh around the bad triangles of `in`: their vertices and `rings` rings
 // of neighbours are active (stars complete), fixed vertices marked. Dead slots (kNone) are skipped.
 [[nodiscard]] LocalMesh build_region(const SurfaceMesh& in, const std::vector<std::uint32_t>& bad, int rings);
+/// kSlides (and no longer kFixed) for each active boundary vertex with one open fan and no copies
+/// whose two boundary edges span a plane in the input (`input(v)`: v's input position), which
+/// becomes its slide plane (LocalMesh::slide_normal).
+void allow_slides(LocalMesh& m, const std::function<const Point3&(std::uint32_t)>& input);
 // stats.cpp: angle figures of a whole mesh (parallel)
 struct AngleFigures {
   double max_cos_min = -1, min_cos_max = 1;  ///< smallest angle's cosine (max), largest's (min)

@@ -24,7 +24,7 @@ bool on_surface(const IsoField& field, double tolerance, const Point3& p) {
   return close_enough(field, tolerance, p, cell, r, g);
 }
 
-bool project_to_surface(const IsoField& field, double tolerance, Point3& p, int lock_axis) {
+bool project_to_surface(const IsoField& field, double tolerance, Point3& p, const Point3* plane) {
   std::int64_t cell = -1;
   Point3 q = p;
   for (int it = 0; it < 12; ++it) {
@@ -35,12 +35,25 @@ bool project_to_surface(const IsoField& field, double tolerance, Point3& p, int 
       return true;
     }
     if (cell < 0) return false;
-    if (lock_axis >= 0) g[lock_axis] = 0;
+    if (plane) {  // g - (g.n) n: exact zero along an axis normal, the other components untouched
+      const Point3& n = *plane;
+      const double gn = g[0] * n[0] + g[1] * n[1] + g[2] * n[2];
+      for (int a = 0; a < 3; ++a) g[a] -= gn * n[a];
+    }
     const double g2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
     if (!(g2 > 0) || !std::isfinite(r)) return false;
     for (int a = 0; a < 3; ++a) q[a] -= r / g2 * g[a];
   }
   return false;
+}
+
+bool in_slide_plane(const LocalMesh& m, std::uint32_t v, const Point3& p) {
+  const Point3 &n = m.slide_normal[v], &o = m.pos[v];
+  for (int a = 0; a < 3; ++a)
+    if (n[a] == 1 || n[a] == -1) return p[a] == o[a];
+  const Point3 d{p[0] - o[0], p[1] - o[1], p[2] - o[2]};
+  const double len = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+  return std::abs(d[0] * n[0] + d[1] * n[1] + d[2] * n[2]) <= 1e-9 * len;
 }
 
 }  // namespace snapmc::mesher::improve_detail

@@ -125,24 +125,33 @@ void link_twins(LocalMesh& m) {
   }
 }
 
-/// The movement rules of each active vertex (see VertexFlag): kBoundary and kSlides from its
-/// fan, then kFixed for a whole group of copies if one of them cannot move freely.
+/// The unit normal of the plane through p, a, b: a coordinate axis when the three share that
+/// coordinate, zero when they are (nearly) collinear.
+Point3 slide_plane(const Point3& p, const Point3& a, const Point3& b) {
+  for (int k = 0; k < 3; ++k)
+    if (p[k] == a[k] && p[k] == b[k]) {
+      Point3 n{0, 0, 0};
+      n[k] = 1;
+      return n;
+    }
+  const Point3 u{a[0] - p[0], a[1] - p[1], a[2] - p[2]}, w{b[0] - p[0], b[1] - p[1], b[2] - p[2]};
+  const Point3 n{u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]};
+  const double ln = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+  const double lu = std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]), lw = std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+  if (!(ln > 1e-6 * lu * lw)) return {0, 0, 0};  // the boundary is straight there: no plane of its own
+  return {n[0] / ln, n[1] / ln, n[2] / ln};
+}
+
+/// The movement rules of each active vertex (see VertexFlag): kBoundary from its fan, then kFixed
+/// for a whole group of copies if one of them cannot move freely (kSlides: allow_slides).
 void classify_vertices(LocalMesh& m) {
   const auto nv = static_cast<std::uint32_t>(m.pos.size());
-  m.slide_axis.assign(nv, -1);
   for (std::uint32_t v = 0; v < nv; ++v) {
     if (!(m.flags[v] & kActive)) continue;
     std::uint32_t ends[2];
     const Fan f = fan_of(m, v, ends);
     if (f == Fan::kClosed) continue;
     m.flags[v] |= kBoundary | kFixed;
-    if (f != Fan::kOpen) continue;
-    for (int a = 0; a < 3; ++a)
-      if (m.pos[v][a] == m.pos[ends[0]][a] && m.pos[v][a] == m.pos[ends[1]][a]) {
-        m.slide_axis[v] = static_cast<std::int8_t>(a);
-        m.flags[v] = static_cast<std::uint8_t>((m.flags[v] & ~kFixed) | kSlides);
-        break;
-      }
   }
   link_twins(m);
   for (std::uint32_t v = 0; v < nv; ++v) {
@@ -157,6 +166,19 @@ void classify_vertices(LocalMesh& m) {
 }
 
 }  // namespace
+
+void allow_slides(LocalMesh& m, const std::function<const Point3&(std::uint32_t)>& input) {
+  m.slide_normal.assign(m.pos.size(), Point3{0, 0, 0});
+  for (std::uint32_t v = 0; v < m.pos.size(); ++v) {
+    if (!(m.flags[v] & kActive) || !(m.flags[v] & kBoundary) || m.twin[v] != v) continue;
+    std::uint32_t ends[2];
+    if (fan_of(m, v, ends) != Fan::kOpen) continue;
+    const Point3 n = slide_plane(input(v), input(ends[0]), input(ends[1]));
+    if (n[0] == 0 && n[1] == 0 && n[2] == 0) continue;
+    m.slide_normal[v] = n;
+    m.flags[v] = static_cast<std::uint8_t>((m.flags[v] & ~kFixed) | kSlides);
+  }
+}
 
 LocalMesh build_region(const SurfaceMesh& in, const std::vector<std::uint32_t>& bad, int rings) {
   std::vector<std::uint8_t> level(in.points.size(), 0);
@@ -179,7 +201,7 @@ LocalMesh build_region(const SurfaceMesh& in, const std::vector<std::uint32_t>& 
   IdMap map(nv);
   m.pos.resize(nv);
   m.flags.assign(nv, 0);
-  m.start_cell.assign(nv, -1);
+  m.cell.assign(nv, -1);
   for (std::uint32_t i = 0; i < nv; ++i) {
     map.insert(m.global[i], i);
     m.pos[i] = in.points[m.global[i]];
@@ -204,6 +226,7 @@ LocalMesh build_region(const SurfaceMesh& in, const std::vector<std::uint32_t>& 
     for (int k = 0; k < 3; ++k)
       if (k == 0 || (q[k] != q[0] && (k == 1 || q[k] != q[1]))) m.star.push(q[k], t);
   }
+  m.pos0 = m.pos;
   classify_vertices(m);
   return m;
 }

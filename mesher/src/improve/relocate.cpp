@@ -78,8 +78,8 @@ struct Best {
 
 /// Target q, projected onto the isosurface (keeping coordinate `lock` when >= 0) and checked by
 /// accept_move; kept if it beats `best`. Returns whether it did.
-bool consider(Context& ctx, Point3 q, int lock, Best& best) {
-  if (!project_to_surface(ctx.field, ctx.opt.iso_tolerance, q, lock)) return false;
+bool consider(Context& ctx, Point3 q, const Point3* plane, Best& best) {
+  if (!project_to_surface(ctx.field, ctx.opt.iso_tolerance, q, plane)) return false;
   ctx.change.new_pos = q;
   const double w = accept_move(ctx, ctx.change);
   if (!(w < best.cos)) return false;
@@ -90,7 +90,7 @@ bool consider(Context& ctx, Point3 q, int lock, Best& best) {
 /// Compass search around best.p in the plane of the unit directions d1, d2 (d2 zero: along d1
 /// only), step h halved after each round without gain: for the stars the fixed candidates leave
 /// below the target.
-void pattern_search(Context& ctx, const Point3& d1, const Point3& d2, double h, int lock, Best& best) {
+void pattern_search(Context& ctx, const Point3& d1, const Point3& d2, double h, const Point3* plane, Best& best) {
   const bool line = dot3(d2, d2) == 0;
   const int dirs = line ? 2 : 6;
   const double h_min = h / 64;
@@ -101,7 +101,7 @@ void pattern_search(Context& ctx, const Point3& d1, const Point3& d2, double h, 
       const double a = 2 * 3.14159265358979323846 * k / dirs, c = std::cos(a), s = std::sin(a);
       const Point3 q{base[0] + h * (c * d1[0] + s * d2[0]), base[1] + h * (c * d1[1] + s * d2[1]),
                      base[2] + h * (c * d1[2] + s * d2[2])};
-      gained = consider(ctx, q, lock, best) || gained;
+      gained = consider(ctx, q, plane, best) || gained;
     }
     if (gained) base = best.p;
     else h /= 2;
@@ -118,25 +118,34 @@ double mean_link_length(const LocalMesh& m, std::uint32_t v) {
   return sum / static_cast<double>(m.star[v].size());
 }
 
+/// The point of the plane through o with unit normal n nearest to q; q itself, bit for bit in the
+/// other coordinates, when n is an axis.
+Point3 onto_plane(const Point3& q, const Point3& o, const Point3& n) {
+  Point3 r = q;
+  for (int a = 0; a < 3; ++a)
+    if (n[a] == 1 || n[a] == -1) {
+      r[a] = o[a];
+      return r;
+    }
+  const double h = (q[0] - o[0]) * n[0] + (q[1] - o[1]) * n[1] + (q[2] - o[2]) * n[2];
+  for (int a = 0; a < 3; ++a) r[a] -= h * n[a];
+  return r;
+}
+
 /// A sliding vertex (kSlides): toward the midpoint of its two boundary neighbours and halfway,
-/// then along the face's trace of the surface, its face coordinate kept exactly.
+/// then along the trace of the surface in its slide plane, every target kept in that plane.
 void slide(Context& ctx, std::uint32_t v, Best& best) {
   const LocalMesh& m = ctx.m;
   std::uint32_t ends[2];
   if (fan_of(m, v, ends) != Fan::kOpen) return;
-  const int axis = m.slide_axis[v];
-  const Point3& p = m.pos[v];
-  Point3 mid = lerp(m.pos[ends[0]], m.pos[ends[1]], 0.5);
-  mid[axis] = p[axis];
-  Point3 half = lerp(p, mid, 0.5);
-  half[axis] = p[axis];
-  for (const auto& q : {mid, half}) (void)consider(ctx, q, axis, best);
-  Point3 face{0, 0, 0};
-  face[axis] = 1;
-  Point3 d = unit(cross3(face, vertex_normal(m, v)));
-  d[axis] = 0;
+  const Point3 &p = m.pos[v], &n = m.slide_normal[v];
+  const Point3 mid = onto_plane(lerp(m.pos[ends[0]], m.pos[ends[1]], 0.5), p, n);
+  const Point3 half = onto_plane(lerp(p, mid, 0.5), p, n);
+  for (const auto& q : {mid, half}) (void)consider(ctx, q, &n, best);
+  Point3 d = unit(cross3(n, vertex_normal(m, v)));
+  if (dot3(d, d) == 0) return;
   if (best.cos == std::numeric_limits<double>::infinity()) best.p = p;
-  pattern_search(ctx, d, {0, 0, 0}, 0.25 * mean_link_length(m, v), axis, best);
+  pattern_search(ctx, d, {0, 0, 0}, 0.25 * mean_link_length(m, v), &n, best);
 }
 
 /// Every copy's candidates in its own tangent plane, then a pattern search in v's.
@@ -144,7 +153,7 @@ void move_freely(Context& ctx, std::uint32_t v, std::vector<Point3>& cand, Best&
   const LocalMesh& m = ctx.m;
   for (auto w = v;;) {
     candidates(m, w, vertex_normal(m, w), cand);
-    for (const auto& q : cand) (void)consider(ctx, q, -1, best);
+    for (const auto& q : cand) (void)consider(ctx, q, nullptr, best);
     w = m.twin[w];
     if (w == v) break;
   }
@@ -155,7 +164,7 @@ void move_freely(Context& ctx, std::uint32_t v, std::vector<Point3>& cand, Best&
   const Point3 d1 = unit(cross3(n, e)), d2 = cross3(n, d1);
   if (dot3(d1, d1) == 0) return;
   if (best.cos == std::numeric_limits<double>::infinity()) best.p = m.pos[v];
-  pattern_search(ctx, d1, d2, 0.25 * mean_link_length(m, v), -1, best);
+  pattern_search(ctx, d1, d2, 0.25 * mean_link_length(m, v), nullptr, best);
 }
 
 /// The best accepted relocation of v (with its copies); false if none is accepted.
@@ -168,7 +177,7 @@ bool relocate_vertex(Context& ctx, std::uint32_t v, std::vector<Point3>& cand) {
   else move_freely(ctx, v, cand, best);
   if (!(best.cos < 2)) return false;
   ctx.change.new_pos = best.p;
-  apply_change(m, ctx.change);
+  apply_change(ctx, ctx.change);
   ++ctx.counts.relocations;
   return true;
 }

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <map>
 #include <functional>
@@ -18,7 +19,11 @@
 #include <snapmc/mesher/improve.hpp>
 #include <snapmc/mesher/iso_field.hpp>
 #include <snapmc/quality/analyze.hpp>
+#include <snapmc/mesher/unstructured_mesher.hpp>
 #include <snapmc/repair/manifold.hpp>
+#include <snapmc/repair/pillows.hpp>
+
+#include "sliver_meshes.hpp"
 
 namespace {
 
@@ -53,6 +58,7 @@ Point3 unit_normal(const SurfaceMesh& m, const std::array<std::uint32_t, 3>& t) 
 
 struct Totals {
   std::uint64_t flips = 0, relocations = 0, collapses = 0, moved = 0, slid = 0, copies_moved = 0;
+  double max_travel = 0;  ///< largest distance a vertex moved, in cell sizes
 };
 
 /// Runs the pass (1 and 2 threads) and checks every invariant of improve.hpp; returns its stats.
@@ -98,20 +104,36 @@ mesher::ImproveStats check_pass(const SurfaceMesh& in, const mesher::IsoField& f
     if (out.triangles[t] == in.triangles[src_tri[t]] && a == b) continue;
     EXPECT_GE(a[0] * r[0] + a[1] * r[1] + a[2] * r[2], cos_bound) << what << " triangle " << t;
   }
-  // a moved vertex of the input's boundary slides: it keeps one coordinate exactly
+  // a moved vertex of the input's boundary slides: it has two boundary edges and stays in their
+  // plane (bit for bit in the coordinate the three points share, if they share one)
   {
     std::map<std::pair<std::uint32_t, std::uint32_t>, int> uses;
     for (const auto& t : in.triangles)
       for (int k = 0; k < 3; ++k) ++uses[std::minmax(t[k], t[(k + 1) % 3])];
-    std::vector<char> on_boundary(in.points.size(), 0);
+    std::vector<std::vector<std::uint32_t>> ends(in.points.size());
     for (const auto& [e, n] : uses)
-      if (n == 1) on_boundary[e.first] = on_boundary[e.second] = 1;
+      if (n == 1) ends[e.first].push_back(e.second), ends[e.second].push_back(e.first);
     for (std::size_t v = 0; v < out.points.size(); ++v) {
-      const Point3 &p = out.points[v], &p0 = in.points[src_pt[v]];
-      if (on_boundary[src_pt[v]] && p != p0) {
-        EXPECT_TRUE(p[0] == p0[0] || p[1] == p0[1] || p[2] == p0[2]) << what << " boundary vertex " << v << " left its face";
-        if (totals) ++totals->slid;
+      const std::uint32_t i = src_pt[v];
+      const Point3 &p = out.points[v], &p0 = in.points[i];
+      if (ends[i].empty() || p == p0) continue;
+      if (totals) ++totals->slid;
+      EXPECT_EQ(ends[i].size(), 2u) << what << " boundary vertex " << v << " with " << ends[i].size() << " boundary edges moved";
+      if (ends[i].size() != 2) continue;
+      const Point3 &a = in.points[ends[i][0]], &b = in.points[ends[i][1]];
+      int shared = -1;
+      for (int k = 0; k < 3 && shared < 0; ++k)
+        if (p0[k] == a[k] && p0[k] == b[k]) shared = k;
+      if (shared >= 0) {
+        EXPECT_EQ(p[shared], p0[shared]) << what << " boundary vertex " << v << " left its face";
+        continue;
       }
+      const Point3 u{a[0] - p0[0], a[1] - p0[1], a[2] - p0[2]}, w{b[0] - p0[0], b[1] - p0[1], b[2] - p0[2]};
+      const Point3 n{u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]};
+      const double ln = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+      const Point3 d{p[0] - p0[0], p[1] - p0[1], p[2] - p0[2]};
+      EXPECT_LE(std::abs(d[0] * n[0] + d[1] * n[1] + d[2] * n[2]) / ln, 1e-8 * std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]))
+          << what << " boundary vertex " << v << " left the plane of its boundary edges";
     }
   }
   // copies stay together: input points at one position are at one position after the pass
@@ -123,8 +145,10 @@ mesher::ImproveStats check_pass(const SurfaceMesh& in, const mesher::IsoField& f
       if (!fresh && totals && out.points[v] != in.points[src_pt[v]]) ++totals->copies_moved;
     }
   }
-  // moved vertices: on the isosurface, in their input cell or a neighbour of it
-  std::vector<std::int64_t> nb;
+  // moved vertices: on the isosurface of the cell they lie in, and not far from where they were:
+  // each move stays in the cell it is made in or a neighbour; over all moves a vertex travels
+  // along the surface by at most kTravel cell sizes (measured: see the README)
+  constexpr double kTravel = 2.0;
   for (std::size_t v = 0; v < out.points.size(); ++v) {
     const Point3 &p = out.points[v], &p0 = in.points[src_pt[v]];
     if (p == p0) continue;
@@ -137,10 +161,10 @@ mesher::ImproveStats check_pass(const SurfaceMesh& in, const mesher::IsoField& f
     field.evaluate(c, p, f, g);
     EXPECT_LE(std::abs(f - field.isovalue()), o.iso_tolerance * std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]) * field.cell_size(c))
         << what << " vertex " << v;
-    const auto start = field.locate(p0, -1);
-    field.neighbours(start, nb);
-    nb.push_back(start);
-    EXPECT_TRUE(std::any_of(nb.begin(), nb.end(), [&](std::int64_t d) { return field.contains(d, p); })) << what;
+    const double d = std::sqrt((p[0] - p0[0]) * (p[0] - p0[0]) + (p[1] - p0[1]) * (p[1] - p0[1]) + (p[2] - p0[2]) * (p[2] - p0[2]));
+    const double travel = d / field.cell_size(field.locate(p0, -1));
+    if (totals) totals->max_travel = std::max(totals->max_travel, travel);
+    EXPECT_LE(travel, kTravel) << what << " vertex " << v;
   }
   EXPECT_EQ(st.remaining_below_target, static_cast<std::uint64_t>(std::count_if(
                                            out.triangles.begin(), out.triangles.end(), [&](const auto& t) {
@@ -205,6 +229,7 @@ TEST(Improve, RandomTieHeavyVolumesKeepEveryInvariant) {
   EXPECT_GT(totals.moved, 0u);
   EXPECT_GT(totals.slid, 0u);          // boundary vertices slid in their faces
   EXPECT_GT(totals.copies_moved, 0u);  // copies moved together
+  std::printf("  largest travel of a vertex: %.3f cell sizes\n", totals.max_travel);
 }
 
 Volume analytic(std::int64_t n, const std::function<double(double, double, double)>& f) {
@@ -261,6 +286,45 @@ TEST(Improve, SurfaceLeavingTheBoxSlidesAlongItsFaces) {
     EXPECT_GE(st.min_angle_after_deg, 20.0) << gamma;
   }
   EXPECT_GT(totals.slid, 0u);
+}
+
+TEST(Improve, SliverTetMeshesReachFifteenDegrees) {
+  // Random sliver-rich tetrahedral meshes of a box, a non-convex L and a hollow box: SnapMC's
+  // triangles cut out of slivers go down to ~1 deg; the pass, moving vertices on the linear
+  // interpolant's isosurface, must reach 15 deg (the mark) with every invariant kept.
+  using test_meshes::Domain;
+  Totals totals;
+  for (const auto dom : {Domain::Box, Domain::LShape, Domain::Hollow})
+    for (const unsigned seed : {1u, 2u}) {
+      test_meshes::SliverOptions so;
+      so.domain = dom, so.n = 10, so.seed = seed;
+      const UnstructuredGrid g = test_meshes::sliver_mesh(so);
+      for (const char* field : {"radius", "gyroid"}) {
+        mesher::UnstructuredMeshOptions mo;
+        mo.field = field;
+        mo.isovalue = std::string(field) == "radius" ? 0.37 * so.n * so.h : 0.2;
+        mo.snap = 0.3;
+        const SurfaceMesh in = repair::remove_pillows(repair::make_manifold(mesher::mesh_unstructured(g, mo)).mesh).mesh;
+        ASSERT_GT(in.num_triangles(), 100u);
+        const auto f = mesher::unstructured_iso_field(g, field, mo.isovalue);
+        const std::string what = std::string(field) + " domain " + std::to_string(static_cast<int>(dom)) + " seed " +
+                                 std::to_string(seed);
+        const auto st = check_pass(in, *f, {}, what, &totals);
+        if (std::getenv("DUMP") && st.min_angle_after_deg < 15) {
+          const SurfaceMesh out = mesher::improve_mesh(in, *f, {});
+          for (auto [m, name] : {std::pair{&in, "/tmp/sl_in.obj"}, std::pair{&out, "/tmp/sl_out.obj"}}) {
+            FILE* fp = std::fopen(name, "w");
+            for (auto& p : m->points) std::fprintf(fp, "v %.17g %.17g %.17g\n", p[0], p[1], p[2]);
+            for (auto& t : m->triangles) std::fprintf(fp, "f %u %u %u\n", t[0] + 1, t[1] + 1, t[2] + 1);
+            std::fclose(fp);
+          }
+        }
+        EXPECT_LT(st.min_angle_before_deg, 10.0) << what << ": expected bad SnapMC triangles";
+        EXPECT_GE(st.min_angle_after_deg, 15.0) << what;
+      }
+    }
+  EXPECT_GT(totals.collapses + totals.flips, 0u);
+  std::printf("  largest travel of a vertex: %.3f cell sizes\n", totals.max_travel);
 }
 
 TEST(Improve, NothingToDoIsTheIdentity) {

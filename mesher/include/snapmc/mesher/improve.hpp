@@ -44,8 +44,12 @@
 ///    (`source_triangle`), or, for a triangle a collapse rewrote, the area-weighted normal of the
 ///    patch the collapse replaced (the two stars of the collapsed edge);
 ///  - every moved vertex lies on the isosurface, |f − iso| ≤ iso_tolerance·|∇f|·cell_size (a
-///    distance of iso_tolerance cells: rounding level), and in the cell its input position lies
-///    in (`IsoField::locate(p, -1)`) or a neighbour of it;
+///    distance of iso_tolerance cells: rounding level), evaluated with the interpolant of the cell
+///    it lies in; each move keeps it in the cell it is moved in (the one it lay in before the
+///    move) or a neighbour of that cell, so no move jumps across the field. (Over many moves a
+///    vertex may travel along the surface; the measured distances to the unsnapped surface are
+///    in the README.) A sliding vertex stays in the plane of its two input boundary edges, bit for
+///    bit in the coordinate they share when they share one;
 ///  - the overall minimum angle never decreases (each operation raises its own local minimum).
 /// Fixed vertices: a vertex with a non-manifold edge, or whose triangles form more than one fan, a
 /// boundary vertex that cannot slide, and every copy of a point one of whose copies is fixed, never
