@@ -34,15 +34,17 @@ bool whole_group(const LocalMesh& m, const std::vector<std::uint32_t>& moved) {
 
 }  // namespace
 
-double accept_move(Context& ctx, const Change& c) {
+double accept_move(Context& ctx, Change& c, double must_beat) {
   constexpr double kRefused = std::numeric_limits<double>::quiet_NaN();
   const LocalMesh& m = ctx.m;
-  for (const auto v : c.moved)
-    if (!vertex_move_ok(ctx, v, c.new_pos)) return kRefused;
+  // Cheapest checks first: topology, then the shapes (most proposals stop there), then the
+  // moved vertices' field queries.
   if (!c.moved.empty() && !whole_group(m, c.moved)) return kRefused;
   if (c.removed_vertex != kNone && (m.flags[c.removed_vertex] & (kFixed | kRemoved))) return kRefused;
-  double old_worst = ring_max_cos(m, c.slots);
-  old_worst = std::max(old_worst, ring_max_cos(m, c.removed_tris));
+  if (std::isnan(c.old_worst)) c.old_worst = std::max(ring_max_cos(m, c.slots), ring_max_cos(m, c.removed_tris));
+  // Strictly better smallest angle than before, by more than rounding: so sweeps terminate and
+  // the overall minimum never decreases.
+  const double bar = std::min(c.old_worst - 1e-12, must_beat);
   double new_worst = -1;
   for (std::size_t i = 0; i < c.slots.size(); ++i) {
     const Tri& t = c.tris[i];
@@ -52,12 +54,12 @@ double accept_move(Context& ctx, const Change& c) {
     const auto at = [&](std::uint32_t v) -> const Point3& { return c.moves(v) ? c.new_pos : m.pos[v]; };
     const Shape s = shape(at(t[0]), at(t[1]), at(t[2]));
     const Point3& r = i < c.reference_slots ? c.reference : m.ref_normal[c.slots[i]];
+    if (!(s.max_cos < bar)) return kRefused;
     if (!(s.normal[0] * r[0] + s.normal[1] * r[1] + s.normal[2] * r[2] >= ctx.cos_normal)) return kRefused;  // fold-over
     new_worst = std::max(new_worst, s.max_cos);
   }
-  // Strictly better smallest angle than before, by more than rounding: so sweeps terminate and
-  // the overall minimum never decreases.
-  if (!(new_worst < old_worst - 1e-12)) return kRefused;
+  for (const auto v : c.moved)
+    if (!vertex_move_ok(ctx, v, c.new_pos)) return kRefused;
   return new_worst;
 }
 
@@ -67,20 +69,31 @@ bool has(const Tri& t, std::uint32_t v) { return t[0] == v || t[1] == v || t[2] 
 
 void apply_change(Context& ctx, const Change& c) {
   LocalMesh& m = ctx.m;
+  const std::uint32_t stamp = ++ctx.clock;
+  for (const auto t : c.slots)
+    for (const auto v : m.tri[t]) m.changed_at[v] = stamp;
+  for (const auto t : c.removed_tris)
+    for (const auto v : m.tri[t]) m.changed_at[v] = stamp;
+  for (const auto& q : c.tris)
+    for (const auto v : q) m.changed_at[v] = stamp;
+  // Only active vertices' stars are kept (no operation reads another's), so a cluster writes
+  // only its own.
+  const auto active = [&](std::uint32_t v) { return (m.flags[v] & kActive) != 0; };
   for (const auto t : c.removed_tris) {
     m.alive[t] = 0;
-    for (const auto v : m.tri[t]) m.star.erase(v, t);
+    for (const auto v : m.tri[t])
+      if (active(v)) m.star.erase(v, t);
   }
   for (std::size_t i = 0; i < c.slots.size(); ++i) {
     const auto t = c.slots[i];
     const Tri old = m.tri[t], now = c.tris[i];
     for (const auto v : old)
-      if (!has(now, v)) m.star.erase(v, t);
+      if (!has(now, v) && active(v)) m.star.erase(v, t);
     for (const auto v : now)
-      if (!has(old, v)) m.star.push(v, t);
+      if (!has(old, v) && active(v)) m.star.push(v, t);
     m.tri[t] = now;
     if (i < c.reference_slots) m.ref_normal[t] = c.reference;
-    m.touched.push_back(t);
+    ctx.touched.push_back(t);
   }
   for (const auto v : c.moved) {
     m.pos[v] = c.new_pos;

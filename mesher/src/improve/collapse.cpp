@@ -90,7 +90,7 @@ bool collapse_edge(Context& ctx, std::uint32_t u, std::uint32_t v) {
   for (int i = 0; i < 4; ++i) {
     if (i >= 2 && !on) break;
     propose_collapse(ctx, options[i].kept, options[i].gone, tris, options[i].p);
-    const double w = accept_move(ctx, ctx.change);
+    const double w = accept_move(ctx, ctx.change, best);
     if (w < best) best = w, pick = i;
   }
   if (pick < 0) return false;

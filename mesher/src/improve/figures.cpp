@@ -1,4 +1,5 @@
-// Angle figures of a whole mesh, and the list of its bad triangles: one parallel pass.
+// Angle figures of a whole mesh: of the input (keeping every triangle's cosines, and listing the
+// bad triangles) and of the output (measuring again only the triangles the pass changed).
 #include "local_mesh.hpp"
 
 #include <algorithm>
@@ -9,51 +10,77 @@
 
 namespace snapmc::mesher::improve_detail {
 
-AngleFigures angle_figures(const SurfaceMesh& mesh, double cos_target, std::vector<std::uint32_t>* bad, bool skip_dead) {
-  const double c20 = cos_deg(20), c30 = cos_deg(30);
-  const std::size_t n = mesh.triangles.size(), np = mesh.points.size();
-  constexpr std::size_t kBlock = 1 << 14;
+namespace {
+
+constexpr std::size_t kBlock = 1 << 14;
+
+void add(AngleFigures& f, const Cosines& k, double cos_target, double c20, double c30) {
+  f.max_cos_min = std::max(f.max_cos_min, k.max_cos);
+  f.min_cos_max = std::min(f.min_cos_max, k.min_cos);
+  f.below20 += k.max_cos > c20, f.below30 += k.max_cos > c30, f.below_target += k.max_cos > cos_target;
+}
+
+AngleFigures join(AngleFigures a, const AngleFigures& b) {
+  a.max_cos_min = std::max(a.max_cos_min, b.max_cos_min);
+  a.min_cos_max = std::min(a.min_cos_max, b.min_cos_max);
+  a.below20 += b.below20, a.below30 += b.below30, a.below_target += b.below_target;
+  return a;
+}
+
+/// fn(block, figures) over blocks of kBlock triangles in parallel, figures joined.
+template <class Fn>
+AngleFigures over_blocks(std::size_t n, Fn&& fn) {
   const std::size_t blocks = (n + kBlock - 1) / kBlock;
-  std::vector<std::vector<std::uint32_t>> lists(bad ? blocks : 0);
-  struct Acc {
-    AngleFigures f;
-    bool bad_index = false;
-  };
-  const auto join = [](Acc a, const Acc& b) {
-    a.f.max_cos_min = std::max(a.f.max_cos_min, b.f.max_cos_min);
-    a.f.min_cos_max = std::min(a.f.min_cos_max, b.f.min_cos_max);
-    a.f.below20 += b.f.below20, a.f.below30 += b.f.below30, a.f.below_target += b.f.below_target;
-    a.bad_index = a.bad_index || b.bad_index;
-    return a;
-  };
-  const Acc acc = tbb::parallel_reduce(
-      tbb::blocked_range<std::size_t>(0, blocks, 1), Acc{},
-      [&](const tbb::blocked_range<std::size_t>& r, Acc a) {
-        for (std::size_t b = r.begin(); b != r.end(); ++b)
-          for (std::size_t t = b * kBlock; t < std::min(n, (b + 1) * kBlock); ++t) {
-            const auto& q = mesh.triangles[t];
-            if (skip_dead && q[0] == kNone) continue;
-            if (q[0] >= np || q[1] >= np || q[2] >= np) {
-              a.bad_index = true;
-              continue;
-            }
-            // Repeated indices: not a triangle the pass can shape; it is reported, never touched.
-            const Shape s = shape(mesh.points[q[0]], mesh.points[q[1]], mesh.points[q[2]]);
-            a.f.max_cos_min = std::max(a.f.max_cos_min, s.max_cos);
-            a.f.min_cos_max = std::min(a.f.min_cos_max, s.min_cos);
-            a.f.below20 += s.max_cos > c20, a.f.below30 += s.max_cos > c30;
-            if (s.max_cos > cos_target) {
-              ++a.f.below_target;
-              if (bad) lists[b].push_back(static_cast<std::uint32_t>(t));
-            }
-          }
-        return a;
+  return tbb::parallel_reduce(
+      tbb::blocked_range<std::size_t>(0, blocks, 1), AngleFigures{},
+      [&](const tbb::blocked_range<std::size_t>& r, AngleFigures f) {
+        for (std::size_t b = r.begin(); b != r.end(); ++b) fn(b, f);
+        return f;
       },
       join);
-  if (acc.bad_index) throw std::invalid_argument("improve_mesh: a triangle index is out of range");
-  if (bad)
-    for (const auto& l : lists) bad->insert(bad->end(), l.begin(), l.end());
-  return acc.f;
+}
+
+}  // namespace
+
+AngleFigures input_figures(const SurfaceMesh& mesh, double cos_target, std::vector<std::uint32_t>& bad,
+                           std::vector<Cosines>& cosines) {
+  const double c20 = cos_deg(20), c30 = cos_deg(30);
+  const std::size_t n = mesh.triangles.size(), np = mesh.points.size();
+  cosines.resize(n);
+  std::vector<std::vector<std::uint32_t>> lists((n + kBlock - 1) / kBlock);
+  std::vector<std::uint8_t> bad_index(lists.size(), 0);
+  const AngleFigures f = over_blocks(n, [&](std::size_t b, AngleFigures& a) {
+    for (std::size_t t = b * kBlock; t < std::min(n, (b + 1) * kBlock); ++t) {
+      const auto& q = mesh.triangles[t];
+      if (q[0] >= np || q[1] >= np || q[2] >= np) {
+        bad_index[b] = 1;
+        continue;
+      }
+      // Repeated indices: not a triangle the pass can shape; it is reported, never touched.
+      const Cosines k = angle_cosines(mesh.points[q[0]], mesh.points[q[1]], mesh.points[q[2]]);
+      cosines[t] = k;
+      add(a, k, cos_target, c20, c30);
+      if (k.max_cos > cos_target) lists[b].push_back(static_cast<std::uint32_t>(t));
+    }
+  });
+  if (std::find(bad_index.begin(), bad_index.end(), 1) != bad_index.end())
+    throw std::invalid_argument("improve_mesh: a triangle index is out of range");
+  for (const auto& l : lists) bad.insert(bad.end(), l.begin(), l.end());
+  return f;
+}
+
+AngleFigures output_figures(const SurfaceMesh& mesh, double cos_target, const std::vector<Cosines>& cosines,
+                            const std::vector<std::uint8_t>& changed) {
+  const double c20 = cos_deg(20), c30 = cos_deg(30);
+  const std::size_t n = mesh.triangles.size();
+  return over_blocks(n, [&](std::size_t b, AngleFigures& a) {
+    for (std::size_t t = b * kBlock; t < std::min(n, (b + 1) * kBlock); ++t) {
+      const auto& q = mesh.triangles[t];
+      if (q[0] == kNone) continue;  // removed by a collapse
+      add(a, changed[t] ? angle_cosines(mesh.points[q[0]], mesh.points[q[1]], mesh.points[q[2]]) : cosines[t],
+          cos_target, c20, c30);
+    }
+  });
 }
 
 }  // namespace snapmc::mesher::improve_detail

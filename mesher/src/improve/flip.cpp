@@ -34,7 +34,7 @@ bool try_flip(Context& ctx, std::uint32_t t) {
   for (int e = 0; e < 3; ++e) {
     const auto a = q[e], b = q[(e + 1) % 3];
     if (!propose_flip(ctx, a, b)) continue;
-    const double w = accept_move(ctx, ctx.change);
+    const double w = accept_move(ctx, ctx.change, best);
     if (w < best) best = w, best_a = a, best_b = b;
   }
   if (best_a == kNone) return false;

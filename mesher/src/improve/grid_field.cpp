@@ -21,7 +21,11 @@ class GridIsoField final : public IsoField {
 
   [[nodiscard]] double isovalue() const override { return iso_; }
 
-  [[nodiscard]] std::int64_t locate(const Point3& p, std::int64_t /*hint*/) const override {
+  [[nodiscard]] std::int64_t locate(const Point3& p, std::int64_t hint) const override {
+    // The Newton steps of the quality pass stay in or next to one cell: try the hint first.
+    if (hint >= 0 && hint < (n_[0] - 1) * n_[1] * n_[2] && index(hint)[0] < n_[0] - 1 && index(hint)[1] < n_[1] - 1 &&
+        finite_cell(hint) && contains(hint, p))
+      return hint;
     std::array<std::int64_t, 3> ijk{};
     for (int a = 0; a < 3; ++a) {
       if (n_[a] < 2 || !std::isfinite(p[a])) return -1;

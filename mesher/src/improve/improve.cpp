@@ -12,6 +12,8 @@
 
 #include <snapmc/core/threads.hpp>
 
+#include <tbb/parallel_for.h>
+
 namespace snapmc::mesher {
 
 namespace {
@@ -39,7 +41,7 @@ bool is_bad(const Context& ctx, std::uint32_t t) {
 /// the sweep rewrote.
 bool sweep(Context& ctx, std::vector<std::uint32_t>& work) {
   bool changed = false;
-  ctx.m.touched.clear();
+  const std::size_t before = ctx.touched.size();
   for (const auto t : work) {
     if (!is_bad(ctx, t)) continue;
     if (ctx.opt.flips && try_flip(ctx, t)) {
@@ -52,7 +54,7 @@ bool sweep(Context& ctx, std::vector<std::uint32_t>& work) {
     }
     if (ctx.opt.collapses && try_collapse(ctx, t)) changed = true;
   }
-  work.insert(work.end(), ctx.m.touched.begin(), ctx.m.touched.end());
+  work.insert(work.end(), ctx.touched.begin() + static_cast<std::ptrdiff_t>(before), ctx.touched.end());
   std::sort(work.begin(), work.end());
   work.erase(std::unique(work.begin(), work.end()), work.end());
   std::erase_if(work, [&](std::uint32_t t) { return !is_bad(ctx, t); });
@@ -64,6 +66,7 @@ bool sweep(Context& ctx, std::vector<std::uint32_t>& work) {
 /// last round).
 struct Memory {
   std::unordered_map<std::uint32_t, Point3> input_pos;  ///< of moved vertices (slide planes refer to the input)
+  std::vector<std::uint8_t> changed;  ///< per slot: rewritten or reshaped by some round
   std::unordered_map<std::uint32_t, Point3> ref_normal;
   bool removed = false;  ///< some points removed, some slots dead (kNone corners)
 };
@@ -85,7 +88,7 @@ void restore(const IsoField& field, const Memory& mem, LocalMesh& m) {
 }
 
 /// The round's changes written into `out` in place (dead slots get kNone corners), remembered.
-void write_round(SurfaceMesh& out, const LocalMesh& m, Memory& mem) {
+void write_round(SurfaceMesh& out, const LocalMesh& m, const std::vector<std::uint32_t>& touched, Memory& mem) {
   for (std::uint32_t v = 0; v < m.pos.size(); ++v) {
     if (m.flags[v] & kMoved) {
       out.points[m.global[v]] = m.pos[v];
@@ -96,7 +99,10 @@ void write_round(SurfaceMesh& out, const LocalMesh& m, Memory& mem) {
       mem.removed = true;
     }
   }
-  for (const auto t : m.touched) mem.ref_normal.insert_or_assign(m.slot[t], m.ref_normal[t]);
+  for (const auto t : touched) {
+    mem.ref_normal.insert_or_assign(m.slot[t], m.ref_normal[t]);
+    mem.changed[m.slot[t]] = 1;
+  }
   for (std::uint32_t t = 0; t < m.tri.size(); ++t)
     for (int k = 0; k < 3; ++k) out.triangles[m.slot[t]][k] = m.alive[t] ? m.global[m.tri[t][k]] : kNone;
 }
@@ -162,34 +168,69 @@ double since(Clock::time_point& t) {
   return s;
 }
 
-/// One round: the region around `bad`, sweeps until nothing changes, the changes written back.
-/// Returns whether anything changed.
-bool round(SurfaceMesh& mesh, const IsoField& field, const ImproveOptions& opt, const std::vector<std::uint32_t>& bad,
+/// One round: the region around the slots in `bad`, sweeps until nothing changes, the changes
+/// written back; `bad` then holds the slots still below the target (all in the region: the rest
+/// of the surface did not change). Returns whether anything changed.
+bool round(SurfaceMesh& mesh, const IsoField& field, const ImproveOptions& opt, std::vector<std::uint32_t>& bad,
            Memory& mem, ImproveStats& st) {
   auto t = Clock::now();
   LocalMesh m = build_region(mesh, bad, opt.rings);
   restore(field, mem, m);
   st.region_s += since(t);
-  Context ctx{field, opt, m, cos_deg(opt.target_angle_deg), cos_deg(opt.flip_max_dihedral_deg),
-              cos_deg(opt.max_normal_change_deg), {}, {}, {}};
+  const auto context = [&] {
+    return Context{field, opt, m, cos_deg(opt.target_angle_deg), cos_deg(opt.flip_max_dihedral_deg),
+                   cos_deg(opt.max_normal_change_deg), {}, {}, {}, 1, {}};
+  };
   for (std::uint32_t v = 0; v < m.pos.size(); ++v) {
     st.active_vertices += (m.flags[v] & kActive) != 0;
     st.fixed_vertices += (m.flags[v] & kActive) && (m.flags[v] & kFixed);
   }
-  std::vector<std::uint32_t> work, touched;
-  for (std::uint32_t lt = 0; lt < m.tri.size(); ++lt)
-    if (is_bad(ctx, lt)) work.push_back(lt);
-  bool changed = false;
-  for (int s = 0; s < opt.max_sweeps && !work.empty(); ++s) {
-    ++st.sweeps;
-    if (!sweep(ctx, work)) break;
-    changed = true;
-    touched.insert(touched.end(), m.touched.begin(), m.touched.end());
+  std::vector<std::uint32_t> work;
+  {
+    const Context probe = context();
+    for (std::uint32_t lt = 0; lt < m.tri.size(); ++lt)
+      if (is_bad(probe, lt)) work.push_back(lt);
   }
-  m.touched = std::move(touched);
-  st.flips += ctx.counts.flips, st.relocations += ctx.counts.relocations, st.collapses += ctx.counts.collapses;
+  // Sweeps per cluster, clusters in parallel (independent: see split_by_cluster).
+  const auto lists = split_by_cluster(m, work);
+  struct Result {
+    std::vector<std::uint32_t> touched;
+    ImproveStats counts;
+    std::uint64_t sweeps = 0;
+    bool changed = false;
+  };
+  std::vector<Result> results(lists.size());
+  tbb::parallel_for(std::size_t{0}, lists.size(), [&](std::size_t c) {
+    Context ctx = context();
+    std::vector<std::uint32_t> w = lists[c];
+    Result& r = results[c];
+    for (int s = 0; s < opt.max_sweeps && !w.empty(); ++s) {
+      ++r.sweeps;
+      if (!sweep(ctx, w)) break;
+      r.changed = true;
+    }
+    r.touched = std::move(ctx.touched);
+    r.counts = ctx.counts;
+  });
+  bool changed = false;
+  std::uint64_t sweeps = 0;
+  std::vector<std::uint32_t> touched;
+  for (const auto& r : results) {
+    changed = changed || r.changed;
+    sweeps = std::max(sweeps, r.sweeps);
+    touched.insert(touched.end(), r.touched.begin(), r.touched.end());
+    st.flips += r.counts.flips, st.relocations += r.counts.relocations, st.collapses += r.counts.collapses;
+  }
+  st.sweeps += sweeps;
+  bad.clear();
+  {
+    const Context probe = context();
+    for (std::uint32_t lt = 0; lt < m.tri.size(); ++lt)
+      if (is_bad(probe, lt)) bad.push_back(m.slot[lt]);
+  }
+  std::sort(bad.begin(), bad.end());
   st.work_s += since(t);
-  write_round(mesh, m, mem);
+  write_round(mesh, m, touched, mem);
   st.write_s += since(t);
   return changed;
 }
@@ -198,22 +239,25 @@ void run(SurfaceMesh& mesh, const IsoField& field, const ImproveOptions& opt, Im
   auto t = Clock::now();
   const double cos_target = cos_deg(opt.target_angle_deg);
   std::vector<std::uint32_t> bad;
-  AngleFigures f = angle_figures(mesh, cos_target, &bad, false);
+  std::vector<Cosines> cosines;
+  AngleFigures f = input_figures(mesh, cos_target, bad, cosines);
   fill_figures(f, true, mesh.triangles.size(), st);
   st.figures_s += since(t);
   Memory mem;
+  mem.changed.assign(bad.empty() ? 0 : mesh.triangles.size(), 0);
   // Rounds: an operation may leave a triangle below the target at the edge of its region, where
   // its vertices could not move; the next round's region is centred on what is left.
+  bool changed = false;
   for (int r = 0; r < opt.rounds && !bad.empty(); ++r) {
     ++st.rounds;
-    const bool changed = round(mesh, field, opt, bad, mem, st);
-    t = Clock::now();
-    bad.clear();
-    f = angle_figures(mesh, cos_target, &bad, true);
-    st.figures_s += since(t);
-    if (!changed) break;
+    if (!round(mesh, field, opt, bad, mem, st)) break;
+    changed = true;
   }
   t = Clock::now();
+  if (changed) {
+    f = output_figures(mesh, cos_target, cosines, mem.changed);
+    st.figures_s += since(t);
+  }
   finish(mesh, mem, opt);
   st.write_s += since(t);
   fill_figures(f, false, mesh.triangles.size(), st);

@@ -28,7 +28,8 @@ using Tri = std::array<std::uint32_t, 3>;
 enum VertexFlag : std::uint8_t { kActive = 1, kFixed = 2, kMoved = 4, kRemoved = 8, kBoundary = 16, kSlides = 32 };
 
 /// The triangles around each local vertex: one flat buffer, each list with room to grow; a list
-/// that outgrows its room moves to the end of the buffer (a fixed rule, so runs repeat exactly).
+/// that outgrows its room moves to a vector of its own (so lists of different vertices can grow
+/// from different threads, and runs repeat exactly).
 class Stars {
  public:
   /// Lists of the given initial sizes, each with `slack` spare entries.
@@ -36,6 +37,7 @@ class Stars {
     begin_.resize(sizes.size());
     size_.assign(sizes.size(), 0);
     cap_.resize(sizes.size());
+    own_.assign(sizes.size(), {});
     std::size_t at = 0;
     for (std::size_t v = 0; v < sizes.size(); ++v) {
       begin_[v] = at;
@@ -44,30 +46,32 @@ class Stars {
     }
     data_.resize(at);
   }
-  [[nodiscard]] std::span<const std::uint32_t> operator[](std::uint32_t v) const {
-    return {data_.data() + begin_[v], size_[v]};
-  }
+  [[nodiscard]] std::span<const std::uint32_t> operator[](std::uint32_t v) const { return {list(v), size_[v]}; }
   void push(std::uint32_t v, std::uint32_t t) {
     if (size_[v] == cap_[v]) {
-      const std::size_t at = data_.size();
-      data_.resize(at + 2 * cap_[v] + 4);
-      std::copy_n(data_.begin() + static_cast<std::ptrdiff_t>(begin_[v]), size_[v], data_.begin() + static_cast<std::ptrdiff_t>(at));
-      begin_[v] = at;
-      cap_[v] = 2 * cap_[v] + 4;
+      std::vector<std::uint32_t> grown(2 * cap_[v] + 4);
+      std::copy_n(list(v), size_[v], grown.begin());
+      own_[v] = std::move(grown);
+      cap_[v] = static_cast<std::uint32_t>(own_[v].size());
     }
-    data_[begin_[v] + size_[v]++] = t;
+    list(v)[size_[v]++] = t;
   }
   void erase(std::uint32_t v, std::uint32_t t) {  // keeps the order of the others
-    std::uint32_t* d = data_.data() + begin_[v];
+    std::uint32_t* d = list(v);
     std::uint32_t* e = std::remove(d, d + size_[v], t);
     size_[v] = static_cast<std::uint32_t>(e - d);
   }
   void clear(std::uint32_t v) { size_[v] = 0; }
 
  private:
+  [[nodiscard]] std::uint32_t* list(std::uint32_t v) { return own_[v].empty() ? data_.data() + begin_[v] : own_[v].data(); }
+  [[nodiscard]] const std::uint32_t* list(std::uint32_t v) const {
+    return own_[v].empty() ? data_.data() + begin_[v] : own_[v].data();
+  }
   std::vector<std::uint32_t> data_;
   std::vector<std::size_t> begin_;
   std::vector<std::uint32_t> size_, cap_;
+  std::vector<std::vector<std::uint32_t>> own_;  ///< lists that outgrew their room
 };
 
 struct LocalMesh {
@@ -76,7 +80,7 @@ struct LocalMesh {
   std::vector<Point3> pos;
   std::vector<Point3> pos0;            ///< positions when the region was built
   std::vector<std::uint8_t> flags;
-  Stars star;                          ///< local triangles around it (complete iff active)
+  Stars star;                          ///< local triangles around it (complete and kept up to date iff active)
   std::vector<std::int64_t> cell;      ///< the cell it lies in: its next move stays in it or a neighbour (-1: not movable)
   /// The next local vertex at the same position (a cycle through the copies `repair::make_manifold`
   /// made of one point; itself when alone). Copies move together, to one position, or not at all.
@@ -90,7 +94,10 @@ struct LocalMesh {
   std::vector<std::uint32_t> slot;     ///< local -> input triangle slot
   std::vector<Point3> ref_normal;      ///< the fold-over reference: the slot's input normal, or a collapse's patch normal
   std::vector<std::uint8_t> alive;
-  std::vector<std::uint32_t> touched;  ///< triangles apply_change rewrote (the next sweep's candidates)
+  // Change stamps: apply_change counts its cluster's clock up and stamps every corner of what it
+  // rewrote, so a relocation that failed is not searched again until something around the vertex
+  // changed.
+  std::vector<std::uint32_t> changed_at, failed_at;
 };
 
 /// A proposal: triangles rewritten (same slot), triangles removed, at most one group of
@@ -107,6 +114,9 @@ struct Change {
   /// normals, now and from then on.
   std::size_t reference_slots = 0;
   Point3 reference{};
+  /// accept_move's cache of the worst cosine before the change (NaN: not computed yet); the
+  /// proposals that only move new_pos (relocation candidates) keep it.
+  double old_worst = std::numeric_limits<double>::quiet_NaN();
   [[nodiscard]] bool moves(std::uint32_t v) const { return std::find(moved.begin(), moved.end(), v) != moved.end(); }
   void clear() {
     slots.clear();
@@ -115,8 +125,17 @@ struct Change {
     moved.clear();
     removed_vertex = kNone;
     reference_slots = 0;
+    old_worst = std::numeric_limits<double>::quiet_NaN();
   }
 };
+
+/// The cosines of a triangle's smallest and largest angles; {1, -1} for a degenerate or
+/// non-finite one (a repeated corner).
+struct Cosines {
+  double max_cos = 1, min_cos = -1;
+};
+/// The one formula for a triangle's angles: shape() and the whole-mesh figures both use it.
+[[nodiscard]] Cosines angle_cosines(const Point3& a, const Point3& b, const Point3& c);
 
 struct Shape {
   double max_cos = 1;  ///< cosine of the smallest angle (1 for a degenerate or non-finite triangle)
@@ -128,7 +147,8 @@ Shape shape(const Point3& a, const Point3& b, const Point3& c);
 inline double cos_deg(double deg) { return std::cos(deg * 3.14159265358979323846 / 180.0); }
 inline double deg_of_cos(double c) { return std::acos(std::max(-1.0, std::min(1.0, c))) * 180.0 / 3.14159265358979323846; }
 
-/// Everything the operations share.
+/// Everything the operations on one cluster of the region share (clusters are independent:
+/// see improve.cpp).
 struct Context {
   const IsoField& field;
   const ImproveOptions& opt;
@@ -137,6 +157,8 @@ struct Context {
   Change change;                        ///< scratch, reused
   std::vector<std::int64_t> cells;      ///< scratch for neighbours()
   ImproveStats counts;                  ///< flips / relocations / collapses
+  std::uint32_t clock = 1;              ///< the cluster's change clock (LocalMesh::changed_at)
+  std::vector<std::uint32_t> touched;   ///< triangles apply_change rewrote (the next sweep's candidates)
 };
 
 // geometry.cpp
@@ -151,8 +173,10 @@ struct Context {
 [[nodiscard]] bool on_surface(const IsoField& field, double tolerance, const Point3& p);
 // accept.cpp
 /// Checks every invariant of `c` and returns the cosine of the smallest angle of its new
-/// triangles, or NaN when it must be refused (including: not strictly better than before).
-[[nodiscard]] double accept_move(Context& ctx, const Change& c);
+/// triangles, or NaN when it must be refused (including: not strictly better than before) or
+/// when it does not beat `must_beat` (a caller's best proposal so far: a shortcut only).
+[[nodiscard]] double accept_move(Context& ctx, Change& c,
+                                 double must_beat = std::numeric_limits<double>::infinity());
 void apply_change(Context& ctx, const Change& c);
 // topology.cpp: combinatorial questions about the local mesh (exact, no tolerance)
 /// The triangles of edge {a,b} (from a's star, which must be complete); true iff exactly two,
@@ -179,14 +203,28 @@ enum class Fan { kClosed, kOpen, kOther };
 /// whose two boundary edges span a plane in the input (`input(v)`: v's input position), which
 /// becomes its slide plane (LocalMesh::slide_normal).
 void allow_slides(LocalMesh& m, const std::function<const Point3&(std::uint32_t)>& input);
-// stats.cpp: angle figures of a whole mesh (parallel)
+// clusters.cpp
+/// The region's bad triangles `work` (slot order) split by cluster: the classes of active vertices
+/// joined by a triangle or by being copies of one point. An operation on one cluster reads and
+/// writes nothing another one writes (every triangle it changes has an active corner, and all of
+/// a triangle's active corners are in one cluster; inactive vertices never move and their stars
+/// are not kept), so clusters can run in parallel with the same result as in any order. Lists in
+/// the order of their first triangle.
+[[nodiscard]] std::vector<std::vector<std::uint32_t>> split_by_cluster(const LocalMesh& m,
+                                                                      const std::vector<std::uint32_t>& work);
+// figures.cpp: angle figures of a whole mesh (parallel)
 struct AngleFigures {
   double max_cos_min = -1, min_cos_max = 1;  ///< smallest angle's cosine (max), largest's (min)
   std::uint64_t below20 = 0, below30 = 0, below_target = 0;
 };
-/// Also appends the triangles below the target to `bad` (in slot order) when given. Throws
-/// std::invalid_argument for an index out of range; with `skip_dead`, slots with kNone corners
-/// (removed by an earlier round) are left out instead.
-AngleFigures angle_figures(const SurfaceMesh& mesh, double cos_target, std::vector<std::uint32_t>* bad, bool skip_dead);
+/// The input's figures; appends the triangles below the target to `bad` (in slot order) and keeps
+/// every triangle's cosines for output_figures. Throws std::invalid_argument for an index out of
+/// range.
+AngleFigures input_figures(const SurfaceMesh& mesh, double cos_target, std::vector<std::uint32_t>& bad,
+                           std::vector<Cosines>& cosines);
+/// The figures after the pass, before dead slots (kNone corners) are dropped: the slots marked
+/// `changed` measured again, the others read from `cosines`.
+AngleFigures output_figures(const SurfaceMesh& mesh, double cos_target, const std::vector<Cosines>& cosines,
+                            const std::vector<std::uint8_t>& changed);
 
 }  // namespace snapmc::mesher::improve_detail

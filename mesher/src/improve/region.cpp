@@ -227,6 +227,8 @@ LocalMesh build_region(const SurfaceMesh& in, const std::vector<std::uint32_t>& 
       if (k == 0 || (q[k] != q[0] && (k == 1 || q[k] != q[1]))) m.star.push(q[k], t);
   }
   m.pos0 = m.pos;
+  m.changed_at.assign(nv, 0);
+  m.failed_at.assign(nv, 0);
   classify_vertices(m);
   return m;
 }

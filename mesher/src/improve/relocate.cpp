@@ -81,7 +81,7 @@ struct Best {
 bool consider(Context& ctx, Point3 q, const Point3* plane, Best& best) {
   if (!project_to_surface(ctx.field, ctx.opt.iso_tolerance, q, plane)) return false;
   ctx.change.new_pos = q;
-  const double w = accept_move(ctx, ctx.change);
+  const double w = accept_move(ctx, ctx.change, best.cos);
   if (!(w < best.cos)) return false;
   best = {w, q};
   return true;
@@ -90,12 +90,14 @@ bool consider(Context& ctx, Point3 q, const Point3* plane, Best& best) {
 /// Compass search around best.p in the plane of the unit directions d1, d2 (d2 zero: along d1
 /// only), step h halved after each round without gain: for the stars the fixed candidates leave
 /// below the target.
+constexpr int kSearchSteps = 8;  ///< rounds of the compass search (each: a step in every direction, or the step halved)
+
 void pattern_search(Context& ctx, const Point3& d1, const Point3& d2, double h, const Point3* plane, Best& best) {
   const bool line = dot3(d2, d2) == 0;
   const int dirs = line ? 2 : 6;
   const double h_min = h / 64;
   Point3 base = best.p;
-  for (int it = 0; it < 16 && h >= h_min && best.cos > ctx.cos_target; ++it) {
+  for (int it = 0; it < kSearchSteps && h >= h_min && best.cos > ctx.cos_target; ++it) {
     bool gained = false;
     for (int k = 0; k < dirs; ++k) {
       const double a = 2 * 3.14159265358979323846 * k / dirs, c = std::cos(a), s = std::sin(a);
@@ -171,11 +173,20 @@ void move_freely(Context& ctx, std::uint32_t v, std::vector<Point3>& cand, Best&
 bool relocate_vertex(Context& ctx, std::uint32_t v, std::vector<Point3>& cand) {
   LocalMesh& m = ctx.m;
   if (!(m.flags[v] & kActive) || (m.flags[v] & (kFixed | kRemoved)) || m.star[v].empty()) return false;
+  std::uint32_t last_change = 0;  // around v or any of its copies
+  for (auto w = m.twin[v];; w = m.twin[w]) {
+    last_change = std::max(last_change, m.changed_at[w]);
+    if (w == v) break;
+  }
+  if (m.failed_at[v] != 0 && m.failed_at[v] >= last_change) return false;  // nothing new since it failed
   propose_group_move(m, v, ctx.change);
   Best best;
   if (m.flags[v] & kSlides) slide(ctx, v, best);
   else move_freely(ctx, v, cand, best);
-  if (!(best.cos < 2)) return false;
+  if (!(best.cos < 2)) {
+    m.failed_at[v] = ctx.clock;
+    return false;
+  }
   ctx.change.new_pos = best.p;
   apply_change(ctx, ctx.change);
   ++ctx.counts.relocations;
