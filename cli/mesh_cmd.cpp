@@ -438,10 +438,11 @@ void add_mesh_command(CLI::App& app) {
   cmd->add_flag("--keep-pillows", a->keep_pillows,
                 "With --manifold: keep the pillows (the output then has the same triangles as without --manifold)");
   cmd->add_option("--separate", a->separate, "With --manifold: move vertex copies apart by this distance along their sheet normals");
-  cmd->add_flag("--improve", a->improve,
+  auto* improve = cmd->add_flag("--improve", a->improve,
                 "Quality pass after snapping (and --manifold): flips, relocations on the isosurface and "
                 "collapses until every triangle's smallest angle reaches --target-angle (volumes; tetrahedra of unstructured input)");
-  cmd->add_option("--target-angle", a->target_angle, "With --improve: the smallest angle to reach, degrees (default 20)");
+  cmd->add_option("--target-angle", a->target_angle, "With --improve: the smallest angle to reach, degrees (default 20)")
+      ->needs(improve);
   cmd->add_option("--table-cache", a->table_cache, "Unstructured input: directory caching generated tables as .xit");
   cmd->add_flag("--normals", a->normals, "Per-vertex normals (gradient), pointing to the '-' side");
   cmd->add_flag("--ascii", a->ascii, "ASCII output (PLY, STL, VTP)");

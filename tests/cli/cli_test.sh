@@ -158,6 +158,7 @@ bad_arg() {  # $1 = expected message part; the rest = mesh arguments after the i
 bad_arg "--snap must be in \[0, 0.5\], got 0.7" --iso 80 --snap 0.7
 bad_arg "--snap must be in" --iso 80 --snap -0.1
 bad_arg "cannot be combined with --classic" --iso 80 --snap 0.3 --classic
+bad_arg "--target-angle requires --improve" --iso 80 --snap 0.3 --target-angle 25
 bad_arg "--separate must be a distance" --iso 80 --manifold --separate -1
 bad_arg "--separate applies with --manifold only" --iso 80 --separate 0.1
 bad_arg "--keep-pillows applies with --manifold only" --iso 80 --keep-pillows
