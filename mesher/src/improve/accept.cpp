@@ -40,7 +40,11 @@ double accept_move(Context& ctx, Change& c, double must_beat) {
   // Cheapest checks first: topology, then the shapes (most proposals stop there), then the
   // moved vertices' field queries.
   if (!c.moved.empty() && !whole_group(m, c.moved)) return kRefused;
-  if (c.removed_vertex != kNone && (m.flags[c.removed_vertex] & (kFixed | kRemoved))) return kRefused;
+  // A boundary vertex is removed only if it slides: its two boundary edges lie in its face plane
+  // and the collapse (collapse_boundary_edge) replaces them by one in that plane.
+  if (c.removed_vertex != kNone && ((m.flags[c.removed_vertex] & kRemoved) ||
+                                    ((m.flags[c.removed_vertex] & kBoundary) && !(m.flags[c.removed_vertex] & kSlides))))
+    return kRefused;
   if (std::isnan(c.old_worst)) c.old_worst = std::max(ring_max_cos(m, c.slots), ring_max_cos(m, c.removed_tris));
   // Strictly better smallest angle than before, by more than rounding: so sweeps terminate and
   // the overall minimum never decreases.
@@ -101,8 +105,15 @@ void apply_change(Context& ctx, const Change& c) {
     m.cell[v] = ctx.field.locate(c.new_pos, m.cell[v]);
   }
   if (c.removed_vertex != kNone) {
-    m.flags[c.removed_vertex] |= kRemoved;
-    m.star.clear(c.removed_vertex);
+    const auto g = c.removed_vertex;
+    m.flags[g] |= kRemoved;
+    m.star.clear(g);
+    if (m.twin[g] != g) {  // out of its copies' cycle
+      auto p = m.twin[g];
+      while (m.twin[p] != g) p = m.twin[p];
+      m.twin[p] = m.twin[g];
+      m.twin[g] = g;
+    }
   }
 }
 

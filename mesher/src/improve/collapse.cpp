@@ -18,13 +18,25 @@ bool star_has(const LocalMesh& m, std::uint32_t w, std::uint32_t c, std::uint32_
   return std::any_of(m.star[w].begin(), m.star[w].end(), [&](std::uint32_t t) { return has(m.tri[t], c) && has(m.tri[t], d); });
 }
 
-/// Edge {u,v} may collapse: both interior, active and without copies, exactly two triangles, and
-/// the link condition (common neighbours = the two opposite corners c, d, and not both (u,c,d)
-/// and (v,c,d) triangles: a tetrahedron would fold into two coincident triangles), so the result
-/// stays a manifold without duplicate triangles.
+/// The vertex a collapse removes: active and interior. It may be a copy (its group held fixed by
+/// another copy, even): its sheet then lets go of the point the copies share, and the other
+/// copies stay where they are.
+bool may_go(const LocalMesh& m, std::uint32_t w) {
+  return (m.flags[w] & kActive) && !(m.flags[w] & (kBoundary | kRemoved));
+}
+
+/// The vertex a collapse keeps where it is: active and one fan (closed, or open on the boundary),
+/// copies allowed: it does not move, so they stay together.
+bool may_stay(const LocalMesh& m, std::uint32_t w) {
+  std::uint32_t ends[2];
+  return (m.flags[w] & kActive) && !(m.flags[w] & kRemoved) && fan_of(m, w, ends) != Fan::kOther;
+}
+
+/// Edge {u,v} may collapse: exactly two triangles, and the link condition (common neighbours =
+/// the two opposite corners c, d, and not both (u,c,d) and (v,c,d) triangles: a tetrahedron
+/// would fold into two coincident triangles), so the result stays a manifold without duplicate
+/// triangles. (Which end may go or stay: may_go, may_stay.)
 bool collapsible(const LocalMesh& m, std::uint32_t u, std::uint32_t v, std::uint32_t (&tris)[2]) {
-  for (const auto w : {u, v})
-    if ((m.flags[w] & (kBoundary | kRemoved)) || !(m.flags[w] & kActive) || m.twin[w] != w) return false;
   std::uint32_t c = kNone, d = kNone;
   if (!edge_pair(m, u, v, tris[0], tris[1], c, d) || c == d) return false;
   thread_local std::vector<std::uint32_t> nu, nv, common;
@@ -78,23 +90,68 @@ void propose_collapse(Context& ctx, std::uint32_t kept, std::uint32_t gone, cons
 /// The best accepted collapse of edge {u, v}; false if none.
 bool collapse_edge(Context& ctx, std::uint32_t u, std::uint32_t v) {
   const LocalMesh& m = ctx.m;
+  const bool u_goes = may_go(m, u), v_goes = may_go(m, v);
+  if (!(u_goes && may_stay(m, v)) && !(v_goes && may_stay(m, u))) return false;
   std::uint32_t tris[2];
   if (!collapsible(m, u, v, tris)) return false;
   Point3 mid{(m.pos[u][0] + m.pos[v][0]) / 2, (m.pos[u][1] + m.pos[v][1]) / 2, (m.pos[u][2] + m.pos[v][2]) / 2};
-  const bool on = project_to_surface(ctx.field, ctx.opt.iso_tolerance, mid);
-  // Options in a fixed order: keep u, keep v (each where it is), then either at the midpoint.
-  struct Option { std::uint32_t kept, gone; Point3 p; };
-  const Option options[4] = {{u, v, m.pos[u]}, {v, u, m.pos[v]}, {u, v, mid}, {v, u, mid}};
+  const bool on = u_goes && v_goes && !(m.flags[u] & kFixed) && !(m.flags[v] & kFixed) && m.twin[u] == u &&
+                  m.twin[v] == v && project_to_surface(ctx.field, ctx.opt.iso_tolerance, mid);
+  // Options in a fixed order: keep u, keep v (each where it is), then either at the midpoint
+  // (both ends free only); a kept boundary vertex or copy stays where it is.
+  struct Option { std::uint32_t kept, gone; Point3 p; bool valid; };
+  const Option options[4] = {{u, v, m.pos[u], v_goes && may_stay(m, u)},
+                             {v, u, m.pos[v], u_goes && may_stay(m, v)},
+                             {u, v, mid, on},
+                             {v, u, mid, on}};
   double best = std::numeric_limits<double>::infinity();
   int pick = -1;
   for (int i = 0; i < 4; ++i) {
-    if (i >= 2 && !on) break;
+    if (!options[i].valid) continue;
     propose_collapse(ctx, options[i].kept, options[i].gone, tris, options[i].p);
     const double w = accept_move(ctx, ctx.change, best);
     if (w < best) best = w, pick = i;
   }
   if (pick < 0) return false;
   propose_collapse(ctx, options[pick].kept, options[pick].gone, tris, options[pick].p);
+  apply_change(ctx, ctx.change);
+  ++ctx.counts.collapses;
+  return true;
+}
+
+/// The collapse of boundary edge {b, e} that removes b into e, which stays: b slides (one open
+/// fan, its two boundary edges in one face plane; a copy's sheet lets go of the shared point) and e is b's boundary neighbour, the
+/// edge has one triangle (b, e, c) and the link condition holds (b and e share no neighbour but
+/// c). b's other boundary edge (a, b) becomes (a, e), in the same plane: the boundary curve keeps
+/// to the face with one vertex fewer.
+bool collapse_boundary_edge(Context& ctx, std::uint32_t b, std::uint32_t e) {
+  const LocalMesh& m = ctx.m;
+  if (!(m.flags[b] & kActive) || !(m.flags[b] & kSlides) || (m.flags[b] & kRemoved)) return false;
+  std::uint32_t ends[2];
+  // (one triangle only: its removal would take a piece of surface, not a boundary vertex)
+  if (m.star[b].size() < 2 || fan_of(m, b, ends) != Fan::kOpen || (ends[0] != e && ends[1] != e) || !may_stay(m, e))
+    return false;
+  std::uint32_t t0 = kNone, c = kNone;
+  for (const auto t : m.star[b]) {
+    const Tri& q = m.tri[t];
+    if (q[0] == e || q[1] == e || q[2] == e) {
+      if (t0 != kNone) return false;
+      t0 = t;
+      for (const auto x : q)
+        if (x != b && x != e) c = x;
+    }
+  }
+  if (t0 == kNone) return false;
+  thread_local std::vector<std::uint32_t> nb, ne, common;
+  neighbours_of(m, b, nb);
+  neighbours_of(m, e, ne);
+  common.clear();
+  std::set_intersection(nb.begin(), nb.end(), ne.begin(), ne.end(), std::back_inserter(common));
+  if (common.size() != 1 || common[0] != c) return false;
+  const std::uint32_t tris[2] = {t0, t0};
+  propose_collapse(ctx, e, b, tris, m.pos[e]);
+  ctx.change.removed_tris = {t0};
+  if (std::isnan(accept_move(ctx, ctx.change))) return false;
   apply_change(ctx, ctx.change);
   ++ctx.counts.collapses;
   return true;
@@ -110,8 +167,10 @@ bool try_collapse(Context& ctx, std::uint32_t t) {
   int order[3] = {0, 1, 2};
   const auto len = [&](int e) { return length2(m.pos[q[e]], m.pos[q[(e + 1) % 3]]); };
   std::stable_sort(order, order + 3, [&](int a, int b) { return len(a) < len(b); });
-  for (const int e : order)
-    if (collapse_edge(ctx, q[e], q[(e + 1) % 3])) return true;
+  for (const int e : order) {
+    const auto u = q[e], v = q[(e + 1) % 3];
+    if (collapse_edge(ctx, u, v) || collapse_boundary_edge(ctx, u, v) || collapse_boundary_edge(ctx, v, u)) return true;
+  }
   return false;
 }
 

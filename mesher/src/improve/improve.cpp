@@ -66,6 +66,7 @@ bool sweep(Context& ctx, std::vector<std::uint32_t>& work) {
 /// last round).
 struct Memory {
   std::unordered_map<std::uint32_t, Point3> input_pos;  ///< of moved vertices (slide planes refer to the input)
+  std::unordered_map<std::uint32_t, Point3> slide_normal;  ///< the planes sliding vertices got, kept for later rounds
   std::vector<std::uint8_t> changed;  ///< per slot: rewritten or reshaped by some round
   std::unordered_map<std::uint32_t, Point3> ref_normal;
   bool removed = false;  ///< some points removed, some slots dead (kNone corners)
@@ -74,10 +75,16 @@ struct Memory {
 /// The slide planes (from the input), the cell each movable vertex lies in (its next move stays in
 /// it or a neighbour), and each slot's reference normal.
 void restore(const IsoField& field, const Memory& mem, LocalMesh& m) {
-  allow_slides(m, [&](std::uint32_t v) -> const Point3& {
-    const auto it = mem.input_pos.find(m.global[v]);
-    return it != mem.input_pos.end() ? it->second : m.pos[v];
-  });
+  allow_slides(
+      m,
+      [&](std::uint32_t v) -> const Point3& {
+        const auto it = mem.input_pos.find(m.global[v]);
+        return it != mem.input_pos.end() ? it->second : m.pos[v];
+      },
+      [&](std::uint32_t v) -> const Point3* {
+        const auto it = mem.slide_normal.find(m.global[v]);
+        return it != mem.slide_normal.end() ? &it->second : nullptr;
+      });
   for (std::uint32_t v = 0; v < m.pos.size(); ++v) {
     if (!(m.flags[v] & kActive) || (m.flags[v] & kFixed)) continue;
     m.cell[v] = field.locate(m.pos[v], -1);
@@ -94,6 +101,7 @@ void write_round(SurfaceMesh& out, const LocalMesh& m, const std::vector<std::ui
       out.points[m.global[v]] = m.pos[v];
       mem.input_pos.emplace(m.global[v], m.pos0[v]);
     }
+    if (m.flags[v] & kSlides) mem.slide_normal.emplace(m.global[v], m.slide_normal[v]);
     if (m.flags[v] & kRemoved) {  // unreferenced from now on; NaN so no position test matches it
       out.points[m.global[v]] = {std::nan(""), std::nan(""), std::nan("")};
       mem.removed = true;

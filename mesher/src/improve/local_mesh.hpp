@@ -22,9 +22,10 @@ inline constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max()
 using Tri = std::array<std::uint32_t, 3>;
 
 /// kBoundary: a boundary or non-manifold edge, or more than one fan, around it: never removed, and
-/// moved only by sliding (kSlides: one open fan, no copies; it moves in the plane of its two
-/// boundary edges, see LocalMesh::slide_normal). kFixed: never moves nor is removed (kBoundary
-/// without kSlides; or a coincident copy whose group cannot move as a whole, see LocalMesh::twin).
+/// moved only by sliding (kSlides: one open fan, and no other boundary vertex among its copies; it
+/// moves in the plane of its two boundary edges, see LocalMesh::slide_normal, and its copies with
+/// it). kFixed: never moves (kBoundary without kSlides; or a copy whose group cannot move as a
+/// whole, see LocalMesh::twin); a fixed copy may still be removed by a collapse.
 enum VertexFlag : std::uint8_t { kActive = 1, kFixed = 2, kMoved = 4, kRemoved = 8, kBoundary = 16, kSlides = 32 };
 
 /// The triangles around each local vertex: one flat buffer, each list with room to grow; a list
@@ -199,10 +200,12 @@ enum class Fan { kClosed, kOpen, kOther };
 // region.cpp: the local mesh around the bad triangles of `in`: their vertices and `rings` rings
 // of neighbours are active (stars complete), fixed vertices marked. Dead slots (kNone) are skipped.
 [[nodiscard]] LocalMesh build_region(const SurfaceMesh& in, const std::vector<std::uint32_t>& bad, int rings);
-/// kSlides (and no longer kFixed) for each active boundary vertex with one open fan and no copies
-/// whose two boundary edges span a plane in the input (`input(v)`: v's input position), which
-/// becomes its slide plane (LocalMesh::slide_normal).
-void allow_slides(LocalMesh& m, const std::function<const Point3&(std::uint32_t)>& input);
+/// kSlides (and no longer kFixed) for each active boundary vertex with one open fan whose two
+/// boundary edges span a plane in the input (`input(v)`: v's input position), which becomes its
+/// slide plane (LocalMesh::slide_normal), unless an earlier round gave it one (`earlier(v)`); a
+/// group of copies slides if all its boundary vertices slide in one plane.
+void allow_slides(LocalMesh& m, const std::function<const Point3&(std::uint32_t)>& input,
+                  const std::function<const Point3*(std::uint32_t)>& earlier);
 // clusters.cpp
 /// The region's bad triangles `work` (slot order) split by cluster: the classes of active vertices
 /// joined by a triangle or by being copies of one point. An operation on one cluster reads and

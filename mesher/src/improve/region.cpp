@@ -167,16 +167,36 @@ void classify_vertices(LocalMesh& m) {
 
 }  // namespace
 
-void allow_slides(LocalMesh& m, const std::function<const Point3&(std::uint32_t)>& input) {
+void allow_slides(LocalMesh& m, const std::function<const Point3&(std::uint32_t)>& input,
+                  const std::function<const Point3*(std::uint32_t)>& earlier) {
   m.slide_normal.assign(m.pos.size(), Point3{0, 0, 0});
-  for (std::uint32_t v = 0; v < m.pos.size(); ++v) {
-    if (!(m.flags[v] & kActive) || !(m.flags[v] & kBoundary) || m.twin[v] != v) continue;
+  // The plane a boundary vertex may slide in (zero: none): the one an earlier round gave it (its
+  // boundary neighbours may have changed since, by a boundary collapse), else its own now.
+  const auto plane_of = [&](std::uint32_t v) -> Point3 {
+    if (const Point3* n = earlier(v)) return *n;
     std::uint32_t ends[2];
-    if (fan_of(m, v, ends) != Fan::kOpen) continue;
-    const Point3 n = slide_plane(input(v), input(ends[0]), input(ends[1]));
+    if (fan_of(m, v, ends) != Fan::kOpen) return {0, 0, 0};
+    return slide_plane(input(v), input(ends[0]), input(ends[1]));
+  };
+  for (std::uint32_t v = 0; v < m.pos.size(); ++v) {
+    if (!(m.flags[v] & kActive) || !(m.flags[v] & kBoundary)) continue;
+    // v's group of copies (v alone, mostly) slides if every boundary vertex in it slides in one
+    // and the same plane; the lowest boundary vertex decides for the group.
+    bool lowest = true;
+    for (auto w = m.twin[v]; w != v; w = m.twin[w]) lowest = lowest && !(w < v && (m.flags[w] & kBoundary));
+    if (!lowest) continue;
+    const Point3 n = plane_of(v);
     if (n[0] == 0 && n[1] == 0 && n[2] == 0) continue;
-    m.slide_normal[v] = n;
-    m.flags[v] = static_cast<std::uint8_t>((m.flags[v] & ~kFixed) | kSlides);
+    bool one_plane = true;
+    for (auto w = m.twin[v]; w != v && one_plane; w = m.twin[w])
+      one_plane = !(m.flags[w] & kBoundary) || plane_of(w) == n;
+    if (!one_plane) continue;
+    for (auto w = v;;) {  // the group moves as one, in that plane
+      m.flags[w] = static_cast<std::uint8_t>(m.flags[w] & ~kFixed);
+      if (m.flags[w] & kBoundary) m.flags[w] |= kSlides, m.slide_normal[w] = n;
+      w = m.twin[w];
+      if (w == v) break;
+    }
   }
 }
 

@@ -180,8 +180,14 @@ bool relocate_vertex(Context& ctx, std::uint32_t v, std::vector<Point3>& cand) {
   }
   if (m.failed_at[v] != 0 && m.failed_at[v] >= last_change) return false;  // nothing new since it failed
   propose_group_move(m, v, ctx.change);
+  std::uint32_t slider = kNone;  // a group with a vertex on the boundary slides in its plane
+  for (auto w = v;;) {
+    if (m.flags[w] & kSlides) slider = w;
+    w = m.twin[w];
+    if (w == v) break;
+  }
   Best best;
-  if (m.flags[v] & kSlides) slide(ctx, v, best);
+  if (slider != kNone) slide(ctx, slider, best);
   else move_freely(ctx, v, cand, best);
   if (!(best.cos < 2)) {
     m.failed_at[v] = ctx.clock;

@@ -80,7 +80,9 @@ mesher::ImproveStats check_pass(const SurfaceMesh& in, const mesher::IsoField& f
   const std::size_t deg_in = degenerate(in);
   EXPECT_LE(degenerate(out), deg_in) << what;
   const auto qi = quality::analyze(in), qo = quality::analyze(out);
-  EXPECT_EQ(qo.boundary_edges, qi.boundary_edges) << what;
+  // no new boundary: a boundary collapse only replaces two boundary edges in a face by one
+  EXPECT_LE(qo.boundary_edges, qi.boundary_edges) << what;
+  EXPECT_LE(qi.boundary_edges - qo.boundary_edges, st.collapses) << what;
   EXPECT_LE(qo.non_manifold_edges, qi.non_manifold_edges) << what;
   EXPECT_LE(qo.non_manifold_vertices, qi.non_manifold_vertices) << what;
   EXPECT_LE(qo.inconsistent_edges, qi.inconsistent_edges) << what;
@@ -99,8 +101,9 @@ mesher::ImproveStats check_pass(const SurfaceMesh& in, const mesher::IsoField& f
   for (std::size_t t = 0; t < out.triangles.size() && t < ref.size(); ++t) {
     const Point3 a = unit_normal(out, out.triangles[t]), b = unit_normal(in, in.triangles[src_tri[t]]), r = ref[t];
     EXPECT_NEAR(r[0] * r[0] + r[1] * r[1] + r[2] * r[2], 1.0, 1e-9) << what;
-    if (std::abs(r[0] - b[0]) + std::abs(r[1] - b[1]) + std::abs(r[2] - b[2]) > 1e-12)
+    if (std::abs(r[0] - b[0]) + std::abs(r[1] - b[1]) + std::abs(r[2] - b[2]) > 1e-12) {
       EXPECT_GT(st.collapses, 0u) << what << " triangle " << t << ": a reference other than the input's without a collapse";
+    }
     if (out.triangles[t] == in.triangles[src_tri[t]] && a == b) continue;
     EXPECT_GE(a[0] * r[0] + a[1] * r[1] + a[2] * r[2], cos_bound) << what << " triangle " << t;
   }
@@ -141,7 +144,9 @@ mesher::ImproveStats check_pass(const SurfaceMesh& in, const mesher::IsoField& f
     std::map<Point3, Point3> moved_to;
     for (std::size_t v = 0; v < out.points.size(); ++v) {
       const auto [it, fresh] = moved_to.emplace(in.points[src_pt[v]], out.points[v]);
-      if (!fresh) EXPECT_EQ(it->second, out.points[v]) << what << " copies of one point separated, vertex " << v;
+      if (!fresh) {
+        EXPECT_EQ(it->second, out.points[v]) << what << " copies of one point separated, vertex " << v;
+      }
       if (!fresh && totals && out.points[v] != in.points[src_pt[v]]) ++totals->copies_moved;
     }
   }

@@ -53,7 +53,11 @@
 ///  - the overall minimum angle never decreases (each operation raises its own local minimum).
 /// Fixed vertices: a vertex with a non-manifold edge, or whose triangles form more than one fan, a
 /// boundary vertex that cannot slide, and every copy of a point one of whose copies is fixed, never
-/// moves and is never removed (its edges may still be flipped when the flip keeps every invariant).
+/// moves (its edges may still be flipped when the flip keeps every invariant). A group of copies
+/// with one boundary vertex slides with it, in its plane. A collapse may remove an interior copy
+/// into a neighbour that stays where it is (its sheet lets go of the point the copies share; the
+/// others stay), and may keep a boundary vertex or a copy where it is; it never removes a boundary
+/// vertex.
 ///
 /// The pass never gives up silently: `ImproveStats::remaining_below_target` counts the triangles
 /// still below the target.
