@@ -40,10 +40,10 @@ double accept_move(Context& ctx, Change& c, double must_beat) {
   // Cheapest checks first: topology, then the shapes (most proposals stop there), then the
   // moved vertices' field queries.
   if (!c.moved.empty() && !whole_group(m, c.moved)) return kRefused;
-  // A boundary vertex is removed only if it slides: its two boundary edges lie in its face plane
-  // and the collapse (collapse_boundary_edge) replaces them by one in that plane.
+  // A boundary vertex is removed only if its two boundary edges lie in a plane, which the collapse
+  // (collapse_boundary_edge) replaces by one edge in that plane.
   if (c.removed_vertex != kNone && ((m.flags[c.removed_vertex] & kRemoved) ||
-                                    ((m.flags[c.removed_vertex] & kBoundary) && !(m.flags[c.removed_vertex] & kSlides))))
+                                    ((m.flags[c.removed_vertex] & kBoundary) && !m.has_plane(c.removed_vertex))))
     return kRefused;
   if (std::isnan(c.old_worst)) c.old_worst = std::max(ring_max_cos(m, c.slots), ring_max_cos(m, c.removed_tris));
   // Strictly better smallest angle than before, by more than rounding: so sweeps terminate and
@@ -69,6 +69,15 @@ double accept_move(Context& ctx, Change& c, double must_beat) {
 
 namespace {
 bool has(const Tri& t, std::uint32_t v) { return t[0] == v || t[1] == v || t[2] == v; }
+
+/// Takes v out of its copies' cycle (removed by a collapse).
+void unlink_twin(LocalMesh& m, std::uint32_t v) {
+  if (m.twin[v] == v) return;
+  auto p = m.twin[v];
+  while (m.twin[p] != v) p = m.twin[p];
+  m.twin[p] = m.twin[v];
+  m.twin[v] = v;
+}
 }  // namespace
 
 void apply_change(Context& ctx, const Change& c) {
@@ -108,12 +117,7 @@ void apply_change(Context& ctx, const Change& c) {
     const auto g = c.removed_vertex;
     m.flags[g] |= kRemoved;
     m.star.clear(g);
-    if (m.twin[g] != g) {  // out of its copies' cycle
-      auto p = m.twin[g];
-      while (m.twin[p] != g) p = m.twin[p];
-      m.twin[p] = m.twin[g];
-      m.twin[g] = g;
-    }
+    unlink_twin(m, g);
   }
 }
 

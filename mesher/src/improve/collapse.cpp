@@ -119,14 +119,14 @@ bool collapse_edge(Context& ctx, std::uint32_t u, std::uint32_t v) {
   return true;
 }
 
-/// The collapse of boundary edge {b, e} that removes b into e, which stays: b slides (one open
-/// fan, its two boundary edges in one face plane; a copy's sheet lets go of the shared point) and e is b's boundary neighbour, the
+/// The collapse of boundary edge {b, e} that removes b into e, which stays: b has one open fan,
+/// its two boundary edges in one plane (a face; a copy's sheet lets go of the shared point) and e is b's boundary neighbour, the
 /// edge has one triangle (b, e, c) and the link condition holds (b and e share no neighbour but
 /// c). b's other boundary edge (a, b) becomes (a, e), in the same plane: the boundary curve keeps
 /// to the face with one vertex fewer.
 bool collapse_boundary_edge(Context& ctx, std::uint32_t b, std::uint32_t e) {
   const LocalMesh& m = ctx.m;
-  if (!(m.flags[b] & kActive) || !(m.flags[b] & kSlides) || (m.flags[b] & kRemoved)) return false;
+  if (!(m.flags[b] & kActive) || !(m.flags[b] & kBoundary) || !m.has_plane(b) || (m.flags[b] & kRemoved)) return false;
   std::uint32_t ends[2];
   // (one triangle only: its removal would take a piece of surface, not a boundary vertex)
   if (m.star[b].size() < 2 || fan_of(m, b, ends) != Fan::kOpen || (ends[0] != e && ends[1] != e) || !may_stay(m, e))

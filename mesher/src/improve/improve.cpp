@@ -101,7 +101,7 @@ void write_round(SurfaceMesh& out, const LocalMesh& m, const std::vector<std::ui
       out.points[m.global[v]] = m.pos[v];
       mem.input_pos.emplace(m.global[v], m.pos0[v]);
     }
-    if (m.flags[v] & kSlides) mem.slide_normal.emplace(m.global[v], m.slide_normal[v]);
+    if ((m.flags[v] & kActive) && m.has_plane(v)) mem.slide_normal.emplace(m.global[v], m.slide_normal[v]);
     if (m.flags[v] & kRemoved) {  // unreferenced from now on; NaN so no position test matches it
       out.points[m.global[v]] = {std::nan(""), std::nan(""), std::nan("")};
       mem.removed = true;

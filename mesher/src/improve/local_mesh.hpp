@@ -86,10 +86,15 @@ struct LocalMesh {
   /// The next local vertex at the same position (a cycle through the copies `repair::make_manifold`
   /// made of one point; itself when alone). Copies move together, to one position, or not at all.
   std::vector<std::uint32_t> twin;
-  /// For kSlides vertices the unit normal of the plane they slide in: the plane of their two
-  /// boundary edges. When the three points share a coordinate (the surface leaving a box domain
-  /// through a face) it is that axis, and the slide keeps the coordinate bit for bit.
+  /// For boundary vertices with one open fan the unit normal of the plane of their two boundary
+  /// edges (zero if they are straight): kSlides ones move in it, and any may be removed by a
+  /// boundary collapse along it. When the three points share a coordinate (the surface leaving a
+  /// box domain through a face) it is that axis, and a slide keeps the coordinate bit for bit.
   std::vector<Point3> slide_normal;
+  /// Whether v has a slide plane (see slide_normal).
+  [[nodiscard]] bool has_plane(std::uint32_t v) const {
+    return slide_normal[v][0] != 0 || slide_normal[v][1] != 0 || slide_normal[v][2] != 0;
+  }
   // triangles (local ids)
   std::vector<Tri> tri;
   std::vector<std::uint32_t> slot;     ///< local -> input triangle slot

@@ -178,6 +178,8 @@ void allow_slides(LocalMesh& m, const std::function<const Point3&(std::uint32_t)
     if (fan_of(m, v, ends) != Fan::kOpen) return {0, 0, 0};
     return slide_plane(input(v), input(ends[0]), input(ends[1]));
   };
+  for (std::uint32_t v = 0; v < m.pos.size(); ++v)  // each boundary vertex's own plane
+    if ((m.flags[v] & kActive) && (m.flags[v] & kBoundary)) m.slide_normal[v] = plane_of(v);
   for (std::uint32_t v = 0; v < m.pos.size(); ++v) {
     if (!(m.flags[v] & kActive) || !(m.flags[v] & kBoundary)) continue;
     // v's group of copies (v alone, mostly) slides if every boundary vertex in it slides in one
@@ -185,15 +187,15 @@ void allow_slides(LocalMesh& m, const std::function<const Point3&(std::uint32_t)
     bool lowest = true;
     for (auto w = m.twin[v]; w != v; w = m.twin[w]) lowest = lowest && !(w < v && (m.flags[w] & kBoundary));
     if (!lowest) continue;
-    const Point3 n = plane_of(v);
+    const Point3 n = m.slide_normal[v];
     if (n[0] == 0 && n[1] == 0 && n[2] == 0) continue;
     bool one_plane = true;
     for (auto w = m.twin[v]; w != v && one_plane; w = m.twin[w])
-      one_plane = !(m.flags[w] & kBoundary) || plane_of(w) == n;
+      one_plane = !(m.flags[w] & kBoundary) || m.slide_normal[w] == n;
     if (!one_plane) continue;
     for (auto w = v;;) {  // the group moves as one, in that plane
       m.flags[w] = static_cast<std::uint8_t>(m.flags[w] & ~kFixed);
-      if (m.flags[w] & kBoundary) m.flags[w] |= kSlides, m.slide_normal[w] = n;
+      if (m.flags[w] & kBoundary) m.flags[w] |= kSlides;
       w = m.twin[w];
       if (w == v) break;
     }
