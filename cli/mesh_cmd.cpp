@@ -175,7 +175,9 @@ SurfaceMesh mesh_volume(const MeshArgs& a, Report& r, Progress& progress, Volume
               {"skipped_nonfinite_cells", st.skipped_nonfinite_cells}};
   if (a.keep_components) {
     r.counts.emplace_back("protected_components", st.protected_components);
+    r.counts.emplace_back("reconnected_components", st.reconnected_components);
     r.counts.emplace_back("protected_vertices", st.protected_vertices);
+    r.counts.emplace_back("lifted_vertices", st.lifted_vertices);
   }
   r.phases = {{"label", st.label_s},  {"snap", st.snap_s},         {"count", st.count_s},   {"prefix", st.prefix_s},
               {"write", st.write_s},  {"position", st.position_s}, {"normals", st.normals_s}};

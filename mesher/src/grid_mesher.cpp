@@ -107,13 +107,13 @@ SurfaceMesh run(const std::vector<T>& values, const GridMeshOptions& opt, const 
   timed(st.count_s, [&] {
     grid::count_pass(s, st);
     if (opt.keep_components && opt.snap > 0)
-      while (const std::uint64_t n = grid::protect_unused(s, f)) {
-        st.snapped_vertices -= n;
-        grid::count_pass(s, st);
-      }
+      while (grid::keep_round(s, f) > 0) grid::count_pass(s, st);
   });
+  st.snapped_vertices -= s.protected_vertices;
   st.protected_components = s.protected_components;
+  st.reconnected_components = s.reconnected_components;
   st.protected_vertices = s.protected_vertices;
+  st.lifted_vertices = s.lifted_vertices;
   report(0.5);
   const grid::Totals totals = timed(st.prefix_s, [&] { return grid::prefix_sums(s); });
   timed(st.write_s, [&] { grid::write_pass(s, totals, mesh); });

@@ -149,6 +149,7 @@ inline int emit_special(const State& s, const std::array<i64, 3>& c, const std::
     if (!detail::boundary_facet_has_triangles(any_plus, bc > 0)) continue;
     if (f == flat) {  // the cell's flat patch and the boundary square coincide
       ex.dup_pairs += ntri;
+      if (ex.flats) ex.flats->push_back({s.g.idx(c[0], c[1], c[2]), f});
       keep_cell = keep_cell && detail::keep_flat_copy(policy, /*lower=*/true);
       if (!detail::keep_flat_copy(policy, /*lower=*/false)) continue;
     }
@@ -158,7 +159,10 @@ inline int emit_special(const State& s, const std::array<i64, 3>& c, const std::
   }
   if (flat >= 0 && !flat_on_boundary && neighbour_flat_on_same_face(s, c, flat)) {
     const bool lower = (flat & 1) == 1;  // the flat face is this cell's upper one: it is the lower cell
-    if (lower) ex.dup_pairs += ntri;     // counted once, at the lower cell
+    if (lower) {                         // counted once, at the lower cell
+      ex.dup_pairs += ntri;
+      if (ex.flats) ex.flats->push_back({s.g.idx(c[0], c[1], c[2]), flat});
+    }
     keep_cell = detail::keep_flat_copy(policy, lower);
   }
   assert(ntri + nb <= kMaxCellTris);

@@ -87,11 +87,15 @@ void count_pass(State& s, GridMeshStats& st) {
   big_resize(s.vcount, g.num_rows());
   big_resize(s.tcount, g.num_rows());
   std::atomic<u64> a_skipped{0}, a_dup{0}, a_bnd{0};
+  // keep_components: the flat duplicate faces, per cell slab, joined in slab order afterwards
+  const bool list_flats = !s.protect.empty();
+  std::vector<std::vector<FlatFace>> flats(list_flats ? static_cast<std::size_t>(g.nz) : 0);
   // 3a: cell rows. A '=' vertex is an iso-vertex when a triangle of an owned cell uses it: each
   // cell marks the corners its triangles use (one pass over the cells instead of a search over
   // the 8 cells of every '=' vertex).
   for_slabs(g.lo[2], g.hi[2] + 1, [&](i64 k) {
     CellExtra ex;
+    if (list_flats) ex.flats = &flats[static_cast<std::size_t>(k)];
     u64 skipped = 0;
     std::vector<u64> acc(4 * g.words + 1, 0);
     for (i64 j = g.lo[1]; j <= g.hi[1]; ++j) {
@@ -102,6 +106,8 @@ void count_pass(State& s, GridMeshStats& st) {
     a_dup += ex.dup_pairs;
     a_bnd += ex.bnd_tris;
   });
+  s.flat_faces.clear();
+  for (const auto& v : flats) s.flat_faces.insert(s.flat_faces.end(), v.begin(), v.end());
   // 3b: iso-vertex counts per vertex row (needs every mark of 3a)
   for_slabs(g.lo[2], g.hi[2] + 2, [&](i64 k) {
     for (i64 j = g.lo[1]; j <= g.hi[1] + 1; ++j) {

@@ -15,20 +15,29 @@ template <class T>
 void label_pass(State& s, const Field<T>& f);
 
 /// Pass 2 (snap.cpp): SnapMC, decisions from the original values into a bitset, then applied to
-/// s.F and s.rows. Returns the number of vertices relabelled '='.
+/// s.F and s.rows. Returns the number of vertices it decided to snap (keep_components may keep
+/// some of them strict: s.protected_vertices).
 template <class T>
 u64 snap_pass(State& s, const Field<T>& f);
 
-/// Pass 2b (components.cpp, with keep_components): moves every component of the strict '+' or
-/// '-' region whose vertices all snap from `snapbits` to s.protect; counts them in s.
+/// Pass 2b (components.cpp, with keep_components): sizes s.protect; moves from `snapbits` to
+/// s.protect every vertex of a strict '+' or '-' component whose vertices all snap, and a few
+/// snapping vertices that join the pieces a component would otherwise split into; counts them in s.
 template <class T>
 void protect_components(State& s, const Field<T>& f, std::vector<u64>& snapbits);
 
-/// After pass 3, with keep_components (components.cpp): restores the label of every snapped
-/// vertex no triangle uses (adding it to s.protect); returns how many. The driver re-runs pass 3
-/// while this finds any.
+/// keep_components (components.cpp): gives the snapped vertex o its original label back (adding it
+/// to s.protect), with a shortest path of snapped vertices of its sign joining it to the strict
+/// rest of its component, so the component does not split.
 template <class T>
-u64 protect_unused(State& s, const Field<T>& f);
+void protect_connected(State& s, const Field<T>& f, i64 o);
+
+/// After pass 3, with keep_components (keep.cpp): one round of the rules that keep the unsnapped
+/// surface near the output (snapped vertices no triangle uses, '=' vertices snapping left unused,
+/// crossings snapping moved too far, flat duplicate pairs); returns how many vertices it changed.
+/// The driver re-runs pass 3 while a round changes any.
+template <class T>
+u64 keep_round(State& s, const Field<T>& f);
 
 /// Pass 3 (count.cpp): per cell row the triangles (s.tcount) and the '=' corners they use
 /// (s.used), then per vertex row the iso-vertices (s.vcount). Fills the cell counters of `st`.

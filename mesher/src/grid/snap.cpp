@@ -8,6 +8,7 @@
 #include <snapmc/mesher/snap_rule.hpp>
 
 #include "grid/passes.hpp"
+#include "grid/points.hpp"
 
 namespace snapmc::mesher::grid {
 namespace {
@@ -71,6 +72,34 @@ u64 decide_row(const State& s, const Field<T>& f, i64 j, i64 k, u64* sb) {
   return snapped;
 }
 
+/// keep_components: s.snap_back for the vertices of `snapbits`.
+template <class T>
+void snap_back_points(State& s, const Field<T>& f, const std::vector<u64>& snapbits) {
+  const Grid& g = s.g;
+  SnapBackPoints& sb = s.snap_back;
+  sb.bits = snapbits;
+  sb.base.assign(static_cast<std::size_t>(g.num_rows()) + 1, 0);
+  for_slabs(0, g.nz, [&](i64 k) {
+    for (i64 j = 0; j < g.ny; ++j) {
+      const i64 r = g.row(j, k);
+      std::uint32_t n = 0;
+      for (i64 w = 0; w < g.words; ++w) n += static_cast<std::uint32_t>(std::popcount(snapbits[r * g.words + w]));
+      sb.base[r + 1] = n;
+    }
+  });
+  for (i64 r = 0; r < g.num_rows(); ++r) sb.base[r + 1] += sb.base[r];
+  sb.point.resize(sb.base[g.num_rows()]);
+  for_slabs(0, g.nz, [&](i64 k) {
+    for (i64 j = 0; j < g.ny; ++j) {
+      const i64 r = g.row(j, k);
+      std::uint32_t at = sb.base[r];
+      for (i64 w = 0; w < g.words; ++w)
+        for (u64 m = snapbits[r * g.words + w]; m; m &= m - 1)
+          sb.point[at++] = snapped_point(g, f, s.opt.snap, 64 * w + std::countr_zero(m), j, k);
+    }
+  });
+}
+
 }  // namespace
 
 template <class T>
@@ -87,7 +116,7 @@ u64 snap_pass(State& s, const Field<T>& f) {
   });
   if (s.opt.keep_components) {
     protect_components(s, f, snapbits);
-    snapped -= s.protected_vertices;
+    snap_back_points(s, f, snapbits);
   }
   for_slabs(0, g.nz, [&](i64 k) {
     for (i64 j = 0; j < g.ny; ++j) {

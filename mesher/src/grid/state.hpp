@@ -163,9 +163,19 @@ struct Grid {
 
 // ---- the state the passes share
 
-/// Counters of the special cells (boundary or flat), summed over a slab.
+/// A flat duplicate pair (§5, Fig. 5): the face `face` (2·axis + side) of the cell with lowest
+/// corner `cell` (local vertex index) carries the same triangles twice, from this cell and from the
+/// cell across it (or from the §5 boundary triangles of a global boundary face).
+struct FlatFace {
+  i64 cell;
+  int face;
+};
+
+/// Counters of the special cells (boundary or flat), summed over a slab; with keep_components the
+/// count pass also lists the flat duplicate faces in `flats`.
 struct CellExtra {
   u64 dup_pairs = 0, bnd_tris = 0;
+  std::vector<FlatFace>* flats = nullptr;
 };
 
 /// Iso-vertex kinds of a vertex row, in id order: used '=' vertices, then x-, y-, z-edge crossings.
@@ -186,6 +196,15 @@ struct VertexBit {
   return {r * g.words + (x >> 6), u64{1} << (x & 63)};
 }
 
+/// keep_components: the snap-back point of every vertex that snaps after pass 2b, found by its
+/// rank among the set bits of `bits` (laid out like the snap decisions): the keep rounds ask for
+/// them many times, and they depend on the original field only.
+struct SnapBackPoints {
+  std::vector<u64> bits;
+  std::vector<std::uint32_t> base;  ///< per row: the points of earlier rows
+  std::vector<std::array<double, 3>> point;
+};
+
 struct State {
   const Grid& g;
   const CubeFlatTable& ft;
@@ -196,16 +215,35 @@ struct State {
   std::vector<std::array<std::int32_t, 4>> vcount;  ///< per row: iso-vertices per ItemKind
   std::vector<i64> vbase;                           ///< per row: first vertex id
   std::vector<i64> tcount, tbase;                   ///< per cell row: triangles, first triangle id
-  std::vector<u64> protect;  ///< keep_components: per row, bitset of vertices kept strict (empty otherwise)
-  u64 protected_components = 0, protected_vertices = 0;
+  /// keep_components: per row, bitset of the vertices whose crossings are clamped to snap·L (empty
+  /// otherwise): snapped vertices kept strict ("protected") and '=' vertices given a '+' label
+  /// ("lifted"), see components.cpp and keep.cpp.
+  std::vector<u64> protect;
+  std::vector<FlatFace> flat_faces;  ///< keep_components: the count pass's flat duplicate faces, in cell order
+  std::vector<std::uint8_t> F0;      ///< keep_components: the original labels (packed like F)
+  std::vector<i64> changed;          ///< keep_components: vertices changed since the last keep round
+  SnapBackPoints snap_back;          ///< keep_components
+  int keep_rounds = 0;
+  u64 protected_components = 0, reconnected_components = 0, protected_vertices = 0, lifted_vertices = 0;
 
   State(const Grid& grid, const CubeFlatTable& table, const GridMeshOptions& options)
       : g(grid), ft(table), opt(options) {}
 
   [[nodiscard]] std::uint8_t* label_row(i64 r) { return F.data() + g.rb * r; }
   [[nodiscard]] PRow prow(i64 r) const { return PRow{F.data() + g.rb * r}; }
+  /// The current label of local vertex o.
+  [[nodiscard]] std::uint8_t label(i64 o) const { return prow(o / g.nx)[o % g.nx]; }
   [[nodiscard]] bool is_used(i64 r, i64 x) const { return (used[r * g.words + (x >> 6)] >> (x & 63)) & 1u; }
   [[nodiscard]] bool is_protected(i64 o) const { return vertex_bit(g, o).in(protect); }
+  /// keep_components: the snap-back point of vertex o, which snapped in pass 2 (snap_back).
+  [[nodiscard]] const std::array<double, 3>& snap_back_point(i64 o) const {
+    const i64 r = o / g.nx, x = o % g.nx, w0 = r * g.words, w = x >> 6;
+    std::uint32_t rank = snap_back.base[r];
+    for (i64 i = 0; i < w; ++i) rank += static_cast<std::uint32_t>(std::popcount(snap_back.bits[w0 + i]));
+    rank += static_cast<std::uint32_t>(std::popcount(snap_back.bits[w0 + w] & ((u64{1} << (x & 63)) - 1)));
+    assert((snap_back.bits[w0 + w] >> (x & 63)) & 1);
+    return snap_back.point[rank];
+  }
 };
 
 /// Vertex and triangle totals after the prefix sums.

@@ -113,7 +113,9 @@ struct GridMeshStats {
   std::uint64_t duplicate_pairs = 0;          ///< flat triangle pairs found (whatever the policy)
   std::uint64_t boundary_triangles = 0;       ///< boundary triangles emitted
   std::uint64_t protected_components = 0;     ///< keep_components: components kept from vanishing
-  std::uint64_t protected_vertices = 0;       ///< keep_components: vertices left unsnapped (components + unused)
+  std::uint64_t reconnected_components = 0;   ///< keep_components: components kept from splitting
+  std::uint64_t protected_vertices = 0;       ///< keep_components: vertices that would snap, kept strict
+  std::uint64_t lifted_vertices = 0;          ///< keep_components: '=' vertices of flat sheets given a '+' label
   // phase times in seconds
   double label_s = 0, snap_s = 0, count_s = 0, prefix_s = 0, write_s = 0, position_s = 0, normals_s = 0;
   double mesh_s = 0;  ///< total, volume in memory to mesh in memory
