@@ -617,13 +617,11 @@ u64 keep_round(State& s, const Field<T>& f) {
     if (is_snapped(s, f, o)) protect_connected(s, f, o);  // an earlier path may have restored it
   for (const FlatFace& ff : s.flat_faces) thicken(s, f, ff);
   const u64 changed = s.protected_vertices + s.lifted_vertices - before;
-  if (changed > 0)
-    for_slabs(0, g.nz, [&](i64 k) {
-      for (i64 j = 0; j < g.ny; ++j) {
-        const i64 r = g.row(j, k);
-        s.rows[r] = summarize_row(s.label_row(r), g.nx, g.lw, std::is_floating_point_v<T>);
-      }
-    });
+  std::vector<i64> rows;  // the rows this round changed, summarised again
+  for (const i64 v : s.changed) rows.push_back(v / g.nx);
+  std::sort(rows.begin(), rows.end());
+  rows.erase(std::unique(rows.begin(), rows.end()), rows.end());
+  for (const i64 r : rows) s.rows[r] = summarize_row(s.label_row(r), g.nx, g.lw, std::is_floating_point_v<T>);
   return changed;
 }
 
