@@ -432,8 +432,9 @@ void add_mesh_command(CLI::App& app) {
                 "Remove pillows: closed zero-volume pieces made only of reverse-twin triangle pairs (the only "
                 "duplicate triangles ungluing leaves); the default under --manifold, this flag also applies without it");
   cmd->add_flag("--keep-components", a->keep_components,
-                "With --snap (regular volumes): snapping never makes a component of the '+' or '-' region vanish; "
-                "its crossings are held snap·L from its vertices instead (paper's bounds kept)");
+                "With --snap (regular volumes): snapping never makes a component of the '+' or '-' region vanish "
+                "or split, keeps the unsnapped surface within one grid unit and leaves no collapsed sheet; the "
+                "vertices it keeps hold their crossings snap·L away instead (paper's bounds kept)");
   cmd->add_flag("--distances", a->distances,
                 "With --stats/--stats-json: directed Hausdorff distances both ways to the unsnapped extended-MC "
                 "surface (hausdorff_to_unsnapped, hausdorff_from_unsnapped)");

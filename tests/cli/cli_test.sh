@@ -292,6 +292,25 @@ assert b0["triangles"] == 0, b0
 assert b1["triangles"] == 8 and b1["protected_components"] == 1 and b1["protected_vertices"] == 1, b1
 assert b1["degenerate_triangles"] == 0 and b1["hausdorff_from_unsnapped"] <= 0.3 + 1e-9, b1
 PY
+# on Marschner-Lobb at 100 (thin sheets and slivers, many values equal to the isovalue): SnapMC
+# --manifold drops pieces 2 grid units away; with --keep-components the unsnapped surface stays
+# within one grid unit, no collapsed sheet is left for pillow removal, and the result is a clean
+# manifold
+ml="$data/volumes/marschner_lobb_41x41x41_uint8.nhdr"
+"$snapmc" mesh "$ml" --iso 100 --snap 0.3 --manifold --distances -o "$tmp/ml0.ply" --stats-json "$tmp/ml0.json" \
+  >/dev/null 2>&1 || fail "mesh marschner_lobb"
+"$snapmc" mesh "$ml" --iso 100 --snap 0.3 --manifold --keep-components --distances -o "$tmp/ml1.ply" \
+  --stats-json "$tmp/ml1.json" >/dev/null 2>&1 || fail "mesh marschner_lobb --keep-components"
+python3 - "$tmp/ml0.json" "$tmp/ml1.json" <<'PY' || fail "--keep-components keeps marschner_lobb within a grid unit"
+import json, sys
+m0, m1 = json.load(open(sys.argv[1])), json.load(open(sys.argv[2]))
+assert m0["hausdorff_from_unsnapped"] > 1.5 and m0["pillow_triangles_removed"] > 0, m0
+assert m1["hausdorff_from_unsnapped"] <= 1.0 and m1["pillow_triangles_removed"] == 0, m1
+q = m1["quality"]
+assert m1["degenerate_triangles"] == 0 and m1["duplicate_triangles"] == 0 and m1["non_manifold_edges"] == 0, m1
+assert q["non_manifold_vertices"] == 0 and m1["min_angle_deg"] >= 12.7, q
+assert "reconnected_components" in m1 and "lifted_vertices" in m1, m1
+PY
 bad_arg "--keep-components applies with --snap only" --iso 80 --keep-components
 bad_arg "--distances is a figure of --stats" --iso 80 --distances
 ok "--keep-components keeps a component snapping would remove; --distances"

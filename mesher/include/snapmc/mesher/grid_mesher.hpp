@@ -89,13 +89,22 @@ struct GridMeshOptions {
   enum class Duplicates : std::uint8_t { KeepBoth, KeepOne, DropBoth } duplicates = Duplicates::KeepBoth;
   bool boundary_triangles = true;  ///< add the §5 triangles on the global grid boundary
   bool normals = false;            ///< per-vertex normals from the central-difference gradient
-  /// SnapMC never makes a component of the strict '+' region (26-connected) or of the strict '-'
-  /// region (6-connected) vanish: a component whose every vertex would snap snaps none of them,
-  /// and the crossings on their edges closer than snap·L are moved out to snap·L instead (so every
-  /// crossing still lies at least snap·L from both ends of its edge: the paper's bounds hold, and
-  /// the piece stays within snap·L of the unsnapped surface). A snapped vertex that no triangle
-  /// uses (its piece of surface gone) is kept strict the same way. Needs the whole grid (no
-  /// blocks).
+  /// SnapMC keeps every piece of the surface (mesher/src/grid/components.cpp, keep.cpp):
+  ///  - no component of the strict '+' region (26-connected) or of the strict '-' region
+  ///    (6-connected) vanishes or splits: a component whose every vertex would snap snaps none,
+  ///    and one whose vertices that stay strict would fall apart keeps a few shortest paths of
+  ///    its snapping vertices strict, so they stay one connected set;
+  ///  - the unsnapped extended-MC surface stays within one grid unit (the smallest spacing) of
+  ///    the output: snapped vertices that no triangle uses, '=' vertices snapping left unused,
+  ///    crossings too far from what they snapped to, and cells whose unsnapped triangles lie too
+  ///    far from the output get their snapped vertices back, until none is left;
+  ///  - no flat duplicate pair is left (a sheet collapsed onto itself, which --manifold could
+  ///    only cut off as a pillow): each gets one '+' corner, a snapped one kept strict or an
+  ///    original '=' one "lifted" to '+'.
+  /// Kept and lifted vertices do not snap; instead the crossings on their edges closer than
+  /// snap·L are moved out to exactly snap·L, so every crossing still lies at least snap·L from
+  /// both ends of its edge and the paper's angle and length bounds hold. Needs the whole grid (no
+  /// blocks). Deterministic: independent of the thread count.
   bool keep_components = false;
   int threads = 0;                 ///< 0 = TBB's default
   /// Called from the calling thread between passes with the fraction done in [0,1].
