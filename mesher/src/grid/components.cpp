@@ -22,13 +22,15 @@
 // segments joins adjacent ones of a sign (the original components), a second joins only segments
 // that stay (their pieces). Both are linear in the segments (the rows plus the label changes along
 // them), not in the vertices. Only a component with two pieces or more is searched vertex by
-// vertex, over its snapping vertices only: a breadth-first search from all pieces at once gives
-// each snapping vertex its distance to the nearest piece and that piece (ties to the piece with the
-// smallest vertex id, decided layer by layer); every adjacent pair owned by two pieces proposes the
-// path through it, and Kruskal's rule over the proposals, ordered by (length, vertex ids), keeps
-// the shortest that join pieces not yet joined (the Voronoi 2-approximation of the Steiner tree).
-// Every choice is a rule on lengths and vertex ids, so the result does not depend on the order of
-// any search, and the pass is serial, so not on the thread count either.
+// vertex: from its pieces in increasing size (ties: the smaller first vertex), a breadth-first
+// search through its snapping vertices, layer by layer, stops at the first layer that touches a
+// piece not yet joined to the source; the smallest such vertex is chosen, and the path back to the
+// source (each step to the vertex that first reached it, layers scanned in increasing order) is
+// protected. Growing from the small pieces keeps each search to the neighbourhood of a thin part,
+// never the whole of a large piece; only when the way out passes through a piece joined before
+// does the search start from the whole joined set. Every choice is a rule on sizes, layers and
+// vertex ids, so the result does not depend on the order of any search, and the pass is serial,
+// so not on the thread count either.
 
 #include <algorithm>
 #include <limits>
