@@ -29,10 +29,12 @@
 // protected. Growing from the small pieces keeps each search to the neighbourhood of a thin part,
 // never the whole of a large piece; only when the way out passes through a piece joined before
 // does the search start from the whole joined set. Every choice is a rule on sizes, layers and
-// vertex ids, so the result does not depend on the order of any search, and the pass is serial,
-// so not on the thread count either.
+// vertex ids, so the result does not depend on the order of any search; the segments and unions
+// run in parallel over z-slabs (the union-find's sets and roots do not depend on the order of its
+// unions), the rest serially, so nothing depends on the thread count.
 
 #include <algorithm>
+#include <atomic>
 #include <limits>
 #include <unordered_map>
 #include <vector>
@@ -98,20 +100,33 @@ void row_segments(const State& s, i64 r, const u64* sb, std::vector<Seg>& out) {
 
 /// Union-find whose root is always the smallest member: segments are in (row, x) order, so a
 /// component's root is its first segment whatever the order of the unions.
+/// Safe to use from several threads at once: a parent only ever moves to a smaller index (a root
+/// is linked under the smaller root by compare-and-swap, path halving skips to the grandparent),
+/// so the sets, and their roots (their smallest members), do not depend on the order of unions.
 struct MinUnionFind {
   std::vector<u32> p;
   explicit MinUnionFind(std::size_t n) : p(n) {
     for (std::size_t i = 0; i < n; ++i) p[i] = static_cast<u32>(i);
   }
   u32 find(u32 x) {
-    while (p[x] != x) x = p[x] = p[p[x]];
-    return x;
+    while (true) {
+      const u32 up = std::atomic_ref<u32>(p[x]).load(std::memory_order_relaxed);
+      if (up == x) return x;
+      u32 expected = up;
+      const u32 gp = std::atomic_ref<u32>(p[up]).load(std::memory_order_relaxed);
+      if (gp != up) std::atomic_ref<u32>(p[x]).compare_exchange_weak(expected, gp, std::memory_order_relaxed);
+      x = up;
+    }
   }
   void unite(u32 a, u32 b) {
-    a = find(a);
-    b = find(b);
-    if (a < b) p[b] = a;
-    else if (b < a) p[a] = b;
+    while (true) {
+      a = find(a);
+      b = find(b);
+      if (a == b) return;
+      if (a < b) std::swap(a, b);  // link the larger root a under b
+      u32 expected = a;
+      if (std::atomic_ref<u32>(p[a]).compare_exchange_strong(expected, b, std::memory_order_relaxed)) return;
+    }
   }
 };
 
@@ -276,16 +291,26 @@ void protect_components(State& s, const Field<T>& /*f*/, std::vector<u64>& snapb
   s.protect.assign(g.num_rows() * g.words, 0);
   s.F0 = s.F;  // the labels before snapping: the keep rounds compare cells against them
   Pass p{s, snapbits, {}, MinUnionFind(0), MinUnionFind(0)};
-  p.S.first.resize(g.num_rows() + 1);
-  for (i64 r = 0; r < g.num_rows(); ++r) {
-    p.S.first[r] = static_cast<u32>(p.S.seg.size());
-    row_segments(s, r, snapbits.data() + r * g.words, p.S.seg);
-  }
-  p.S.first[g.num_rows()] = static_cast<u32>(p.S.seg.size());
+  // segments per z-slab in parallel, joined in slab (so row) order
+  std::vector<std::vector<Seg>> slab(static_cast<std::size_t>(g.nz));
+  std::vector<u32> count(static_cast<std::size_t>(g.num_rows()));
+  for_slabs(0, g.nz, [&](i64 k) {
+    auto& out = slab[static_cast<std::size_t>(k)];
+    for (i64 j = 0; j < g.ny; ++j) {
+      const std::size_t before = out.size();
+      row_segments(s, g.row(j, k), snapbits.data() + g.row(j, k) * g.words, out);
+      count[static_cast<std::size_t>(g.row(j, k))] = static_cast<u32>(out.size() - before);
+    }
+  });
+  p.S.first.assign(g.num_rows() + 1, 0);
+  for (i64 r = 0; r < g.num_rows(); ++r) p.S.first[r + 1] = p.S.first[r] + count[static_cast<std::size_t>(r)];
+  p.S.seg.reserve(p.S.first[g.num_rows()]);
+  for (const auto& v : slab) p.S.seg.insert(p.S.seg.end(), v.begin(), v.end());
+  slab = {};
   const std::size_t ns = p.S.seg.size();
   p.orig = MinUnionFind(ns);
   p.keep = MinUnionFind(ns);
-  for (i64 k = 0; k < g.nz; ++k)
+  for_slabs(0, g.nz, [&](i64 k) {
     for (i64 j = 0; j < g.ny; ++j) {
       const i64 r = g.row(j, k);
       for (u32 i = p.S.first[r]; i + 1 < p.S.first[r + 1]; ++i) {  // neighbours along x
@@ -299,6 +324,7 @@ void protect_components(State& s, const Field<T>& /*f*/, std::vector<u64>& snapb
         if (j + 1 < g.ny) unite_rows(p.S, r, r + g.ny + 1, false, p.orig, p.keep);
       }
     }
+  });
   // per original component (its root): whether a vertex snaps, its first piece, whether it has two
   std::vector<std::uint8_t> has_snap(ns, 0), split(ns, 0);
   std::vector<u32> first_piece(ns, kNone);
