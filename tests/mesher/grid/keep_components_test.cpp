@@ -374,7 +374,7 @@ TEST(KeepComponents, KeepsASliverFoldedOntoOneSide) {
   std::vector<std::uint8_t> f(343, 0);
   for (int z = 0; z < 5; ++z)
     for (int y = 0; y < 5; ++y)
-      for (int x = 0; x < 5; ++x) f[static_cast<std::size_t>(x + 1 + 7 * (y + 1 + 7 * (z + 1)))] = kW[z][y][x];
+      for (int x = 0; x < 5; ++x) f[static_cast<std::size_t>(x + 1 + 7 * (y + 1 + 7 * (z + 1)))] = static_cast<std::uint8_t>(kW[z][y][x]);
   v.values = std::move(f);
   const SurfaceMesh ref = run(v, 100.5, 0, false).mesh;
   EXPECT_GT(quality::directed_distance(ref, run(v, 100.5, 0.3, false).mesh, {}).hausdorff, 1.0);
