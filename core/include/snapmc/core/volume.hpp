@@ -3,9 +3,14 @@
 /// A regular scalar grid ("volume"): plain data. Values stay in their own type (a uint8 volume is
 /// never copied to float). Layout: x fastest, then y, then z; vertex (i,j,k) has linear id
 /// i + nx*(j + ny*k) and world position origin + (i*sx, j*sy, k*sz).
+///
+/// `VolumeView` is the same grid over values someone else owns (a NumPy array's buffer, a memory
+/// map): the meshers read a volume through a view, so a caller holding the values need not copy
+/// them into a `Volume`.
 
 #include <array>
 #include <cstdint>
+#include <span>
 #include <string>
 #include <string_view>
 #include <variant>
@@ -35,6 +40,32 @@ struct Volume {
   [[nodiscard]] ScalarType type() const { return static_cast<ScalarType>(values.index()); }
   [[nodiscard]] std::int64_t num_points() const { return dims[0] * dims[1] * dims[2]; }
 };
+
+/// Read-only values held elsewhere: the alternatives of ScalarArray, in the same order.
+using ScalarSpan = std::variant<std::span<const std::int8_t>, std::span<const std::uint8_t>,
+                                std::span<const std::int16_t>, std::span<const std::uint16_t>,
+                                std::span<const std::int32_t>, std::span<const std::uint32_t>,
+                                std::span<const std::int64_t>, std::span<const std::uint64_t>,
+                                std::span<const float>, std::span<const double>>;
+
+/// A volume whose values the caller owns: the geometry and layout of Volume (x fastest), the
+/// values borrowed. Non-owning: the memory must stay alive and unchanged while the view is used.
+struct VolumeView {
+  std::array<std::int64_t, 3> dims{0, 0, 0};
+  std::array<double, 3> spacing{1.0, 1.0, 1.0};
+  std::array<double, 3> origin{0.0, 0.0, 0.0};
+  ScalarSpan values;  ///< dims[0]*dims[1]*dims[2] values
+
+  [[nodiscard]] ScalarType type() const { return static_cast<ScalarType>(values.index()); }
+  [[nodiscard]] std::int64_t num_points() const { return dims[0] * dims[1] * dims[2]; }
+};
+
+/// A view of `v` (valid while `v` lives and its values are not reassigned).
+[[nodiscard]] inline VolumeView view(const Volume& v) {
+  VolumeView w{v.dims, v.spacing, v.origin, {}};
+  std::visit([&](const auto& a) { w.values = std::span(a.data(), a.size()); }, v.values);
+  return w;
+}
 
 inline std::string_view scalar_type_name(ScalarType t) {
   constexpr std::string_view names[] = {"int8",  "uint8",  "int16", "uint16",  "int32",
