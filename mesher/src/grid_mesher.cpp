@@ -37,7 +37,7 @@ auto timed(double& seconds, Fn&& fn) {
   }
 }
 
-void validate(const Volume& volume, const GridMeshOptions& options, const detail::CubeFlatTable& ft) {
+void validate(const VolumeView& volume, const GridMeshOptions& options, const detail::CubeFlatTable& ft) {
   if (options.snap > 0 && !ft.ternary)
     throw std::invalid_argument("mesh_grid: snapping (snap > 0) needs a ternary (extended) table");
   const auto nvalues = std::visit([](const auto& v) { return v.size(); }, volume.values);
@@ -53,10 +53,12 @@ void validate(const Volume& volume, const GridMeshOptions& options, const detail
                      (b.global_dims == std::array<std::int64_t, 3>{0, 0, 0} || b.global_dims == volume.dims);
   if (options.keep_components && !whole)
     throw std::invalid_argument("mesh_grid: keep_components needs the whole grid (a component may cross blocks)");
+  if (options.keep_components && options.cell_mask)
+    throw std::invalid_argument("mesh_grid: keep_components cannot be combined with a cell mask");
 }
 
 /// The grid's geometry and owned cells; `empty` when the block owns no cell.
-grid::Grid make_grid(const Volume& volume, const Block& block, bool& empty) {
+grid::Grid make_grid(const VolumeView& volume, const Block& block, bool& empty) {
   grid::Grid g;
   g.nx = volume.dims[0];
   g.ny = volume.dims[1];
@@ -91,7 +93,7 @@ grid::Grid make_grid(const Volume& volume, const Block& block, bool& empty) {
 
 /// The passes in order, for values of type T.
 template <class T>
-SurfaceMesh run(const std::vector<T>& values, const GridMeshOptions& opt, const grid::Grid& g,
+SurfaceMesh run(std::span<const T> values, const GridMeshOptions& opt, const grid::Grid& g,
                 const detail::CubeFlatTable& ft, GridMeshStats& st) {
   SurfaceMesh mesh;
   const auto report = [&](double f) {
@@ -121,6 +123,7 @@ SurfaceMesh run(const std::vector<T>& values, const GridMeshOptions& opt, const 
   timed(st.position_s, [&] { grid::position_pass(s, f, mesh); });
   report(0.85);
   if (opt.normals) timed(st.normals_s, [&] { grid::normal_pass(s, f, mesh); });
+  if (opt.cell_mask) grid::drop_unused_vertices(mesh, opt.vertex_keys);  // what masked-out cells left
   report(1.0);
   return mesh;
 }
@@ -128,6 +131,10 @@ SurfaceMesh run(const std::vector<T>& values, const GridMeshOptions& opt, const 
 }  // namespace
 
 SurfaceMesh mesh_grid(const Volume& volume, const GridMeshOptions& options, GridMeshStats* stats) {
+  return mesh_grid(view(volume), options, stats);
+}
+
+SurfaceMesh mesh_grid(const VolumeView& volume, const GridMeshOptions& options, GridMeshStats* stats) {
   const auto t_start = Clock::now();
   if (!options.table) throw std::invalid_argument("mesh_grid: a cube table is required (GridMeshOptions::table)");
   if (!std::isfinite(options.isovalue)) throw std::invalid_argument("mesh_grid: the isovalue must be finite");

@@ -113,7 +113,7 @@ inline bool neighbour_flat_on_same_face(const State& s, const std::array<i64, 3>
   const int a = flat >> 1, side = flat & 1;
   std::array<i64, 3> n = c;
   n[a] += side ? 1 : -1;
-  if (n[a] < 0 || n[a] + 1 >= s.g.dims()[a]) return false;
+  if (n[a] < 0 || n[a] + 1 >= s.g.dims()[a] || !s.cell_kept(n[0], n[1], n[2])) return false;
   std::uint8_t NL[8];
   int ncode = 0;
   return gather_code(s, n[0], n[1], n[2], NL, ncode) && s.ft.flat_face[ncode] == (flat ^ 1);

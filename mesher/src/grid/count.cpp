@@ -41,6 +41,7 @@ i64 count_cell_row(const State& s, i64 j, i64 k, CellExtra& ex, u64& skipped, u6
   CodeCursor code_of{cr};
   for_each_nontrivial_cell(s, cr, [&](i64 c) {
     const int code = code_of(c);
+    if (!s.cell_kept(c, j, k)) return;
     if (is_fast_cell(s, cr, code, c)) {
       n += ft.info[code];
       mark_corners(acc, words, c, ft.corner_used[code]);

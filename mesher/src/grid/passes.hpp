@@ -49,4 +49,9 @@ void position_pass(const State& s, const Field<T>& f, SurfaceMesh& mesh);
 template <class T>
 void normal_pass(const State& s, const Field<T>& f, SurfaceMesh& mesh);
 
+/// With a cell mask (compact.cpp): removes the vertices no triangle uses (the crossings only
+/// masked-out cells touch), keeping the others' order; renumbers the triangles, and compacts the
+/// normals and the keys (if given) alike.
+void drop_unused_vertices(SurfaceMesh& mesh, std::vector<u64>* keys);
+
 }  // namespace snapmc::mesher::grid

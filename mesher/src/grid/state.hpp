@@ -206,6 +206,8 @@ struct State {
   [[nodiscard]] PRow prow(i64 r) const { return PRow{F.data() + g.rb * r}; }
   [[nodiscard]] bool is_used(i64 r, i64 x) const { return (used[r * g.words + (x >> 6)] >> (x & 63)) & 1u; }
   [[nodiscard]] bool is_protected(i64 o) const { return vertex_bit(g, o).in(protect); }
+  /// Whether the cell with lowest corner (x,j,k) is meshed (GridMeshOptions::cell_mask).
+  [[nodiscard]] bool cell_kept(i64 x, i64 j, i64 k) const { return !opt.cell_mask || opt.cell_mask[g.idx(x, j, k)] != 0; }
 };
 
 /// Vertex and triangle totals after the prefix sums.

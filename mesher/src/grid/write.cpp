@@ -47,16 +47,19 @@ i64 write_cell_row(const State& s, i64 j, i64 k, std::array<std::uint32_t, 3>* o
     const SlotTri* st = nullptr;
     int nt = 0;
     unsigned emask = 0;
+    const bool kept = s.cell_kept(c, j, k);
     if (is_fast_cell(s, cr, code, c)) {
       emask = ft.edge_mask[code];
-      nt = ft.info[code];
-      st = ft.tris.data() + ft.offset[code];
+      if (kept) {
+        nt = ft.info[code];
+        st = ft.tris.data() + ft.offset[code];
+      }
     } else {
       std::uint8_t L[8];
       int cd = 0;
       const bool finite = gather_code(s, c, j, k, L, cd);
       emask = bipolar_edges(L);  // a skipped cell's edges still carry their crossings' ids
-      if (finite) {
+      if (finite && kept) {
         nt = emit_special(s, {c, j, k}, L, cd, buf, ex);
         st = buf;
       }

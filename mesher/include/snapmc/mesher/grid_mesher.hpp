@@ -97,6 +97,13 @@ struct GridMeshOptions {
   /// uses (its piece of surface gone) is kept strict the same way. Needs the whole grid (no
   /// blocks).
   bool keep_components = false;
+  /// Optional: which cells to mesh. One byte per vertex in the volume's layout (x fastest); the
+  /// cell whose lowest corner is local vertex v is meshed only if cell_mask[v] != 0 (the bytes of
+  /// the last vertex layer along each axis are never read). A masked-out cell emits nothing (nor
+  /// its §5 boundary triangles, nor a flat duplicate pair with a kept neighbour); vertices no kept
+  /// cell uses are left out, the others keep their order. Labels and snap decisions still read
+  /// every vertex. Not with keep_components.
+  const std::uint8_t* cell_mask = nullptr;
   int threads = 0;                 ///< 0 = TBB's default
   /// Called from the calling thread between passes with the fraction done in [0,1].
   std::function<void(double)> progress;
@@ -121,7 +128,11 @@ struct GridMeshStats {
 
 /// The isosurface of `volume` at `options.isovalue`. Throws std::invalid_argument for a missing
 /// or non-cube table, a table whose entries use non-bipolar edges or non-'=' vertices, a snap
-/// outside [0, 0.5] (or > 0 with a binary table), a non-finite isovalue, or an inconsistent block.
+/// outside [0, 0.5] (or > 0 with a binary table), a non-finite isovalue, an inconsistent block, or
+/// a cell mask with keep_components.
+[[nodiscard]] SurfaceMesh mesh_grid(const VolumeView& volume, const GridMeshOptions& options,
+                                    GridMeshStats* stats = nullptr);
+/// The same over a Volume's own values.
 [[nodiscard]] SurfaceMesh mesh_grid(const Volume& volume, const GridMeshOptions& options,
                                     GridMeshStats* stats = nullptr);
 
