@@ -319,6 +319,22 @@ class VtuReader {
           if (k == "DataArray") g_.other_arrays.push_back(detail::attribute(v, "Name").value_or(""));
   }
 
+  /// Cells, points and fields held in memory (unstructured_from_vtk): one piece, checked and
+  /// converted as a file's.
+  void arrays(std::vector<std::array<double, 3>> points, const VtuCellArrays& ca, std::vector<PointField> fields) {
+    where_ = "cells";
+    np_ = static_cast<std::int64_t>(points.size());
+    nc_ = static_cast<std::int64_t>(ca.types.size());
+    g_.points = std::move(points);
+    add_cells(ca);
+    for (auto& pf : fields) {
+      if (pf.components < 1 || pf.values.size() != static_cast<std::size_t>(np_) * static_cast<std::size_t>(pf.components))
+        throw FormatError(fmt::format("{}: point field '{}': {} values for {} points of {} component(s)", f_.file,
+                                      pf.name, pf.values.size(), np_, pf.components));
+      g_.point_fields.push_back(std::move(pf));
+    }
+  }
+
   UnstructuredGrid take() { return std::move(g_); }
 
  private:
@@ -340,7 +356,10 @@ class VtuReader {
     const XmlNode* cn = detail::child(piece, "Cells");
     if (nc_ > 0 && !cn) throw FormatError(fmt::format("{}: {}: <Cells> is missing", f_.file, where_));
     if (!cn) return;
-    const VtuCellArrays ca = read_cell_arrays(f_, *cn, where_, nc_);
+    add_cells(read_cell_arrays(f_, *cn, where_, nc_));
+  }
+
+  void add_cells(const VtuCellArrays& ca) {
     std::int64_t begin = 0;
     std::int64_t face_pos = 0;  // start of the next polyhedron's face stream
     for (std::size_t c = 0; c < static_cast<std::size_t>(nc_); ++c) {
@@ -480,6 +499,24 @@ class VtuReader {
 };
 
 }  // namespace
+
+UnstructuredGrid unstructured_from_vtk(std::vector<std::array<double, 3>> points, VtkCells cells,
+                                      std::vector<PointField> fields, const std::string& source) {
+  detail::VtkXmlFile f;
+  f.file = source;
+  VtuCellArrays ca{std::move(cells.types), std::move(cells.offsets), std::move(cells.connectivity),
+                   std::move(cells.faces), std::move(cells.faceoffsets)};
+  const std::size_t nc = ca.types.size();
+  if (ca.offs.size() == nc + 1 && ca.offs[0] == 0) ca.offs.erase(ca.offs.begin());  // prefix sums from 0
+  if (ca.offs.size() != nc)
+    throw FormatError(fmt::format("{}: {} offsets for {} cells, expected {} (end offsets) or {} (from 0)", source,
+                                  ca.offs.size(), nc, nc, nc + 1));
+  if (!ca.faceoffs.empty() && ca.faceoffs.size() != nc)
+    throw FormatError(fmt::format("{}: {} faceoffsets for {} cells", source, ca.faceoffs.size(), nc));
+  VtuReader reader(f);
+  reader.arrays(std::move(points), ca, std::move(fields));
+  return reader.take();
+}
 
 UnstructuredGrid read_vtu(const std::filesystem::path& path) {
   const detail::VtkXmlFile f = detail::load_vtk_xml(path, "UnstructuredGrid");

@@ -6,7 +6,10 @@
 /// mesher/unstructured_grid.hpp). Bad input throws formats::FormatError naming file and field.
 
 #include <filesystem>
+#include <array>
+#include <cstdint>
 #include <string>
+#include <vector>
 
 #include <snapmc/formats/error.hpp>
 #include <snapmc/core/unstructured_grid.hpp>
@@ -19,5 +22,21 @@ namespace snapmc::formats {
 
 /// By extension: .vtu, .vtk, .msh.
 [[nodiscard]] UnstructuredGrid read_unstructured(const std::filesystem::path& path);
+
+/// Cells as a VTK XML file holds them: VTK type ids and vertex orders; `offsets` the end of each
+/// cell in `connectivity` (or num_cells + 1 prefix sums from 0); polyhedra (42) by their face
+/// stream `faces` with end offsets `faceoffsets` (-1 for other cells; both empty without
+/// polyhedra).
+struct VtkCells {
+  std::vector<std::int64_t> types, offsets, connectivity, faces, faceoffsets;
+};
+
+/// An UnstructuredGrid from points, cells and point fields held in memory (e.g. a meshio mesh):
+/// checked and converted to snapmc's reference orders exactly as read_vtu converts a file's
+/// (hexahedra to bit order, quadratic cells to their corners, ...). FormatError naming `source`,
+/// the cell and what was expected; a field must have points × components values.
+[[nodiscard]] UnstructuredGrid unstructured_from_vtk(std::vector<std::array<double, 3>> points, VtkCells cells,
+                                                    std::vector<PointField> fields = {},
+                                                    const std::string& source = "arrays");
 
 }  // namespace snapmc::formats
