@@ -159,27 +159,13 @@ bool parse_decimal(const std::string& tok, Decimal& out) {
 
 }  // namespace
 
-Cell read_cell_file(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(fmt::format("{}: cannot open cell file", path.string()));
+Cell make_cell_from_decimals(std::string name, const std::vector<std::array<std::string, 3>>& coordinates) {
   std::vector<std::array<Decimal, 3>> rows;
-  std::string line;
-  int lineno = 0;
-  while (std::getline(in, line)) {
-    ++lineno;
-    if (auto hash = line.find('#'); hash != std::string::npos) line.resize(hash);
-    std::istringstream ls(line);
-    std::vector<std::string> toks;
-    for (std::string t; ls >> t;) toks.push_back(t);
-    if (toks.empty()) continue;
-    if (toks.size() != 3)
-      throw std::runtime_error(
-          fmt::format("{}:{}: expected 3 coordinates 'x y z', found {} fields", path.string(), lineno, toks.size()));
+  for (std::size_t i = 0; i < coordinates.size(); ++i) {
     std::array<Decimal, 3> row;
-    for (int a = 0; a < 3; ++a)
-      if (!parse_decimal(toks[static_cast<std::size_t>(a)], row[static_cast<std::size_t>(a)]))
-        throw std::runtime_error(fmt::format("{}:{}: '{}' is not a number", path.string(), lineno,
-                                             toks[static_cast<std::size_t>(a)]));
+    for (std::size_t a = 0; a < 3; ++a)
+      if (!parse_decimal(coordinates[i][a], row[a]))
+        throw std::invalid_argument(fmt::format("point {}: '{}' is not a number", i + 1, coordinates[i][a]));
     rows.push_back(row);
   }
   // Scale every coordinate by one power of ten so all are integers, then double (exact).
@@ -198,15 +184,40 @@ Cell read_cell_file(const std::filesystem::path& path) {
         if (v > kLimit || v < -kLimit) break;
       }
       if (v > kLimit || v < -kLimit)
-        throw std::runtime_error(fmt::format(
-            "{}: point {}: coordinates need too many digits to be represented exactly (more than 2^48 after scaling "
-            "by 10^{})", path.string(), i + 1, -min_exp));
+        throw std::invalid_argument(fmt::format(
+            "point {}: coordinates need too many digits to be represented exactly (more than 2^48 after scaling "
+            "by 10^{})", i + 1, -min_exp));
       p[static_cast<std::size_t>(a)] = static_cast<std::int64_t>(2 * v);
     }
     pts.push_back(p);
   }
+  return make_cell(std::move(name), std::move(pts));
+}
+
+Cell read_cell_file(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(fmt::format("{}: cannot open cell file", path.string()));
+  std::vector<std::array<std::string, 3>> rows;
+  std::string line;
+  int lineno = 0;
+  while (std::getline(in, line)) {
+    ++lineno;
+    if (auto hash = line.find('#'); hash != std::string::npos) line.resize(hash);
+    std::istringstream ls(line);
+    std::vector<std::string> toks;
+    for (std::string t; ls >> t;) toks.push_back(t);
+    if (toks.empty()) continue;
+    if (toks.size() != 3)
+      throw std::runtime_error(
+          fmt::format("{}:{}: expected 3 coordinates 'x y z', found {} fields", path.string(), lineno, toks.size()));
+    Decimal d;
+    for (const auto& t : toks)
+      if (!parse_decimal(t, d))
+        throw std::runtime_error(fmt::format("{}:{}: '{}' is not a number", path.string(), lineno, t));
+    rows.push_back({toks[0], toks[1], toks[2]});
+  }
   try {
-    return make_cell(path.stem().string(), std::move(pts));
+    return make_cell_from_decimals(path.stem().string(), rows);
   } catch (const std::invalid_argument& e) {
     throw std::runtime_error(fmt::format("{}: {}", path.string(), e.what()));
   }

@@ -14,6 +14,7 @@
 /// Edges are sorted pairs (a<b) in lexicographic order; facets are counter-clockwise seen from
 /// outside, each starting at its smallest vertex index.
 
+#include <array>
 #include <filesystem>
 #include <span>
 #include <string>
@@ -43,6 +44,12 @@ enum class CellKind : std::uint8_t {
 /// coplanar triangles merged; vertex order is kept. Throws std::invalid_argument when there are
 /// fewer than 4 points, duplicates, all coplanar, or a point that is not a vertex of the hull.
 [[nodiscard]] Cell make_cell(std::string name, std::vector<IPoint> doubled_points);
+
+/// A convex cell from decimal coordinates given as text ("0.866" is 866/1000 exactly, also "1e-3"):
+/// scaled by one common power of ten and doubled, then make_cell. Throws std::invalid_argument
+/// naming the point (1-based) for a malformed number or one needing more than 2^48 after scaling,
+/// and make_cell's errors.
+[[nodiscard]] Cell make_cell_from_decimals(std::string name, const std::vector<std::array<std::string, 3>>& coordinates);
 
 /// Reads a user cell: one `x y z` per line, `#` comments, integer or decimal coordinates (parsed
 /// exactly, scaled by a common power of ten and doubled). Throws std::runtime_error naming the
