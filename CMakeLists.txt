@@ -13,6 +13,7 @@ endif()
 option(SNAPMC_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(SNAPMC_BUILD_BENCH "Build the benchmarks" ON)
 option(SNAPMC_WERROR "Treat warnings as errors" OFF)
+option(SNAPMC_BUILD_PYTHON "Build the snapmc Python package (python/) when Python 3 with NumPy and pybind11 are found" ON)
 
 include(GNUInstallDirs)
 include(cmake/SnapmcWarnings.cmake)
@@ -35,6 +36,10 @@ add_subdirectory(repair)
 add_subdirectory(quality)
 add_subdirectory(tablecache)
 add_subdirectory(cli)
+# ---- the snapmc Python package: skipped with a message when Python 3, NumPy or pybind11 is missing
+if(SNAPMC_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 
 if(SNAPMC_BUILD_TESTS)
   enable_testing()
