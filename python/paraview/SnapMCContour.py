@@ -204,7 +204,7 @@ class SnapMCContour(VTKPythonAlgorithmBase):
         self._isovalues = [float(v) for v in values]
         self.Modified()
 
-    @smproperty.doublevector(name="Gamma", label="SnapMC gamma", default_values=0.0)
+    @smproperty.doublevector(name="Gamma", label="Gamma", default_values=0.0)
     @smdomain.doublerange(min=0.0, max=0.5)
     def SetGamma(self, gamma):
         if self._gamma != gamma:

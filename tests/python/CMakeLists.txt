@@ -17,7 +17,7 @@ foreach(_t IN LISTS _py_tests)
            COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${SNAPMC_PYTHON_BUILD_DIR} SNAPMC_CLI=$<TARGET_FILE:snapmc>
                    SNAPMC_TEST_DATA=${PROJECT_SOURCE_DIR}/tests/data PYTHONDONTWRITEBYTECODE=1
                    ${SNAPMC_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider -rs
-                   --basetemp=${CMAKE_CURRENT_BINARY_DIR}/tmp/${_name} ${_t}
+                   --basetemp=${CMAKE_CURRENT_BINARY_DIR}/pytest_${_name} ${_t}
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
   set_tests_properties(python_${_name} PROPERTIES TIMEOUT 300 LABELS python)
 endforeach()

@@ -1,0 +1,133 @@
+"""Run by test_paraview.py under pvpython / pvbatch: load the SnapMC Contour plugin, apply it to a
+volume (.vti) and an unstructured grid (.vtu) read by ParaView's own readers, and compare each
+output with snapmc.marching_cubes / snapmc.contour on the same data. Prints one JSON line."""
+
+import json
+import os
+import sys
+
+import snapmc.paraview
+
+snapmc.paraview.load_plugin()  # the inspect.getargspec shim, then LoadPlugin: defines SnapMCContour here
+
+from paraview import servermanager  # noqa: E402
+from paraview.simple import XMLImageDataReader, XMLUnstructuredGridReader  # noqa: E402
+
+import numpy as np  # noqa: E402
+from vtkmodules.util import numpy_support  # noqa: E402
+from vtkmodules.vtkCommonDataModel import vtkImageData, vtkUnstructuredGrid  # noqa: E402
+from vtkmodules.vtkIOXML import vtkXMLImageDataWriter, vtkXMLUnstructuredGridWriter  # noqa: E402
+from vtkmodules.vtkCommonCore import vtkPoints  # noqa: E402
+from vtkmodules.vtkCommonDataModel import vtkCellArray  # noqa: E402
+
+import snapmc  # noqa: E402
+
+data, tmp = sys.argv[1], sys.argv[2]
+report = {"paraview_python": sys.version.split()[0], "checks": []}
+
+
+def check(name, ok, detail=""):
+    report["checks"].append({"name": name, "ok": bool(ok), "detail": detail})
+
+
+def polydata_arrays(pd):
+    pts = numpy_support.vtk_to_numpy(pd.GetPoints().GetData()) if pd.GetNumberOfPoints() else np.zeros((0, 3))
+    conn = numpy_support.vtk_to_numpy(pd.GetPolys().GetConnectivityArray()).reshape(-1, 3)
+    iso = numpy_support.vtk_to_numpy(pd.GetPointData().GetArray("Isovalue"))
+    return pts, conn, iso
+
+
+# ---- image data: the Marschner-Lobb volume (uint8, ties at 128) written as .vti, read by ParaView
+vol, spacing, origin = snapmc.read_volume(os.path.join(data, "volumes", "marschner_lobb_41x41x41_uint8.nhdr"))
+img = vtkImageData()
+img.SetDimensions(vol.shape)
+img.SetSpacing(spacing)
+img.SetOrigin(origin)
+arr = numpy_support.numpy_to_vtk(vol.reshape(-1, order="F"), deep=1)
+arr.SetName("density")
+img.GetPointData().SetScalars(arr)
+w = vtkXMLImageDataWriter()
+w.SetFileName(os.path.join(tmp, "ml.vti"))
+w.SetInputData(img)
+w.Write()
+reader = XMLImageDataReader(FileName=[os.path.join(tmp, "ml.vti")])
+for levels, gamma, table, manifold in [([128.0], 0.0, "Extended (-, =, +)", 0), ([100.5, 150.5], 0.3, "Extended (-, =, +)", 1),
+                                       ([128.0], 0.0, "Classic (binary)", 0)]:
+    f = SnapMCContour(  # noqa: F821
+        Input=reader)
+    f.ContourBy = ["POINTS", "density"]
+    f.Isovalues = levels
+    f.Gamma = gamma
+    f.Table = table
+    f.Manifold = manifold
+    f.UpdatePipeline()
+    out = servermanager.Fetch(f)
+    pts, tris, iso = polydata_arrays(out)
+    method = "classic" if table.startswith("Classic") else "extended"
+    ev, ef, base = [], [], 0
+    for lv in levels:
+        v, fc, n, _ = snapmc.marching_cubes(vol, lv, spacing=spacing, gradient_direction="ascent", method=method,
+                                            snap=gamma, manifold=bool(manifold))
+        ev.append(v + np.array(origin))
+        ef.append(fc + base)
+        base += len(v)
+    ev, ef = np.concatenate(ev), np.concatenate(ef)
+    name = f"image {levels} gamma={gamma} {method} manifold={manifold}"
+    check(name + ": points", pts.shape == ev.shape and np.allclose(pts, ev, atol=1e-5), f"{pts.shape} vs {ev.shape}")
+    check(name + ": triangles", tris.shape == ef.shape and (tris == ef).all(), f"{tris.shape} vs {ef.shape}")
+    check(name + ": isovalue array", sorted(set(iso.tolist())) == sorted(levels))
+    check(name + ": normals", out.GetPointData().GetNormals() is not None)
+
+# ---- unstructured grid: Gmsh's mixed hex/pyramid/tet mesh with a field, written as .vtu
+g = snapmc.read_mesh(os.path.join(data, "formats_legacy", "mixed41.msh"))
+pts = np.array(g.points)
+r = np.linalg.norm(pts - pts.mean(axis=0), axis=1)
+conn = np.array(g.connectivity)
+offs = np.asarray(g.offsets)
+types = np.asarray(g.cell_types)
+for c in np.flatnonzero(types == 12):  # hexahedra back to VTK's order
+    conn[offs[c]:offs[c] + 8] = conn[offs[c]:offs[c] + 8][[0, 1, 3, 2, 4, 5, 7, 6]]
+ug = vtkUnstructuredGrid()
+p = vtkPoints()
+p.SetData(numpy_support.numpy_to_vtk(pts, deep=1))
+ug.SetPoints(p)
+ca = vtkCellArray()
+ca.SetData(numpy_support.numpy_to_vtkIdTypeArray(offs.astype(np.int64), deep=1),
+           numpy_support.numpy_to_vtkIdTypeArray(conn.astype(np.int64), deep=1))
+ug.SetCells(numpy_support.numpy_to_vtk(types.astype(np.uint8), deep=1, array_type=3), ca)
+ra = numpy_support.numpy_to_vtk(r, deep=1)
+ra.SetName("r")
+ug.GetPointData().AddArray(ra)
+w = vtkXMLUnstructuredGridWriter()
+w.SetFileName(os.path.join(tmp, "mixed.vtu"))
+w.SetInputData(ug)
+w.Write()
+ureader = XMLUnstructuredGridReader(FileName=[os.path.join(tmp, "mixed.vtu")])
+for levels, gamma, manifold in [([0.5], 0.0, 0), ([0.4, 0.6], 0.3, 1)]:
+    f = SnapMCContour(  # noqa: F821
+        Input=ureader)
+    f.ContourBy = ["POINTS", "r"]
+    f.Isovalues = levels
+    f.Gamma = gamma
+    f.Manifold = manifold
+    f.UpdatePipeline()
+    got_pts, got_tris, iso = polydata_arrays(servermanager.Fetch(f))
+    direct = snapmc.read_mesh(os.path.join(tmp, "mixed.vtu"))  # the same file, snapmc's reader
+    ev, ef, base = [], [], 0
+    for lv in levels:
+        v, fc = snapmc.contour(direct, lv, field="r", snap=gamma, manifold=bool(manifold))
+        ev.append(v)
+        ef.append(fc + base)
+        base += len(v)
+    ev, ef = np.concatenate(ev), np.concatenate(ef)
+    name = f"unstructured {levels} gamma={gamma} manifold={manifold}"
+    check(name + ": points", got_pts.shape == ev.shape and np.allclose(got_pts, ev, atol=1e-12))
+    check(name + ": triangles", got_tris.shape == ef.shape and (got_tris == ef).all(), f"{got_tris.shape} vs {ef.shape}")
+
+# an isovalue outside the range gives an empty output, not an error
+f = SnapMCContour(Input=reader)  # noqa: F821
+f.ContourBy = ["POINTS", "density"]
+f.Isovalues = [1000.0]
+f.UpdatePipeline()
+check("image: isovalue out of range is empty", servermanager.Fetch(f).GetNumberOfPoints() == 0)
+print("SNAPMC_PARAVIEW_REPORT " + json.dumps(report))
