@@ -7,6 +7,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -24,38 +25,62 @@ void ranges(const VolumeView& vol, std::span<const T> f, std::span<const std::ui
             const std::uint8_t* mask, std::vector<float>& out) {
   const std::array<i64, 3> d = vol.dims;
   const i64 sy = d[0], sz = d[0] * d[1];
-  // max(0, max f - iso) - min(0, min f - iso) of the cell with lowest corner c; -1 if not counted
-  const auto cell_range = [&](const std::array<i64, 3>& c) -> double {
-    for (int a = 0; a < 3; ++a)
-      if (c[a] < 0 || c[a] > d[a] - 2) return -1;
-    const i64 o = c[0] + sy * c[1] + sz * c[2];
-    if (mask && !mask[o]) return -1;
-    double hi = 0, lo = 0;
+  const i64 corner[8] = {0, 1, sy, sy + 1, sz, sz + 1, sz + sy, sz + sy + 1};
+  // The cells around a vertex of each key kind, as lowest-corner steps (0 or -1 per axis) from
+  // the vertex: 8 around a grid vertex, the 4 sharing an edge (never a step along its own axis).
+  struct Around {
+    int n = 0;
+    std::array<std::array<int, 3>, 8> step{};
+  };
+  std::array<Around, 4> around;
+  for (int kind = 0; kind < 4; ++kind)
     for (int q = 0; q < 8; ++q) {
-      const double v = static_cast<double>(f[static_cast<std::size_t>(o + (q & 1) + sy * ((q >> 1) & 1) + sz * (q >> 2))]);
-      if (!std::isfinite(v)) return -1;
-      hi = std::max(hi, v - iso);
-      lo = std::min(lo, v - iso);
+      const std::array<int, 3> st{-(q & 1), -((q >> 1) & 1), -(q >> 2)};
+      if (kind > 0 && st[static_cast<std::size_t>(kind - 1)] != 0) continue;
+      around[static_cast<std::size_t>(kind)].step[static_cast<std::size_t>(around[static_cast<std::size_t>(kind)].n++)] = st;
     }
-    return hi - lo;
+  // max(0, max f - iso) - min(0, min f - iso) of the cell with lowest corner at offset o
+  // (max(f_i - iso) = max(f_i) - iso exactly: rounding is monotone); -1 for a non-finite corner
+  const auto cell_range = [&](i64 o) -> double {
+    const T* p = f.data() + o;
+    T lo = p[0], hi = p[0];
+    for (int q = 1; q < 8; ++q) {
+      const T v = p[corner[q]];
+      lo = v < lo ? v : lo;
+      hi = v > hi ? v : hi;
+    }
+    if constexpr (std::is_floating_point_v<T>) {
+      for (int q = 0; q < 8; ++q)
+        if (!std::isfinite(p[corner[q]])) return -1;
+    }
+    return std::max(0.0, static_cast<double>(hi) - iso) - std::min(0.0, static_cast<double>(lo) - iso);
   };
   const i64 n = static_cast<i64>(keys.size());
   tbb::parallel_for(tbb::blocked_range<i64>(0, n, 4096), [&](const tbb::blocked_range<i64>& r) {
+    i64 row = -1, row_start = 0, y = 0, z = 0;  // keys come row by row: divide once per row
     for (i64 i = r.begin(); i != r.end(); ++i) {
       const std::uint64_t key = keys[static_cast<std::size_t>(i)];
       const i64 v = static_cast<i64>(key_vertex(key));
-      const int kind = key_kind(key);
-      const std::array<i64, 3> p{v % sy, (v / sy) % d[1], v / sz};
+      if (v < row_start || v >= row_start + sy || row < 0) {
+        row = v / sy;
+        row_start = row * sy;
+        y = row % d[1];
+        z = row / d[1];
+      }
+      const std::array<i64, 3> p{v - row_start, y, z};
+      const Around& a = around[static_cast<std::size_t>(key_kind(key))];
       double best = -1;
-      for (int q = 0; q < 8; ++q) {
-        std::array<i64, 3> c = p;
-        bool used = true;
-        for (int a = 0; a < 3; ++a) {
-          const int bit = (q >> a) & 1;
-          if (kind == a + 1) used &= bit == 0;  // along the edge's own axis: only its lower end
-          c[a] -= bit;
+      for (int c = 0; c < a.n; ++c) {
+        const auto& st = a.step[static_cast<std::size_t>(c)];
+        bool inside = true;
+        for (int ax = 0; ax < 3; ++ax) {
+          const i64 cc = p[static_cast<std::size_t>(ax)] + st[static_cast<std::size_t>(ax)];
+          inside &= cc >= 0 && cc <= d[static_cast<std::size_t>(ax)] - 2;
         }
-        if (used) best = std::max(best, cell_range(c));
+        if (!inside) continue;
+        const i64 o = v + st[0] + sy * st[1] + sz * st[2];
+        if (mask && !mask[o]) continue;
+        best = std::max(best, cell_range(o));
       }
       out[static_cast<std::size_t>(i)] = static_cast<float>(std::max(best, 0.0));
     }
