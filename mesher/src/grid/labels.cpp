@@ -85,12 +85,13 @@ void label_pass(State& s, const Field<T>& f) {
   for_slabs(0, g.nz, [&](i64 k) {
     // labels one byte each first (a loop the compiler vectorises), then packed 8 at a time
     std::vector<std::uint8_t> lb(32 * g.lw, 0);
-    const Labeler<T> lab = f.lab;  // a local copy: the byte stores below cannot alias it
+    const Labeler<T> lab = f.lab;  // local copies: the byte stores below cannot alias them (g.nx
+    const i64 nx = g.nx;           // reloaded after every store would leave the loop unvectorised)
     for (i64 j = 0; j < g.ny; ++j) {
       std::uint8_t* R = s.label_row(g.row(j, k));
       const T* src = f.v + g.idx(0, j, k);
       std::uint8_t* L = lb.data();
-      for (i64 x = 0; x < g.nx; ++x) L[x] = lab(src[x]);
+      for (i64 x = 0; x < nx; ++x) L[x] = lab(src[x]);
       pack_label_row(L, 32 * g.lw, R);
       s.rows[g.row(j, k)] = summarize_row(R, g.nx, g.lw, std::is_floating_point_v<T>);
     }

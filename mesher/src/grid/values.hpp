@@ -16,31 +16,54 @@ namespace snapmc::mesher::grid {
   X(std::int8_t) X(std::uint8_t) X(std::int16_t) X(std::uint16_t) X(std::int32_t) X(std::uint32_t) \
   X(std::int64_t) X(std::uint64_t) X(float) X(double)
 
-/// label(v) = (v >= ge) + (v > gt), exact in the value's own type (floats promoted to double,
-/// which is exact); NaN/Inf -> kInvalidCode.
+/// label(v) = (v >= ge) + (v > gt), exact in the value's own type; NaN/Inf -> kInvalidCode. For
+/// floating-point T the thresholds are T values equivalent to the double ones (make_labeler), so
+/// the comparisons stay in T and the label loop vectorises without a branch.
 template <class T>
 struct Labeler {
-  using U = std::conditional_t<std::is_floating_point_v<T>, double, T>;
-  U ge{}, gt{};
+  T ge{}, gt{};
   [[nodiscard]] std::uint8_t operator()(T v) const {
+    const int code = static_cast<int>(v >= ge) + static_cast<int>(v > gt);
     if constexpr (std::is_floating_point_v<T>) {
-      if (!std::isfinite(v)) return kInvalidCode;
-      const double d = v;
-      return static_cast<std::uint8_t>(static_cast<int>(d >= ge) + static_cast<int>(d > gt));
+      // NaN and +-Inf fail the comparison: all bits set (kInvalidCode), with no branch
+      const int bad = !(std::fabs(v) <= std::numeric_limits<T>::max());
+      static_assert((kInvalidCode & 3) == 3 && kInvalidCode == 3);
+      return static_cast<std::uint8_t>(code | (bad * kInvalidCode));
     } else {
-      return static_cast<std::uint8_t>(static_cast<int>(v >= ge) + static_cast<int>(v > gt));
+      return static_cast<std::uint8_t>(code);
     }
   }
 };
+
+/// The smallest T >= t (t finite): for every T value v, v >= result <=> double(v) >= t.
+template <class T>
+T at_least(double t) {
+  constexpr double big = static_cast<double>(std::numeric_limits<T>::max());
+  if (t > big) return std::numeric_limits<T>::infinity();
+  if (t < -big) return -std::numeric_limits<T>::max();
+  T f = static_cast<T>(t);
+  if (static_cast<double>(f) < t) f = std::nextafter(f, std::numeric_limits<T>::infinity());
+  return f;
+}
+/// The largest T <= t (t finite): for every T value v, v > result <=> double(v) > t.
+template <class T>
+T at_most(double t) {
+  constexpr double big = static_cast<double>(std::numeric_limits<T>::max());
+  if (t > big) return std::numeric_limits<T>::max();
+  if (t < -big) return -std::numeric_limits<T>::infinity();
+  T f = static_cast<T>(t);
+  if (static_cast<double>(f) > t) f = std::nextafter(f, -std::numeric_limits<T>::infinity());
+  return f;
+}
 
 /// False when every value has the same strict label (isovalue outside the type's range), so the
 /// mesh is empty.
 template <class T>
 bool make_labeler(double iso, bool classic, Labeler<T>& lab) {
   if constexpr (std::is_floating_point_v<T>) {
-    lab.ge = iso;
-    // classic: '=' counts as '+', i.e. 2·(v >= iso); v > prev(iso) <=> v >= iso for doubles
-    lab.gt = classic ? std::nextafter(iso, -std::numeric_limits<double>::infinity()) : iso;
+    lab.ge = at_least<T>(iso);
+    // classic: '=' counts as '+', i.e. 2·(v >= iso): v > gt <=> v >= ge, gt the T just below ge
+    lab.gt = classic ? std::nextafter(lab.ge, -std::numeric_limits<T>::infinity()) : at_most<T>(iso);
     return true;
   } else {
     const double lim = std::ldexp(1.0, std::numeric_limits<T>::digits);  // exclusive upper bound

@@ -601,6 +601,43 @@ TEST(GridMesher, ExactLabelsInt64) {
   EXPECT_EQ(mesh_grid(u, opts(255.0, binary_table())).triangles.size(), 1u);  // classic: '=' is '+'
 }
 
+// float volumes compare in float against thresholds equivalent to the double isovalue: a float
+// next to an isovalue it cannot represent, and the float equal to one it can, are labelled exactly.
+TEST(GridMesher, ExactLabelsFloatAgainstDoubleIsovalue) {
+  const float f = 0.1f;  // 0.100000001490116..., above the double 0.1
+  const auto corner = [](float a, float rest) {
+    Volume v;
+    v.dims = {2, 2, 2};
+    v.values = std::vector<float>{a, rest, rest, rest, rest, rest, rest, rest};
+    return v;
+  };
+  const double below = std::nextafter(static_cast<double>(f), 0.0);  // between the floats below f and f
+  for (const double iso : {0.1, below, static_cast<double>(f)}) {
+    const Volume v = corner(f, 0.0f);
+    std::vector<std::uint64_t> keys;
+    auto o = opts(iso);
+    o.vertex_keys = &keys;
+    const SurfaceMesh m = mesh_grid(v, o);
+    if (iso == static_cast<double>(f)) {  // '=' at the corner: one vertex there, no triangle
+      EXPECT_TRUE(m.triangles.empty());
+    } else {  // '+': a corner triangle on the three edge crossings
+      ASSERT_EQ(m.triangles.size(), 1u);
+      for (auto k : keys) EXPECT_NE(mesher::key_kind(k), 0);
+    }
+    auto c = opts(iso, binary_table());  // classic: '+' iff value >= iso, exactly
+    EXPECT_EQ(mesh_grid(v, c).triangles.size(), f >= iso ? 1u : 0u);
+  }
+  // thresholds beyond float's range, and non-finite values
+  EXPECT_EQ(mesh_grid(corner(f, 0.0f), opts(1e300)).triangles.size(), 0u);
+  EXPECT_EQ(mesh_grid(corner(-3e38f, 3e38f), opts(-1e300)).triangles.size(), 0u);
+  const float inf = std::numeric_limits<float>::infinity();
+  GridMeshStats st;
+  EXPECT_EQ(mesh_grid(corner(inf, 0.0f), opts(0.5), &st).triangles.size(), 0u);
+  EXPECT_EQ(st.skipped_nonfinite_cells, 1u);
+  EXPECT_EQ(mesh_grid(corner(std::nanf(""), 0.0f), opts(-0.5), &st).triangles.size(), 0u);
+  EXPECT_EQ(st.skipped_nonfinite_cells, 1u);
+}
+
 TEST(GridMesher, NormalsPointToNegativeSide) {
   Volume v;
   v.dims = {16, 17, 18};
