@@ -36,6 +36,15 @@ py::array view_of(const T* data, std::vector<py::ssize_t> shape, const py::handl
   return a;
 }
 
+/// A read-only property: the NumPy view of one of the grid's 1-D vectors.
+template <class T>
+py::cpp_function vector_property(std::vector<T> UnstructuredGrid::*member) {
+  return py::cpp_function([member](py::object self) {
+    const auto& v = self.cast<const UnstructuredGrid&>().*member;
+    return view_of(v.data(), {static_cast<py::ssize_t>(v.size())}, self);
+  });
+}
+
 GridPtr grid_from_vtk(const py::array& points, const py::object& cell_types, const py::object& offsets,
                       const py::object& connectivity, const py::object& point_data, const py::object& faces,
                       const py::object& faceoffsets, const std::string& source) {
@@ -144,27 +153,12 @@ is read (formats::unstructured_from_vtk). FormatError naming the cell otherwise.
                            {static_cast<py::ssize_t>(g.points.size()), 3}, self);
           },
           "(n, 3) float64")
-      .def_property_readonly(
-          "cell_types",
-          [](py::object self) {
-            const auto& g = self.cast<const UnstructuredGrid&>();
-            return view_of(g.cell_types.data(), {static_cast<py::ssize_t>(g.cell_types.size())}, self);
-          },
-          "(c,) uint8 VTK type ids (quadratic cells stored as their linear type)")
-      .def_property_readonly(
-          "offsets",
-          [](py::object self) {
-            const auto& g = self.cast<const UnstructuredGrid&>();
-            return view_of(g.offsets.data(), {static_cast<py::ssize_t>(g.offsets.size())}, self);
-          },
-          "(c + 1,) int64 prefix sums into connectivity")
-      .def_property_readonly(
-          "connectivity",
-          [](py::object self) {
-            const auto& g = self.cast<const UnstructuredGrid&>();
-            return view_of(g.connectivity.data(), {static_cast<py::ssize_t>(g.connectivity.size())}, self);
-          },
-          "int64 point ids, reference vertex orders")
+      .def_property_readonly("cell_types", vector_property(&UnstructuredGrid::cell_types),
+                             "(c,) uint8 VTK type ids (quadratic cells stored as their linear type)")
+      .def_property_readonly("offsets", vector_property(&UnstructuredGrid::offsets),
+                             "(c + 1,) int64 prefix sums into connectivity")
+      .def_property_readonly("connectivity", vector_property(&UnstructuredGrid::connectivity),
+                             "int64 point ids, reference vertex orders")
       .def_property_readonly(
           "point_data",
           [](py::object self) {

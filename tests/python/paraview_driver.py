@@ -15,12 +15,13 @@ from paraview.simple import XMLImageDataReader, XMLUnstructuredGridReader  # noq
 
 import numpy as np  # noqa: E402
 from vtkmodules.util import numpy_support  # noqa: E402
-from vtkmodules.vtkCommonDataModel import vtkImageData, vtkUnstructuredGrid  # noqa: E402
+from vtkmodules.vtkCommonDataModel import vtkUnstructuredGrid  # noqa: E402
 from vtkmodules.vtkIOXML import vtkXMLImageDataWriter, vtkXMLUnstructuredGridWriter  # noqa: E402
 from vtkmodules.vtkCommonCore import vtkPoints  # noqa: E402
 from vtkmodules.vtkCommonDataModel import vtkCellArray  # noqa: E402
 
 import snapmc  # noqa: E402
+from vtk_data import appended, image_data, polydata_arrays  # noqa: E402  (beside this script)
 
 data, tmp = sys.argv[1], sys.argv[2]
 report = {"paraview_python": sys.version.split()[0], "checks": []}
@@ -30,22 +31,9 @@ def check(name, ok, detail=""):
     report["checks"].append({"name": name, "ok": bool(ok), "detail": detail})
 
 
-def polydata_arrays(pd):
-    pts = numpy_support.vtk_to_numpy(pd.GetPoints().GetData()) if pd.GetNumberOfPoints() else np.zeros((0, 3))
-    conn = numpy_support.vtk_to_numpy(pd.GetPolys().GetConnectivityArray()).reshape(-1, 3)
-    iso = numpy_support.vtk_to_numpy(pd.GetPointData().GetArray("Isovalue"))
-    return pts, conn, iso
-
-
 # ---- image data: the Marschner-Lobb volume (uint8, ties at 128) written as .vti, read by ParaView
 vol, spacing, origin = snapmc.read_volume(os.path.join(data, "volumes", "marschner_lobb_41x41x41_uint8.nhdr"))
-img = vtkImageData()
-img.SetDimensions(vol.shape)
-img.SetSpacing(spacing)
-img.SetOrigin(origin)
-arr = numpy_support.numpy_to_vtk(vol.reshape(-1, order="F"), deep=1)
-arr.SetName("density")
-img.GetPointData().SetScalars(arr)
+img = image_data(vol, spacing, origin, "density")
 w = vtkXMLImageDataWriter()
 w.SetFileName(os.path.join(tmp, "ml.vti"))
 w.SetInputData(img)
@@ -64,14 +52,9 @@ for levels, gamma, table, manifold in [([128.0], 0.0, "Extended (-, =, +)", 0), 
     out = servermanager.Fetch(f)
     pts, tris, iso = polydata_arrays(out)
     method = "classic" if table.startswith("Classic") else "extended"
-    ev, ef, base = [], [], 0
-    for lv in levels:
-        v, fc, n, _ = snapmc.marching_cubes(vol, lv, spacing=spacing, gradient_direction="ascent", method=method,
-                                            snap=gamma, manifold=bool(manifold))
-        ev.append(v + np.array(origin))
-        ef.append(fc + base)
-        base += len(v)
-    ev, ef = np.concatenate(ev), np.concatenate(ef)
+    ev, ef = appended(levels, lambda lv: snapmc.marching_cubes(vol, lv, spacing=spacing, gradient_direction="ascent",
+                                                               method=method, snap=gamma, manifold=bool(manifold)))
+    ev = ev + np.array(origin)
     name = f"image {levels} gamma={gamma} {method} manifold={manifold}"
     check(name + ": points", pts.shape == ev.shape and np.allclose(pts, ev, atol=1e-5), f"{pts.shape} vs {ev.shape}")
     check(name + ": triangles", tris.shape == ef.shape and (tris == ef).all(), f"{tris.shape} vs {ef.shape}")
@@ -113,13 +96,7 @@ for levels, gamma, manifold in [([0.5], 0.0, 0), ([0.4, 0.6], 0.3, 1)]:
     f.UpdatePipeline()
     got_pts, got_tris, iso = polydata_arrays(servermanager.Fetch(f))
     direct = snapmc.read_mesh(os.path.join(tmp, "mixed.vtu"))  # the same file, snapmc's reader
-    ev, ef, base = [], [], 0
-    for lv in levels:
-        v, fc = snapmc.contour(direct, lv, field="r", snap=gamma, manifold=bool(manifold))
-        ev.append(v)
-        ef.append(fc + base)
-        base += len(v)
-    ev, ef = np.concatenate(ev), np.concatenate(ef)
+    ev, ef = appended(levels, lambda lv: snapmc.contour(direct, lv, field="r", snap=gamma, manifold=bool(manifold)))
     name = f"unstructured {levels} gamma={gamma} manifold={manifold}"
     check(name + ": points", got_pts.shape == ev.shape and np.allclose(got_pts, ev, atol=1e-12))
     check(name + ": triangles", got_tris.shape == ef.shape and (got_tris == ef).all(), f"{got_tris.shape} vs {ef.shape}")

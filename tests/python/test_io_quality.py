@@ -200,6 +200,10 @@ def test_installed_layout(tmp_path):
     assert r.returncode == 0, r.stderr
     site = glob.glob(str(prefix / "lib" / "python3*" / "*-packages"))
     assert len(site) == 1
+    import site as site_module
+    relative = os.path.relpath(site[0], prefix)
+    if "dist-packages" in relative:  # Debian: the default prefix /usr/local lands on python3's own path
+        assert os.path.join("/usr/local", relative) in site_module.getsitepackages()
     assert os.path.isfile(prefix / "share" / "snapmc" / "paraview" / "SnapMCContour.py")
     env = dict(os.environ, PYTHONPATH=site[0])
     code = "import snapmc, numpy; print(snapmc.__file__); snapmc.marching_cubes(numpy.arange(8.).reshape(2,2,2), 3.5)"

@@ -55,17 +55,10 @@ def load_plugin_module():
 
 def test_plugin_class_in_a_plain_vtk_pipeline():
     mod = load_plugin_module()
-    from vtkmodules.util import numpy_support
-    from vtkmodules.vtkCommonDataModel import vtkImageData
+    from vtk_data import appended, image_data, polydata_arrays
 
     vol, spacing, origin = snapmc.read_volume(os.path.join(DATA, "volumes", "fuel_64x64x64_uint8.nhdr"))
-    img = vtkImageData()
-    img.SetDimensions(vol.shape)
-    img.SetSpacing(spacing)
-    img.SetOrigin(origin)
-    a = numpy_support.numpy_to_vtk(vol.reshape(-1, order="F"), deep=1)
-    a.SetName("fuel")
-    img.GetPointData().SetScalars(a)
+    img = image_data(vol, spacing, origin, "fuel")
     f = mod.SnapMCContour()
     f.SetInputDataObject(img)
     f.SetInputArrayToProcess(0, 0, 0, 0, "fuel")
@@ -73,15 +66,14 @@ def test_plugin_class_in_a_plain_vtk_pipeline():
     f.SetGamma(0.3)
     f.Update()
     out = f.GetOutputDataObject(0)
-    pts = numpy_support.vtk_to_numpy(out.GetPoints().GetData())
-    tris = numpy_support.vtk_to_numpy(out.GetPolys().GetConnectivityArray()).reshape(-1, 3)
-    v1, f1, _, _ = snapmc.marching_cubes(vol, 80.0, spacing=spacing, gradient_direction="ascent", snap=0.3)
-    v2, f2, _, _ = snapmc.marching_cubes(vol, 200.0, spacing=spacing, gradient_direction="ascent", snap=0.3)
-    np.testing.assert_allclose(pts, np.vstack([v1, v2]) + np.array(origin), atol=1e-5)
-    np.testing.assert_array_equal(tris, np.vstack([f1, f2 + len(v1)]))
+    pts, tris, iso = polydata_arrays(out)
+    ev, ef = appended([80.0, 200.0], lambda lv: snapmc.marching_cubes(vol, lv, spacing=spacing,
+                                                                        gradient_direction="ascent", snap=0.3))
+    np.testing.assert_allclose(pts, ev + np.array(origin), atol=1e-5)
+    np.testing.assert_array_equal(tris, ef)
     assert out.GetPointData().GetNormals().GetNumberOfTuples() == len(pts)
-    iso = numpy_support.vtk_to_numpy(out.GetPointData().GetArray("Isovalue"))
-    assert (iso[: len(v1)] == 80).all() and (iso[len(v1):] == 200).all()
+    n80 = len(snapmc.marching_cubes(vol, 80.0, snap=0.3)[0])
+    assert (iso[:n80] == 80).all() and (iso[n80:] == 200).all()
 
 
 def test_plugin_functions_refuse_what_they_cannot_do():
