@@ -138,7 +138,7 @@ def marching_cubes(volume, level=None, *, spacing=(1.0, 1.0, 1.0), gradient_dire
         if mask.shape != volume.shape:
             raise ValueError("volume and mask must have the same shape.")
     values = _as_volume(volume)
-    lo, hi = _finite_range(values)
+    lo, hi = _finite_range(values, threads)
     if level is None:
         levels, single = [0.5 * (lo + hi)], True
     elif np.ndim(level) == 0:
@@ -236,14 +236,11 @@ def _as_volume(a):
     return a
 
 
-def _finite_range(a):
-    lo, hi = a.min(), a.max()
-    if a.dtype.kind == "f" and not (np.isfinite(lo) and np.isfinite(hi)):
-        finite = a[np.isfinite(a)]
-        if finite.size == 0:
-            raise ValueError("the volume has no finite value")
-        lo, hi = finite.min(), finite.max()
-    return float(lo), float(hi)
+def _finite_range(a, threads):
+    r = _snapmc.value_range(a, threads=threads)
+    if r is None:
+        raise ValueError("the volume has no finite value")
+    return r
 
 
 def _remove_degenerate_faces(verts, faces, normals, values):

@@ -23,6 +23,7 @@
 #include <snapmc/core/volume.hpp>
 #include <snapmc/mesher/builtin_tables.hpp>
 #include <snapmc/mesher/grid_mesher.hpp>
+#include <snapmc/mesher/value_range.hpp>
 #include <snapmc/mesher/vertex_values.hpp>
 #include <snapmc/repair/manifold.hpp>
 #include <snapmc/repair/pillows.hpp>
@@ -236,9 +237,24 @@ py::dict mesh_array(const py::array& values, double isovalue, std::array<double,
   return out;
 }
 
+py::object value_range(const py::array& values, int threads) {
+  if (threads < 0) throw py::value_error("threads must be >= 0 (0 = all cores)");
+  const ArrayVolume av = array_volume(values, {1, 1, 1}, {0, 0, 0});
+  std::optional<std::pair<double, double>> r;
+  {
+    py::gil_scoped_release nogil;
+    r = mesher::finite_value_range(av.view, threads);
+  }
+  if (!r) return py::none();
+  return py::make_tuple(r->first, r->second);
+}
+
 }  // namespace
 
 void bind_grid(py::module_& m) {
+  m.def("value_range", &value_range, py::arg("values"), py::kw_only(), py::arg("threads") = 0,
+        "(min, max) of the finite values of a 3-D array (as mesh_array takes it), or None: "
+        "mesher::finite_value_range, one parallel pass, the GIL released.");
   m.def("mesh_array", &mesh_array, py::arg("values"), py::arg("isovalue"), py::kw_only(),
         py::arg("spacing") = std::array<double, 3>{1, 1, 1}, py::arg("origin") = std::array<double, 3>{0, 0, 0},
         py::arg("table") = "extended", py::arg("snap") = 0.0, py::arg("cell_mask") = py::none(),

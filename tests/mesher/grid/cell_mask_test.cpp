@@ -1,8 +1,10 @@
-// Meshing through a VolumeView, the cell mask (GridMeshOptions::cell_mask) and the per-vertex
-// cell ranges (vertex_values.hpp).
+// Meshing through a VolumeView, the cell mask (GridMeshOptions::cell_mask), the per-vertex cell
+// ranges (vertex_values.hpp) and the finite value range (value_range.hpp): what the Python
+// package needs from the mesher.
 
 #include <gtest/gtest.h>
 
+#include <snapmc/mesher/value_range.hpp>
 #include <snapmc/mesher/vertex_values.hpp>
 
 #include "grid_test_util.hpp"
@@ -211,6 +213,48 @@ TEST(VertexCellRanges, MatchesTheDefinition) {
       EXPECT_EQ(r[i], static_cast<float>(best)) << "trial " << trial << " vertex " << i;
     }
   }
+}
+
+TEST(FiniteValueRange, AgainstALoop) {
+  std::mt19937 rng(4);
+  const auto check = [&](const Volume& v) {
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (std::int64_t i = 0; i < v.num_points(); ++i) {
+      const double x = value_at(v, i);
+      if (!std::isfinite(x)) continue;
+      lo = std::min(lo, x);
+      hi = std::max(hi, x);
+    }
+    for (int threads : {1, 2}) {
+      const auto r = mesher::finite_value_range(view(v), threads);
+      if (lo > hi) {
+        EXPECT_FALSE(r.has_value());
+      } else {
+        ASSERT_TRUE(r.has_value());
+        EXPECT_EQ(r->first, lo);
+        EXPECT_EQ(r->second, hi);
+      }
+    }
+  };
+  for (int trial = 0; trial < 10; ++trial) {
+    check(random_level_volume<std::int8_t>(rng, {40, 30, 20}, {-128, -3, 5, 127}));
+    check(random_level_volume<std::uint16_t>(rng, {41, 29, 23}, {7, 600, 65535}));
+    check(random_level_volume<std::int64_t>(rng, {17, 19, 23}, {-1e15, 3, 1e15}));
+    Volume f = smooth_volume(rng, {70, 61, 52});
+    auto& a = std::get<std::vector<double>>(f.values);
+    a[17] = std::numeric_limits<double>::quiet_NaN();
+    a[a.size() - 1] = std::numeric_limits<double>::infinity();
+    a[5] = -std::numeric_limits<double>::infinity();
+    check(f);
+    Volume g;
+    g.dims = f.dims;
+    g.values = std::vector<float>(a.begin(), a.end());
+    check(g);
+  }
+  Volume nan;
+  nan.dims = {2, 2, 2};
+  nan.values = std::vector<float>(8, std::numeric_limits<float>::quiet_NaN());
+  check(nan);
 }
 
 }  // namespace
