@@ -55,6 +55,36 @@ void ranges(const VolumeView& vol, std::span<const T> f, std::span<const std::ui
     }
     return std::max(0.0, static_cast<double>(hi) - iso) - std::min(0.0, static_cast<double>(lo) - iso);
   };
+  // The 4 cells around the edge from vertex v along stride sa (sb, sc the other two strides):
+  // the min and max of the 9 value pairs along the edge's direction, then of 4 pairs per cell.
+  const i64 stride[3] = {1, sy, sz};
+  const auto edge_range = [&](i64 v, i64 sa, i64 sb, i64 sc) -> double {
+    T pmin[3][3], pmax[3][3];
+    bool finite = true;
+    for (int u = 0; u < 3; ++u)
+      for (int w = 0; w < 3; ++w) {
+        const T* q = f.data() + v + (u - 1) * sb + (w - 1) * sc;
+        const T x0 = q[0], x1 = q[sa];
+        if constexpr (std::is_floating_point_v<T>) finite &= std::isfinite(x0) && std::isfinite(x1);
+        pmin[u][w] = x0 < x1 ? x0 : x1;
+        pmax[u][w] = x0 < x1 ? x1 : x0;
+      }
+    double best = -1;
+    for (int u = 0; u < 2; ++u)
+      for (int w = 0; w < 2; ++w) {
+        const T lo = std::min(std::min(pmin[u][w], pmin[u + 1][w]), std::min(pmin[u][w + 1], pmin[u + 1][w + 1]));
+        const T hi = std::max(std::max(pmax[u][w], pmax[u + 1][w]), std::max(pmax[u][w + 1], pmax[u + 1][w + 1]));
+        if constexpr (std::is_floating_point_v<T>) {
+          if (!finite) {  // some cell has a non-finite corner: the careful path, cell by cell
+            const i64 o = v - (1 - u) * sb - (1 - w) * sc;
+            best = std::max(best, cell_range(o));
+            continue;
+          }
+        }
+        best = std::max(best, std::max(0.0, static_cast<double>(hi) - iso) - std::min(0.0, static_cast<double>(lo) - iso));
+      }
+    return std::max(best, 0.0);
+  };
   const i64 n = static_cast<i64>(keys.size());
   tbb::parallel_for(tbb::blocked_range<i64>(0, n, 4096), [&](const tbb::blocked_range<i64>& r) {
     i64 row = -1, row_start = 0, y = 0, z = 0;  // keys come row by row: divide once per row
@@ -68,7 +98,16 @@ void ranges(const VolumeView& vol, std::span<const T> f, std::span<const std::ui
         z = row / d[1];
       }
       const std::array<i64, 3> p{v - row_start, y, z};
-      const Around& a = around[static_cast<std::size_t>(key_kind(key))];
+      const int kind = key_kind(key);
+      if (kind > 0 && !mask) {  // a crossing away from the grid's sides: the 4 cells from 9 pairs
+        const int ax = kind - 1, b = (ax + 1) % 3, c = (ax + 2) % 3;
+        if (p[static_cast<std::size_t>(b)] > 0 && p[static_cast<std::size_t>(b)] < d[static_cast<std::size_t>(b)] - 1 &&
+            p[static_cast<std::size_t>(c)] > 0 && p[static_cast<std::size_t>(c)] < d[static_cast<std::size_t>(c)] - 1) {
+          out[static_cast<std::size_t>(i)] = static_cast<float>(edge_range(v, stride[ax], stride[b], stride[c]));
+          continue;
+        }
+      }
+      const Around& a = around[static_cast<std::size_t>(kind)];
       double best = -1;
       for (int c = 0; c < a.n; ++c) {
         const auto& st = a.step[static_cast<std::size_t>(c)];

@@ -2,6 +2,7 @@
 // triangles face, for a TowardNegative table).
 
 #include <cmath>
+#include <type_traits>
 
 #include <snapmc/mesher/snap_rule.hpp>
 
@@ -21,9 +22,11 @@ std::array<double, 3> gradient(const Grid& g, const Field<T>& f, i64 x, i64 j, i
   const std::array<i64, 3> c{x, j, k};
   const i64 o = g.idx(x, j, k);
   const double f0 = f[o];
+  // integers are always finite: no test per neighbour for them
+  const auto finite = [&](i64 i) { return std::is_floating_point_v<T> ? std::isfinite(f[i]) : true; };
   for (int a = 0; a < 3; ++a) {
-    const bool hm = c[a] > 0 && std::isfinite(f[o - stride[a]]);
-    const bool hp = c[a] + 1 < dims[a] && std::isfinite(f[o + stride[a]]);
+    const bool hm = c[a] > 0 && finite(o - stride[a]);
+    const bool hp = c[a] + 1 < dims[a] && finite(o + stride[a]);
     const double fm = hm ? f[o - stride[a]] : f0;
     const double fp = hp ? f[o + stride[a]] : f0;
     const double h = static_cast<double>(static_cast<int>(hm) + static_cast<int>(hp)) * g.sp[a];

@@ -173,7 +173,12 @@ TEST(VertexCellRanges, MatchesTheDefinition) {
   std::mt19937 rng(9);
   for (int trial = 0; trial < 20; ++trial) {
     const std::array<std::int64_t, 3> dims{6, 5, 7};
-    const Volume v = trial % 2 ? smooth_volume(rng, dims) : random_level_volume<std::uint16_t>(rng, dims, {0, 1, 2, 5});
+    Volume v = trial % 2 ? smooth_volume(rng, dims) : random_level_volume<std::uint16_t>(rng, dims, {0, 1, 2, 5});
+    if (trial % 4 == 3) {  // a non-finite value: the cells around it do not count
+      auto& a = std::get<std::vector<double>>(v.values);
+      a[static_cast<std::size_t>(2 + dims[0] * (2 + dims[1] * 3))] = std::numeric_limits<double>::quiet_NaN();
+      a[static_cast<std::size_t>(4 + dims[0] * (1 + dims[1] * 2))] = std::numeric_limits<double>::infinity();
+    }
     std::vector<std::uint8_t> mask(static_cast<std::size_t>(v.num_points()), 1);
     std::bernoulli_distribution keep(0.7);
     if (trial % 4 == 1)
@@ -203,12 +208,14 @@ TEST(VertexCellRanges, MatchesTheDefinition) {
             const std::int64_t o0 = cx + dims[0] * (cy + dims[1] * cz);
             if (!around || !mask[o0]) continue;
             double hi = 0, lo = 0;
+            bool finite = true;
             for (int q = 0; q < 8; ++q) {
               const double f = value_at(v, o0 + (q & 1) + dims[0] * (((q >> 1) & 1) + dims[1] * (q >> 2))) - o.isovalue;
+              finite &= std::isfinite(f);
               hi = std::max(hi, f);
               lo = std::min(lo, f);
             }
-            best = std::max(best, hi - lo);
+            if (finite) best = std::max(best, hi - lo);
           }
       EXPECT_EQ(r[i], static_cast<float>(best)) << "trial " << trial << " vertex " << i;
     }
