@@ -31,6 +31,19 @@ def check(name, ok, detail=""):
     report["checks"].append({"name": name, "ok": bool(ok), "detail": detail})
 
 
+def apply(reader, array, levels, gamma=0.0, manifold=0, table=None):
+    """The filter on a reader's output, its properties set as a ParaView user sets them."""
+    f = SnapMCContour(Input=reader)  # noqa: F821 (defined by load_plugin)
+    f.ContourBy = ["POINTS", array]
+    f.Isovalues = levels
+    f.Gamma = gamma
+    f.Manifold = manifold
+    if table:
+        f.Table = table
+    f.UpdatePipeline()
+    return servermanager.Fetch(f)
+
+
 # ---- image data: the Marschner-Lobb volume (uint8, ties at 128) written as .vti, read by ParaView
 vol, spacing, origin = snapmc.read_volume(os.path.join(data, "volumes", "marschner_lobb_41x41x41_uint8.nhdr"))
 img = image_data(vol, spacing, origin, "density")
@@ -41,15 +54,7 @@ w.Write()
 reader = XMLImageDataReader(FileName=[os.path.join(tmp, "ml.vti")])
 for levels, gamma, table, manifold in [([128.0], 0.0, "Extended (-, =, +)", 0), ([100.5, 150.5], 0.3, "Extended (-, =, +)", 1),
                                        ([128.0], 0.0, "Classic (binary)", 0)]:
-    f = SnapMCContour(  # noqa: F821
-        Input=reader)
-    f.ContourBy = ["POINTS", "density"]
-    f.Isovalues = levels
-    f.Gamma = gamma
-    f.Table = table
-    f.Manifold = manifold
-    f.UpdatePipeline()
-    out = servermanager.Fetch(f)
+    out = apply(reader, "density", levels, gamma, manifold, table)
     pts, tris, iso = polydata_arrays(out)
     method = "classic" if table.startswith("Classic") else "extended"
     ev, ef = appended(levels, lambda lv: snapmc.marching_cubes(vol, lv, spacing=spacing, gradient_direction="ascent",
@@ -87,14 +92,7 @@ w.SetInputData(ug)
 w.Write()
 ureader = XMLUnstructuredGridReader(FileName=[os.path.join(tmp, "mixed.vtu")])
 for levels, gamma, manifold in [([0.5], 0.0, 0), ([0.4, 0.6], 0.3, 1)]:
-    f = SnapMCContour(  # noqa: F821
-        Input=ureader)
-    f.ContourBy = ["POINTS", "r"]
-    f.Isovalues = levels
-    f.Gamma = gamma
-    f.Manifold = manifold
-    f.UpdatePipeline()
-    got_pts, got_tris, iso = polydata_arrays(servermanager.Fetch(f))
+    got_pts, got_tris, iso = polydata_arrays(apply(ureader, "r", levels, gamma, manifold))
     direct = snapmc.read_mesh(os.path.join(tmp, "mixed.vtu"))  # the same file, snapmc's reader
     ev, ef = appended(levels, lambda lv: snapmc.contour(direct, lv, field="r", snap=gamma, manifold=bool(manifold)))
     name = f"unstructured {levels} gamma={gamma} manifold={manifold}"
@@ -102,9 +100,5 @@ for levels, gamma, manifold in [([0.5], 0.0, 0), ([0.4, 0.6], 0.3, 1)]:
     check(name + ": triangles", got_tris.shape == ef.shape and (got_tris == ef).all(), f"{got_tris.shape} vs {ef.shape}")
 
 # an isovalue outside the range gives an empty output, not an error
-f = SnapMCContour(Input=reader)  # noqa: F821
-f.ContourBy = ["POINTS", "density"]
-f.Isovalues = [1000.0]
-f.UpdatePipeline()
-check("image: isovalue out of range is empty", servermanager.Fetch(f).GetNumberOfPoints() == 0)
+check("image: isovalue out of range is empty", apply(reader, "density", [1000.0]).GetNumberOfPoints() == 0)
 print("SNAPMC_PARAVIEW_REPORT " + json.dumps(report))

@@ -35,24 +35,17 @@ struct Labeler {
   }
 };
 
-/// The smallest T >= t (t finite): for every T value v, v >= result <=> double(v) >= t.
+/// The T nearest to the finite double t on one side: `up`, the smallest T >= t (so for every T
+/// value v, v >= it <=> double(v) >= t); else the largest T <= t (v > it <=> double(v) > t).
 template <class T>
-T at_least(double t) {
+T nearest_toward(double t, bool up) {
   constexpr double big = static_cast<double>(std::numeric_limits<T>::max());
-  if (t > big) return std::numeric_limits<T>::infinity();
-  if (t < -big) return -std::numeric_limits<T>::max();
-  T f = static_cast<T>(t);
-  if (static_cast<double>(f) < t) f = std::nextafter(f, std::numeric_limits<T>::infinity());
-  return f;
-}
-/// The largest T <= t (t finite): for every T value v, v > result <=> double(v) > t.
-template <class T>
-T at_most(double t) {
-  constexpr double big = static_cast<double>(std::numeric_limits<T>::max());
-  if (t > big) return std::numeric_limits<T>::max();
-  if (t < -big) return -std::numeric_limits<T>::infinity();
-  T f = static_cast<T>(t);
-  if (static_cast<double>(f) > t) f = std::nextafter(f, -std::numeric_limits<T>::infinity());
+  constexpr T inf = std::numeric_limits<T>::infinity();
+  if (t > big) return up ? inf : std::numeric_limits<T>::max();
+  if (t < -big) return up ? -std::numeric_limits<T>::max() : -inf;
+  const T f = static_cast<T>(t);
+  const double back = static_cast<double>(f);
+  if (up ? back < t : back > t) return std::nextafter(f, up ? inf : -inf);
   return f;
 }
 
@@ -61,9 +54,9 @@ T at_most(double t) {
 template <class T>
 bool make_labeler(double iso, bool classic, Labeler<T>& lab) {
   if constexpr (std::is_floating_point_v<T>) {
-    lab.ge = at_least<T>(iso);
+    lab.ge = nearest_toward<T>(iso, true);
     // classic: '=' counts as '+', i.e. 2·(v >= iso): v > gt <=> v >= ge, gt the T just below ge
-    lab.gt = classic ? std::nextafter(lab.ge, -std::numeric_limits<T>::infinity()) : at_most<T>(iso);
+    lab.gt = classic ? std::nextafter(lab.ge, -std::numeric_limits<T>::infinity()) : nearest_toward<T>(iso, false);
     return true;
   } else {
     const double lim = std::ldexp(1.0, std::numeric_limits<T>::digits);  // exclusive upper bound
