@@ -2,17 +2,23 @@
 """snapmc.marching_cubes against skimage.measure.marching_cubes: time and memory.
 
 Volumes: bonsai 256^3 (uint8, from ../shared/data/volumes) and a generated 512^3 float32 field
-(three metaballs and a ripple; no ties). For each: the best of --repeat runs of each function in
-this process, alternating (so both see the same machine load), and, in a fresh process per
-function, the peak resident memory above what the loaded volume already takes (VmHWM), plus
-the bytes NumPy allocated during the call (tracemalloc): a copy of the input would show as at
-least the volume's size in both.
+(three metaballs and a ripple; no ties). Times, as bench/grid/run.sh takes them:
+
+* warm: in one process, the best of --repeat calls of each function, alternating (both see the
+  same machine load), with glibc's mmap threshold pinned for both (MALLOC_MMAP_THRESHOLD_ ...),
+  so repeats reuse pages instead of paying fresh ones (~10 us per 4 KiB here);
+* cold: one call in a fresh process per function (the volume loaded, modules imported), page
+  faults included.
+
+Memory, in those fresh processes: the peak resident memory above what the loaded volume already
+takes (VmHWM) and the bytes NumPy allocated during the call (tracemalloc): a copy of the input
+would show as at least the volume's size in both.
 
 Then, on the shared volumes: agreement with scikit-image at isovalues without ties (every snapmc
 vertex one of scikit-image's, every scikit-image vertex on a grid edge one of snapmc's; enclosed
 volumes), and degenerate (zero-area) triangles at integer isovalues, where values tie.
 
-usage: bench/python/run.py [--build BUILD] [--data DATA] [--threads 2] [--repeat 3] [--size 512]
+usage: bench/python/run.py [--build BUILD] [--data DATA] [--threads 2] [--repeat 5] [--size 512]
                            [--only bonsai|generated] [--no-speed] [--no-agreement]
 The snapmc package is taken from BUILD/python (default: build/python beside this repository).
 """
@@ -92,15 +98,6 @@ def memory_child(args):
                       "vertices": len(v), "triangles": len(f), "cold_s": secs}))
 
 
-def memory(lib, name, args):
-    cmd = [sys.executable, __file__, "--child-lib", lib, "--child-volume", name, "--data", args.data,
-           "--size", str(args.size), "--threads", str(args.threads), "--build", args.build]
-    r = subprocess.run(cmd, capture_output=True, text=True, env=env_with_package(args.build))
-    if r.returncode != 0:
-        raise SystemExit(r.stderr)
-    return json.loads(r.stdout.strip().splitlines()[-1])
-
-
 def env_with_package(build):
     env = dict(os.environ)
     env["PYTHONPATH"] = os.pathsep.join([os.path.join(build, "python"), env.get("PYTHONPATH", "")])
@@ -116,28 +113,60 @@ def main():
     ap.add_argument("--build", default=os.path.join(ROOT, "build"))
     ap.add_argument("--data", default=os.path.normpath(os.path.join(ROOT, "..", "shared", "data")))
     ap.add_argument("--threads", type=int, default=2)
-    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--size", type=int, default=512)
     ap.add_argument("--only", choices=["bonsai", "generated"])
     ap.add_argument("--no-speed", action="store_true")
     ap.add_argument("--no-agreement", action="store_true")
     ap.add_argument("--child-lib", help=argparse.SUPPRESS)
     ap.add_argument("--child-volume", help=argparse.SUPPRESS)
+    ap.add_argument("--child-speed", help=argparse.SUPPRESS)
     args = ap.parse_args()
     sys.path.insert(0, os.path.join(args.build, "python"))
     if args.child_lib:
         return memory_child(args)
+    if args.child_speed:
+        args.child_volume = args.child_speed
+        return speed_child(args)
     import numpy as np
     import skimage
     import snapmc
 
     print(f"snapmc {snapmc.__version__} ({os.path.dirname(snapmc.__file__)}), scikit-image {skimage.__version__}, "
           f"numpy {np.__version__}; snapmc threads={args.threads}, scikit-image single-threaded; "
-          f"best of {args.repeat}, alternating\n")
+          f"warm: best of {args.repeat}, alternating, malloc pinned; cold: one call in a fresh process; "
+          f"load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores\n")
     if not args.no_speed:
         speed(args)
     if not args.no_agreement:
         agreement(args)
+
+
+PINNED = {"MALLOC_MMAP_THRESHOLD_": "33554432", "MALLOC_TRIM_THRESHOLD_": "4294967296", "MALLOC_TOP_PAD_": "0"}
+
+
+def speed_child(args):
+    """Warm times: best of --repeat alternating calls in this (pinned-malloc) process."""
+    vol, level = load(args.child_volume, args.data, args.size)
+    best = {"snapmc": float("inf"), "skimage": float("inf")}
+    counts = {}
+    for _ in range(args.repeat):
+        for lib in ("snapmc", "skimage"):
+            t0 = time.perf_counter()
+            v, f, _, _ = call(lib, vol, level, args.threads)
+            best[lib] = min(best[lib], time.perf_counter() - t0)
+            counts[lib] = (len(v), len(f))
+            del v, f
+    print(json.dumps({"best": best, "counts": counts, "volume_bytes": vol.nbytes, "level": level}))
+
+
+def child(args, env, *flags):
+    cmd = [sys.executable, __file__, *flags, "--data", args.data, "--size", str(args.size), "--threads",
+           str(args.threads), "--build", args.build, "--repeat", str(args.repeat)]
+    r = subprocess.run(cmd, capture_output=True, text=True, env=env)
+    if r.returncode != 0:
+        raise SystemExit(r.stderr)
+    return json.loads(r.stdout.strip().splitlines()[-1])
 
 
 def speed(args):
@@ -145,30 +174,26 @@ def speed(args):
     for name in ["bonsai", "generated"]:
         if args.only and name != args.only:
             continue
-        vol, level = load(name, args.data, args.size)
-        label = f"bonsai 256^3 uint8 @ {level}" if name == "bonsai" else f"generated {args.size}^3 float32 @ {level}"
-        best = {"snapmc": float("inf"), "skimage": float("inf")}
-        counts = {}
-        for _ in range(args.repeat):
-            for lib in ("snapmc", "skimage"):
-                t0 = time.perf_counter()
-                v, f, _, _ = call(lib, vol, level, args.threads)
-                best[lib] = min(best[lib], time.perf_counter() - t0)
-                counts[lib] = (len(v), len(f))
-                del v, f
-        mem = {lib: memory(lib, name, args) for lib in ("snapmc", "skimage")}
-        rows.append((label, vol.nbytes, best, counts, mem))
-        del vol
-    print(f"| volume | snapmc | scikit-image | speed-up | snapmc vertices / triangles | scikit-image vertices / triangles "
+        warm = child(args, dict(env_with_package(args.build), **PINNED), "--child-speed", name)
+        mem = {lib: child(args, env_with_package(args.build), "--child-lib", lib, "--child-volume", name)
+               for lib in ("snapmc", "skimage")}
+        label = (f"bonsai 256^3 uint8 @ {warm['level']}" if name == "bonsai"
+                 else f"generated {args.size}^3 float32 @ {warm['level']}")
+        rows.append((label, warm, mem))
+    print(f"| volume | warm: snapmc | scikit-image | speed-up | cold: snapmc | scikit-image | speed-up "
+          f"| vertices / triangles: snapmc | scikit-image "
           f"| peak RSS above the volume: snapmc / scikit-image | NumPy allocations in the call: snapmc / scikit-image |")
-    print("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
-    for label, nbytes, best, counts, mem in rows:
-        print(f"| {label} ({mib(nbytes)}) | {best['snapmc']:.3f} s | {best['skimage']:.3f} s | "
-              f"**{best['skimage'] / best['snapmc']:.1f}x** | {counts['snapmc'][0]:,} / {counts['snapmc'][1]:,} | "
-              f"{counts['skimage'][0]:,} / {counts['skimage'][1]:,} | {mib(mem['snapmc']['extra_rss'])} / "
-              f"{mib(mem['skimage']['extra_rss'])} | {mib(mem['snapmc']['numpy_peak'])} / {mib(mem['skimage']['numpy_peak'])} |")
-    print("\nA contiguous input is not copied by snapmc: its NumPy allocations during the call are only its outputs'\n"
-          "own bookkeeping (the outputs are C++ buffers handed to NumPy), and its peak RSS above the loaded volume\n"
+    print("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
+    for label, warm, mem in rows:
+        b, c = warm["best"], warm["counts"]
+        cs, ck = mem["snapmc"]["cold_s"], mem["skimage"]["cold_s"]
+        print(f"| {label} ({mib(warm['volume_bytes'])}) | {b['snapmc']:.3f} s | {b['skimage']:.3f} s | "
+              f"**{b['skimage'] / b['snapmc']:.1f}x** | {cs:.3f} s | {ck:.3f} s | **{ck / cs:.1f}x** | "
+              f"{c['snapmc'][0]:,} / {c['snapmc'][1]:,} | {c['skimage'][0]:,} / {c['skimage'][1]:,} | "
+              f"{mib(mem['snapmc']['extra_rss'])} / {mib(mem['skimage']['extra_rss'])} | "
+              f"{mib(mem['snapmc']['numpy_peak'])} / {mib(mem['skimage']['numpy_peak'])} |")
+    print("\nA contiguous input is not copied by snapmc: its NumPy allocations during the call are only small\n"
+          "bookkeeping (its outputs are C++ buffers handed to NumPy), and its peak RSS above the loaded volume\n"
           "stays below the volume's size; scikit-image converts a non-float32 volume to float32 first.")
 
 
