@@ -44,8 +44,9 @@ def marching_cubes(volume, level=None, *, spacing=(1.0, 1.0, 1.0), gradient_dire
         byte order) is copied once.
     level : float or sequence of floats, optional
         Isovalue; default ``(min + max) / 2`` of the finite values. Must lie within the data range
-        (``ValueError`` otherwise, as in scikit-image). A sequence returns a list with one
-        ``(verts, faces, normals, values)`` tuple per value.
+        (``ValueError`` otherwise, as in scikit-image). A list, tuple or array of several values
+        returns a list with one ``(verts, faces, normals, values)`` tuple per value (a one-element
+        array is one value, as ``float(level)`` takes it in scikit-image).
     spacing : 3 floats
         Voxel spacing along array axes 0, 1, 2.
     gradient_direction : {'descent', 'ascent'}
@@ -141,7 +142,8 @@ def marching_cubes(volume, level=None, *, spacing=(1.0, 1.0, 1.0), gradient_dire
     lo, hi = _finite_range(values, threads)
     if level is None:
         levels, single = [0.5 * (lo + hi)], True
-    elif np.ndim(level) == 0:
+    elif np.ndim(level) == 0 or (isinstance(level, np.ndarray) and level.size == 1):  # float(level), as scikit-image
+        level = level.reshape(()) if isinstance(level, np.ndarray) else level
         levels, single = [_number(level, "level")], True
     else:
         levels, single = [_number(v, "level") for v in level], False

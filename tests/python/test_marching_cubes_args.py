@@ -104,6 +104,10 @@ def test_level_default_and_list(fuel):
         for x, y in zip(r, snapmc.marching_cubes(fuel, lv)):
             np.testing.assert_array_equal(x, y)
     np.testing.assert_array_equal(snapmc.marching_cubes(fuel, np.float32(80.5))[0], several[1][0])
+    # a one-element array is one level (scikit-image takes float(level)); a list of one is a list
+    np.testing.assert_array_equal(snapmc.marching_cubes(fuel, np.array([80.5]))[0], several[1][0])
+    assert len(snapmc.marching_cubes(fuel, [80.5])) == 1
+    assert len(snapmc.marching_cubes(fuel, np.array([30.5, 80.5]))) == 2
 
 
 def test_default_level_ignores_nan():
