@@ -194,7 +194,12 @@ py::dict mesh_array(const py::array& values, double isovalue, std::array<double,
   // The mesh's own vectors become the arrays where the layout allows (no second copy of a big
   // output): triangles (uint32 -> int32), normals, values, float64 points; float32 points are a
   // conversion.
-  const bool flip = (av.reversed ? "positive" : "negative") != faces_toward;
+  // The mesh faces the side its table's orientation names (xyz frame); a C-ordered array's frame
+  // is xyz reflected, which turns that side over. Normals point to the side the triangles face:
+  // they are turned to '-' for a table oriented toward '+'.
+  const bool table_positive = o.table->orientation == tablegen::Orientation::TowardPositive;
+  const bool facing_positive = av.reversed != table_positive;
+  const bool flip = (facing_positive ? "positive" : "negative") != faces_toward;
   const bool f32 = points_dtype == "float32";
   std::vector<std::array<float, 3>> points32;
   {
@@ -206,6 +211,8 @@ py::dict mesh_array(const py::array& values, double isovalue, std::array<double,
         if (av.reversed) std::swap(p[0], p[2]);
         if (f32) points32[i] = {static_cast<float>(p[0]), static_cast<float>(p[1]), static_cast<float>(p[2])};
         if (normals && av.reversed) std::swap(mesh.normals[i][0], mesh.normals[i][2]);
+        if (normals && table_positive)
+          for (auto& c : mesh.normals[i]) c = -c;
       });
       if (flip) parallel(nt, [&](std::size_t t) { std::swap(mesh.triangles[t][1], mesh.triangles[t][2]); });
     });
@@ -268,8 +275,8 @@ spacing and origin are per array axis. table: 'extended' ('-','=','+' cube table
 (binary) or a cube IsoTable. cell_mask: None or a bool/uint8 array with one entry per cell
 (shape minus one per axis; cell = its lowest corner), borrowed when laid out like the volume.
 Returns a dict: points (n, 3) in array-axis order, float32 or float64; faces (m, 3) int32 wound
-(right-hand rule, array frame) toward the 'negative' or 'positive' side; normals (n, 3) float32
-toward '-' or None; values (n,) float32 (mesher::vertex_cell_ranges) or None; stats (counts).
+(right-hand rule, array frame) toward the 'negative' or 'positive' side, whatever the table's own
+orientation; normals (n, 3) float32 toward '-' or None; values (n,) float32 (mesher::vertex_cell_ranges) or None; stats (counts).
 manifold: repair::make_manifold, then repair::remove_pillows unless keep_pillows. The GIL is
 released while meshing; threads = 0 uses every core.)doc");
 }

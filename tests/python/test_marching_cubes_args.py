@@ -176,6 +176,16 @@ def test_methods_and_tables(fuel, tmp_path):
     snapmc.isotable("cube").write_xit(tmp_path / "cube.xit")
     for x, y in zip(ext, snapmc.marching_cubes(fuel, 80, method=snapmc.read_xit(tmp_path / "cube.xit"))):
         np.testing.assert_array_equal(x, y)
+    # a table oriented toward '+' gives the same surface, wound and with normals as asked
+    for order in ("C", "F"):
+        vol = np.asarray(fuel, order=order)
+        for direction in ("descent", "ascent"):
+            a = snapmc.marching_cubes(vol, 80, gradient_direction=direction)
+            b = snapmc.marching_cubes(vol, 80, gradient_direction=direction,
+                                      method=snapmc.isotable("cube", orientation="positive"))
+            np.testing.assert_array_equal(a[0], b[0])
+            assert canonical(*a[:2]) == canonical(*b[:2])
+            np.testing.assert_array_equal(a[2], b[2])
 
 
 def test_mask_semantics():
