@@ -149,15 +149,17 @@ def speed_child(args):
     """Warm times: best of --repeat alternating calls in this (pinned-malloc) process."""
     vol, level = load(args.child_volume, args.data, args.size)
     best = {"snapmc": float("inf"), "skimage": float("inf")}
+    cpu = dict(best)
     counts = {}
     for _ in range(args.repeat):
         for lib in ("snapmc", "skimage"):
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             v, f, _, _ = call(lib, vol, level, args.threads)
             best[lib] = min(best[lib], time.perf_counter() - t0)
+            cpu[lib] = min(cpu[lib], time.process_time() - c0)
             counts[lib] = (len(v), len(f))
             del v, f
-    print(json.dumps({"best": best, "counts": counts, "volume_bytes": vol.nbytes, "level": level}))
+    print(json.dumps({"best": best, "cpu": cpu, "counts": counts, "volume_bytes": vol.nbytes, "level": level}))
 
 
 def child(args, env, *flags):
@@ -180,15 +182,16 @@ def speed(args):
         label = (f"bonsai 256^3 uint8 @ {warm['level']}" if name == "bonsai"
                  else f"generated {args.size}^3 float32 @ {warm['level']}")
         rows.append((label, warm, mem))
-    print(f"| volume | warm: snapmc | scikit-image | speed-up | cold: snapmc | scikit-image | speed-up "
-          f"| vertices / triangles: snapmc | scikit-image "
+    print(f"| volume | warm: snapmc | scikit-image | speed-up | CPU time: snapmc (all threads) / scikit-image "
+          f"| cold: snapmc | scikit-image | speed-up | vertices / triangles: snapmc | scikit-image "
           f"| peak RSS above the volume: snapmc / scikit-image | NumPy allocations in the call: snapmc / scikit-image |")
-    print("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
+    print("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
     for label, warm, mem in rows:
-        b, c = warm["best"], warm["counts"]
+        b, c, u = warm["best"], warm["counts"], warm["cpu"]
         cs, ck = mem["snapmc"]["cold_s"], mem["skimage"]["cold_s"]
         print(f"| {label} ({mib(warm['volume_bytes'])}) | {b['snapmc']:.3f} s | {b['skimage']:.3f} s | "
-              f"**{b['skimage'] / b['snapmc']:.1f}x** | {cs:.3f} s | {ck:.3f} s | **{ck / cs:.1f}x** | "
+              f"**{b['skimage'] / b['snapmc']:.1f}x** | {u['snapmc']:.3f} s / {u['skimage']:.3f} s | "
+              f"{cs:.3f} s | {ck:.3f} s | **{ck / cs:.1f}x** | "
               f"{c['snapmc'][0]:,} / {c['snapmc'][1]:,} | {c['skimage'][0]:,} / {c['skimage'][1]:,} | "
               f"{mib(mem['snapmc']['extra_rss'])} / {mib(mem['skimage']['extra_rss'])} | "
               f"{mib(mem['snapmc']['numpy_peak'])} / {mib(mem['skimage']['numpy_peak'])} |")
