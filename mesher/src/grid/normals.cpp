@@ -17,6 +17,16 @@ namespace {
 /// next to a non-finite value, zero along an axis with neither neighbour.
 template <class T>
 std::array<double, 3> gradient(const Grid& g, const Field<T>& f, i64 x, i64 j, i64 k) {
+  if (x > 0 && x + 1 < g.nx && j > 0 && j + 1 < g.ny && k > 0 && k + 1 < g.nz) {
+    // inside the grid: central differences along all three axes, unless a neighbour is non-finite
+    // (the same operations as below, so the same bits)
+    const i64 o = g.idx(x, j, k);
+    const double xm = f[o - 1], xp = f[o + 1], ym = f[o - g.nx], yp = f[o + g.nx], zm = f[o - g.sxy],
+                 zp = f[o + g.sxy];
+    if (!std::is_floating_point_v<T> || (std::isfinite(xm) && std::isfinite(xp) && std::isfinite(ym) &&
+                                         std::isfinite(yp) && std::isfinite(zm) && std::isfinite(zp)))
+      return {(xp - xm) / (2.0 * g.sp[0]), (yp - ym) / (2.0 * g.sp[1]), (zp - zm) / (2.0 * g.sp[2])};
+  }
   const std::array<i64, 3> dims = g.dims(), stride = g.strides();
   std::array<double, 3> gr{0, 0, 0};
   const std::array<i64, 3> c{x, j, k};
