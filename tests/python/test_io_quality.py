@@ -206,7 +206,10 @@ def test_installed_layout(tmp_path):
         assert os.path.join("/usr/local", relative) in site_module.getsitepackages()
     assert os.path.isfile(prefix / "share" / "snapmc" / "paraview" / "SnapMCContour.py")
     env = dict(os.environ, PYTHONPATH=site[0])
-    code = "import snapmc, numpy; print(snapmc.__file__); snapmc.marching_cubes(numpy.arange(8.).reshape(2,2,2), 3.5)"
+    code = ("import snapmc, snapmc.paraview, numpy; print(snapmc.__file__); print(snapmc.paraview.plugin_path()); "
+            "snapmc.marching_cubes(numpy.arange(8.).reshape(2,2,2), 3.5)")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env)
     assert r.returncode == 0, r.stderr
-    assert r.stdout.strip().startswith(site[0])
+    package, plugin = r.stdout.split()
+    assert package.startswith(site[0])
+    assert os.path.samefile(plugin, prefix / "share" / "snapmc" / "paraview" / "SnapMCContour.py")
