@@ -2,6 +2,7 @@
 // triangles face, for a TowardNegative table).
 
 #include <cmath>
+#include <type_traits>
 
 #include <snapmc/mesher/snap_rule.hpp>
 
@@ -16,14 +17,26 @@ namespace {
 /// next to a non-finite value, zero along an axis with neither neighbour.
 template <class T>
 std::array<double, 3> gradient(const Grid& g, const Field<T>& f, i64 x, i64 j, i64 k) {
+  if (x > 0 && x + 1 < g.nx && j > 0 && j + 1 < g.ny && k > 0 && k + 1 < g.nz) {
+    // inside the grid: central differences along all three axes, unless a neighbour is non-finite
+    // (the same operations as below, so the same bits)
+    const i64 o = g.idx(x, j, k);
+    const double xm = f[o - 1], xp = f[o + 1], ym = f[o - g.nx], yp = f[o + g.nx], zm = f[o - g.sxy],
+                 zp = f[o + g.sxy];
+    if (!std::is_floating_point_v<T> || (std::isfinite(xm) && std::isfinite(xp) && std::isfinite(ym) &&
+                                         std::isfinite(yp) && std::isfinite(zm) && std::isfinite(zp)))
+      return {(xp - xm) / (2.0 * g.sp[0]), (yp - ym) / (2.0 * g.sp[1]), (zp - zm) / (2.0 * g.sp[2])};
+  }
   const std::array<i64, 3> dims = g.dims(), stride = g.strides();
   std::array<double, 3> gr{0, 0, 0};
   const std::array<i64, 3> c{x, j, k};
   const i64 o = g.idx(x, j, k);
   const double f0 = f[o];
+  // integers are always finite: no test per neighbour for them
+  const auto finite = [&](i64 i) { return std::is_floating_point_v<T> ? std::isfinite(f[i]) : true; };
   for (int a = 0; a < 3; ++a) {
-    const bool hm = c[a] > 0 && std::isfinite(f[o - stride[a]]);
-    const bool hp = c[a] + 1 < dims[a] && std::isfinite(f[o + stride[a]]);
+    const bool hm = c[a] > 0 && finite(o - stride[a]);
+    const bool hp = c[a] + 1 < dims[a] && finite(o + stride[a]);
     const double fm = hm ? f[o - stride[a]] : f0;
     const double fp = hp ? f[o + stride[a]] : f0;
     const double h = static_cast<double>(static_cast<int>(hm) + static_cast<int>(hp)) * g.sp[a];

@@ -244,6 +244,8 @@ struct State {
     assert((snap_back.bits[w0 + w] >> (x & 63)) & 1);
     return snap_back.point[rank];
   }
+  /// Whether the cell with lowest corner (x,j,k) is meshed (GridMeshOptions::cell_mask).
+  [[nodiscard]] bool cell_kept(i64 x, i64 j, i64 k) const { return !opt.cell_mask || opt.cell_mask[g.idx(x, j, k)] != 0; }
 };
 
 /// Vertex and triangle totals after the prefix sums.
