@@ -48,20 +48,6 @@ bool collapsible(const LocalMesh& m, std::uint32_t u, std::uint32_t v, std::uint
          std::find(common.begin(), common.end(), d) != common.end() && !(star_has(m, u, c, d) && star_has(m, v, c, d));
 }
 
-/// The area-weighted unit normal of the triangles around `gone`: the patch a collapse replaces,
-/// the reference its rewritten triangles must not fold against.
-Point3 patch_normal(const LocalMesh& m, std::uint32_t gone) {
-  Point3 n{0, 0, 0};
-  for (const auto t : m.star[gone]) {
-    const Tri& q = m.tri[t];
-    const Point3 &a = m.pos[q[0]], &b = m.pos[q[1]], &c = m.pos[q[2]];
-    const Point3 e{b[0] - a[0], b[1] - a[1], b[2] - a[2]}, f{c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-    n[0] += e[1] * f[2] - e[2] * f[1], n[1] += e[2] * f[0] - e[0] * f[2], n[2] += e[0] * f[1] - e[1] * f[0];
-  }
-  const double l = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-  return l > 0 ? Point3{n[0] / l, n[1] / l, n[2] / l} : n;
-}
-
 /// Removes `gone` into `kept`, which moves to `p` (or stays, when p is its position). The
 /// triangles that had `gone` come first in the change and refer to the patch normal; when `kept`
 /// moves, its other triangles follow with their own references.
@@ -80,7 +66,7 @@ void propose_collapse(Context& ctx, std::uint32_t kept, std::uint32_t gone, cons
     ch.tris.push_back(q);
   }
   ch.reference_slots = ch.slots.size();
-  ch.reference = patch_normal(m, gone);
+  ch.reference = vertex_normal(m, gone);  // the patch the collapse replaces
   if (p == m.pos[kept]) return;
   ch.moved = {kept}, ch.new_pos = p;
   for (const auto t : m.star[kept])

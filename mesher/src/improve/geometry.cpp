@@ -5,14 +5,6 @@
 
 namespace snapmc::mesher::improve_detail {
 
-namespace {
-Point3 sub(const Point3& a, const Point3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
-double dot(const Point3& a, const Point3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-Point3 cross(const Point3& a, const Point3& b) {
-  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-}
-}  // namespace
-
 Cosines angle_cosines(const Point3& a, const Point3& b, const Point3& c) {
   // The smallest angle lies opposite the shortest edge, the largest opposite the longest: two
   // cosines, each from the dot product of the two edges at that corner.

@@ -16,6 +16,8 @@
 #include <snapmc/mesher/improve.hpp>
 #include <snapmc/mesher/iso_field.hpp>
 
+#include "vec.hpp"
+
 namespace snapmc::mesher::improve_detail {
 
 inline constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();

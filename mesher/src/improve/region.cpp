@@ -134,10 +134,8 @@ Point3 slide_plane(const Point3& p, const Point3& a, const Point3& b) {
       n[k] = 1;
       return n;
     }
-  const Point3 u{a[0] - p[0], a[1] - p[1], a[2] - p[2]}, w{b[0] - p[0], b[1] - p[1], b[2] - p[2]};
-  const Point3 n{u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]};
-  const double ln = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-  const double lu = std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]), lw = std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+  const Point3 u = sub(a, p), w = sub(b, p), n = cross(u, w);
+  const double ln = std::sqrt(dot(n, n)), lu = std::sqrt(dot(u, u)), lw = std::sqrt(dot(w, w));
   if (!(ln > 1e-6 * lu * lw)) return {0, 0, 0};  // the boundary is straight there: no plane of its own
   return {n[0] / ln, n[1] / ln, n[2] / ln};
 }

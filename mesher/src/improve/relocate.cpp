@@ -47,17 +47,6 @@ void candidates(const LocalMesh& m, std::uint32_t v, const Point3& n, std::vecto
   }
 }
 
-double dot3(const Point3& a, const Point3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-
-Point3 unit(const Point3& a) {
-  const double l = std::sqrt(dot3(a, a));
-  return l > 0 ? Point3{a[0] / l, a[1] / l, a[2] / l} : Point3{0, 0, 0};
-}
-
-Point3 cross3(const Point3& a, const Point3& b) {
-  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-}
-
 /// The proposal "move v's group of copies": every copy's star rewritten in place.
 void propose_group_move(const LocalMesh& m, std::uint32_t v, Change& ch) {
   ch.clear();
@@ -93,7 +82,7 @@ bool consider(Context& ctx, Point3 q, const Point3* plane, Best& best) {
 constexpr int kSearchSteps = 8;  ///< rounds of the compass search (each: a step in every direction, or the step halved)
 
 void pattern_search(Context& ctx, const Point3& d1, const Point3& d2, double h, const Point3* plane, Best& best) {
-  const bool line = dot3(d2, d2) == 0;
+  const bool line = dot(d2, d2) == 0;
   const int dirs = line ? 2 : 6;
   const double h_min = h / 64;
   Point3 base = best.p;
@@ -115,7 +104,7 @@ double mean_link_length(const LocalMesh& m, std::uint32_t v) {
   for (const auto t : m.star[v]) {
     const Tri r = rotate_to(m.tri[t], v);
     const Point3 e{m.pos[r[1]][0] - m.pos[v][0], m.pos[r[1]][1] - m.pos[v][1], m.pos[r[1]][2] - m.pos[v][2]};
-    sum += std::sqrt(dot3(e, e));
+    sum += std::sqrt(dot(e, e));
   }
   return sum / static_cast<double>(m.star[v].size());
 }
@@ -144,8 +133,8 @@ void slide(Context& ctx, std::uint32_t v, Best& best) {
   const Point3 mid = onto_plane(lerp(m.pos[ends[0]], m.pos[ends[1]], 0.5), p, n);
   const Point3 half = onto_plane(lerp(p, mid, 0.5), p, n);
   for (const auto& q : {mid, half}) (void)consider(ctx, q, &n, best);
-  Point3 d = unit(cross3(n, vertex_normal(m, v)));
-  if (dot3(d, d) == 0) return;
+  Point3 d = unit(cross(n, vertex_normal(m, v)));
+  if (dot(d, d) == 0) return;
   if (best.cos == std::numeric_limits<double>::infinity()) best.p = p;
   pattern_search(ctx, d, {0, 0, 0}, 0.25 * mean_link_length(m, v), &n, best);
 }
@@ -163,8 +152,8 @@ void move_freely(Context& ctx, std::uint32_t v, std::vector<Point3>& cand, Best&
   const int a = std::abs(n[0]) <= std::abs(n[1]) && std::abs(n[0]) <= std::abs(n[2]) ? 0 : (std::abs(n[1]) <= std::abs(n[2]) ? 1 : 2);
   Point3 e{0, 0, 0};
   e[a] = 1;
-  const Point3 d1 = unit(cross3(n, e)), d2 = cross3(n, d1);
-  if (dot3(d1, d1) == 0) return;
+  const Point3 d1 = unit(cross(n, e)), d2 = cross(n, d1);
+  if (dot(d1, d1) == 0) return;
   if (best.cos == std::numeric_limits<double>::infinity()) best.p = m.pos[v];
   pattern_search(ctx, d1, d2, 0.25 * mean_link_length(m, v), nullptr, best);
 }
