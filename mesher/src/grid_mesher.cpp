@@ -81,8 +81,10 @@ grid::Grid make_grid(const VolumeView& volume, const Block& block, bool& empty) 
       throw std::invalid_argument("mesh_grid: block offset " + std::to_string(g.off[a]) + " + dims " +
                                   std::to_string(dims[a]) + " exceeds global dims " + std::to_string(g.gd[a]) +
                                   " along axis " + std::to_string(a));
-    g.lo[a] = g.off[a] > 0 ? block.ghost : 0;
-    g.hi[a] = dims[a] - 2 - (g.off[a] + dims[a] < g.gd[a] ? block.ghost : 0);
+    const int below = block.ghost_below[a] >= 0 ? block.ghost_below[a] : (g.off[a] > 0 ? block.ghost : 0);
+    const int above = block.ghost_above[a] >= 0 ? block.ghost_above[a] : (g.off[a] + dims[a] < g.gd[a] ? block.ghost : 0);
+    g.lo[a] = below;
+    g.hi[a] = dims[a] - 2 - above;
     if (dims[a] < 2 || g.hi[a] < g.lo[a]) empty = true;
   }
   g.words = (g.nx + 63) / 64;

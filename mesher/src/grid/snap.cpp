@@ -72,6 +72,27 @@ u64 decide_row(const State& s, const Field<T>& f, i64 j, i64 k, u64* sb) {
   return snapped;
 }
 
+/// How many bits of `bits` (one per vertex, rows of g.words words) lie on vertices the grid owns
+/// (Grid::owned_vertices): a block's ghost layers are counted by the block that owns them.
+u64 count_owned(const Grid& g, const std::vector<u64>& bits) {
+  const auto [x0, x1] = g.owned_vertices(0);
+  const auto [y0, y1] = g.owned_vertices(1);
+  const auto [z0, z1] = g.owned_vertices(2);
+  std::atomic<u64> n{0};
+  for_slabs(z0, z1, [&](i64 k) {
+    u64 local = 0;
+    for (i64 j = y0; j < y1; ++j)
+      for (i64 w = x0 >> 6; w < g.words && 64 * w < x1; ++w) {
+        u64 m = bits[static_cast<std::size_t>(g.row(j, k) * g.words + w)];
+        if (64 * w < x0) m &= ~u64{0} << (x0 - 64 * w);
+        if (64 * w + 64 > x1) m &= (u64{1} << (x1 - 64 * w)) - 1;
+        local += static_cast<u64>(std::popcount(m));
+      }
+    n += local;
+  });
+  return n.load();
+}
+
 /// keep_components: s.snap_back for the vertices of `snapbits`.
 template <class T>
 void snap_back_points(State& s, const Field<T>& f, const std::vector<u64>& snapbits) {
@@ -108,12 +129,10 @@ u64 snap_pass(State& s, const Field<T>& f) {
   assert(s.opt.snap > 0 && s.ft.ternary);
   std::vector<u64> snapbits;
   big_resize(snapbits, g.num_rows() * g.words);
-  std::atomic<u64> snapped{0};
   for_slabs(0, g.nz, [&](i64 k) {
-    u64 local = 0;
-    for (i64 j = 0; j < g.ny; ++j) local += decide_row(s, f, j, k, snapbits.data() + g.row(j, k) * g.words);
-    snapped += local;
+    for (i64 j = 0; j < g.ny; ++j) decide_row(s, f, j, k, snapbits.data() + g.row(j, k) * g.words);
   });
+  const u64 snapped = count_owned(g, snapbits);
   if (s.opt.keep_components) {
     protect_components(s, f, snapbits);
     snap_back_points(s, f, snapbits);
@@ -133,7 +152,7 @@ u64 snap_pass(State& s, const Field<T>& f) {
       if (changed) s.rows[r] = summarize_row(R, g.nx, g.lw, std::is_floating_point_v<T>);
     }
   });
-  return snapped.load();
+  return snapped;
 }
 
 #define SNAPMC_INSTANTIATE(T) template u64 snap_pass<T>(State&, const Field<T>&);

@@ -153,6 +153,12 @@ struct Grid {
   [[nodiscard]] u64 gid(i64 x, i64 j, i64 k) const {
     return static_cast<u64>((x + off[0]) + gd[0] * ((j + off[1]) + gd[1] * (k + off[2])));
   }
+  /// The vertices this grid owns along axis a, [first, second): the lowest corners of its cells,
+  /// and the last plane too where the grid ends at the global boundary. Blocks that stitch own
+  /// disjoint vertex sets whose union is the whole grid, so per-vertex counts add up.
+  [[nodiscard]] std::pair<i64, i64> owned_vertices(int a) const {
+    return {lo[a], hi[a] + 1 + (off[a] + hi[a] + 2 == gd[a] ? 1 : 0)};
+  }
   /// Whether face f (2·axis + side) of the cell with lowest corner c lies on the global boundary.
   [[nodiscard]] bool bnd_face(const std::array<i64, 3>& c, int f) const {
     const int a = f >> 1;

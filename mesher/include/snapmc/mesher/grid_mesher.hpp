@@ -78,6 +78,12 @@ struct Block {
   std::array<std::int64_t, 3> offset{0, 0, 0};       ///< global index of local vertex (0,0,0)
   std::array<std::int64_t, 3> global_dims{0, 0, 0};  ///< 0 = the volume itself
   int ghost = 1;  ///< vertex layers on each side that has a neighbour block
+  /// Optional, per axis: the ghost layers actually present below / above the block's core, for a
+  /// block whose ghost layers the global boundary cuts short (a streamed slab whose core ends one
+  /// cell before the last plane). -1 (default): `ghost` on a side that has a neighbour (offset > 0,
+  /// resp. offset + dims < global_dims), 0 on the others. A side with 0 layers that is not on the
+  /// global boundary has no neighbour cells meshed by anyone: that is the caller's choice.
+  std::array<int, 3> ghost_below{-1, -1, -1}, ghost_above{-1, -1, -1};
 };
 
 struct GridMeshOptions {
