@@ -4,3 +4,7 @@ target_link_libraries(snapmc PRIVATE snapmc_tablegen snapmc_formats snapmc_meshe
 target_compile_definitions(snapmc PRIVATE SNAPMC_VERSION="${PROJECT_VERSION}")
 snapmc_set_warnings(snapmc)
 install(TARGETS snapmc EXPORT snapmcTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+if(SNAPMC_HAVE_MPI)
+  target_link_libraries(snapmc PRIVATE snapmc_mpi)
+  target_compile_definitions(snapmc PRIVATE SNAPMC_HAVE_MPI=1)
+endif()

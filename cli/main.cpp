@@ -1,11 +1,14 @@
 // snapmc: the command-line front end. It only wires: parse arguments, call the libraries, print.
 #include <cstdio>
 #include <exception>
+#include <stdexcept>
 #include <string>
 
 #include <fmt/format.h>
 
 #include "commands.hpp"
+#include "mesh_args.hpp"
+#include "mpi_session.hpp"
 
 #if defined(__GLIBC__)
 #include <malloc.h>
@@ -22,6 +25,10 @@ int main(int argc, char** argv) {
   (void)mallopt(M_MMAP_THRESHOLD, 32 << 20);
   (void)mallopt(M_TRIM_THRESHOLD, 1 << 30);
 #endif
+  // Under mpirun every process parses the same arguments and reaches the same errors; rank 0
+  // prints them.
+  snapmc::cli::MpiSession mpi(argc, argv);
+  const bool printer = snapmc::cli::mpi_rank() == 0;
   CLI::App app{"snapmc: extended ('-','=','+') isosurface lookup tables for convex cells and the SnapMC\n"
                "quality isosurface mesher (Raman & Wenger 2008)."};
   app.set_version_flag("--version", std::string("snapmc ") + SNAPMC_VERSION);
@@ -32,21 +39,24 @@ int main(int argc, char** argv) {
   snapmc::cli::add_info_command(app);
   snapmc::cli::add_quality_commands(app);
   try {
+    // Every process would write the same files: only the mesher divides its work among them.
+    if (snapmc::cli::mpi_processes() > 1 && (argc < 2 || std::string(argv[1]) != "mesh"))
+      throw std::invalid_argument("only `snapmc mesh` on a regular volume runs under mpirun with several processes");
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+    if (e.get_exit_code() == 0) return printer ? app.exit(e) : 0;  // --help, --version
     // A bad command line is an error like any other: one line naming the flag.
     std::string what = e.what();
     for (char& c : what)
       if (c == '\n') c = ' ';
-    fmt::print(stderr, "snapmc: error: {} (run with --help for more information)\n", what);
+    if (printer) fmt::print(stderr, "snapmc: error: {} (run with --help for more information)\n", what);
     return e.get_exit_code();
   } catch (const snapmc::cli::ExitStatus& s) {
     return s.code;
   } catch (const std::exception& e) {
     // Every library error (bad file, bad argument) arrives here as one line.
     std::fflush(stdout);
-    fmt::print(stderr, "snapmc: error: {}\n", e.what());
+    if (printer) fmt::print(stderr, "snapmc: error: {}\n", e.what());
     return 1;
   }
   return 0;

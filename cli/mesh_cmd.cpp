@@ -1,6 +1,7 @@
 // `snapmc mesh INPUT --iso V -o OUT`: isosurface of a regular volume with the extended table
 // (default), the classic binary table (--classic) or a table file (--table), optionally SnapMC.
 #include "commands.hpp"
+#include "mesh_args.hpp"
 #include "json.hpp"
 #include "input_kind.hpp"
 #include "outputs.hpp"
@@ -42,19 +43,6 @@ namespace snapmc::cli {
 
 namespace {
 
-struct MeshArgs {
-  std::string input, output, table_file, duplicates = "keep-both", type, endian = "little";
-  double iso = 0, snap = 0;
-  bool classic = false, no_boundary = false, normals = false, ascii = false, progress = false, stats = false;
-  int threads = 0;
-  std::string stats_json, field, table_cache;
-  bool manifold = false, drop_pillows = false, keep_pillows = false, keep_components = false, distances = false,
-       improve = false;
-  double separate = 0, target_angle = 20;
-  std::vector<std::int64_t> dims;
-  std::vector<double> spacing, origin;
-};
-
 /// Finite min and max of the volume (NaN/Inf ignored); nullopt when no value is finite.
 std::optional<std::pair<double, double>> data_range(const Volume& v) {
   return std::visit(
@@ -84,30 +72,6 @@ std::optional<std::pair<double, double>> data_range(const Volume& v) {
 }
 
 
-/// What a run reports: counts and phase times, printed as text (--stats) or JSON (--stats-json).
-struct Report {
-  std::vector<std::pair<std::string, std::uint64_t>> counts;
-  std::vector<std::pair<std::string, double>> phases;  ///< seconds
-  double mesh_s = 0;                                    ///< loaded input -> finished mesh in memory
-  double grid_unit = 1;                                 ///< length unit of the quality figures
-  std::vector<std::pair<std::string, std::string>> figures;  ///< extra (key, JSON value) pairs
-  std::optional<SurfaceMesh> unsnapped;                 ///< --distances: the unsnapped extended-MC surface
-};
-
-struct Progress {
-  std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
-  bool printed = false;
-  std::function<void(double)> callback(bool enabled) {
-    if (!enabled) return {};
-    return [this](double f) {
-      if (std::chrono::steady_clock::now() - start < std::chrono::seconds(1)) return;
-      fmt::print(stderr, "\rsnapmc mesh: {:3.0f}%", 100.0 * f);
-      std::fflush(stderr);
-      printed = true;
-    };
-  }
-};
-
 mesher::GridMeshOptions::Duplicates parse_duplicates(const std::string& d) {
   return d == "keep-one"    ? mesher::GridMeshOptions::Duplicates::KeepOne
          : d == "drop-both" ? mesher::GridMeshOptions::Duplicates::DropBoth
@@ -124,38 +88,13 @@ void warn_if_outside(double iso, std::optional<std::pair<double, double>> range,
 
 /// `vol` keeps the volume for the quality pass.
 SurfaceMesh mesh_volume(const MeshArgs& a, Report& r, Progress& progress, Volume& vol) {
-  formats::RawOptions raw;
-  if (!a.dims.empty()) raw.dims = std::array<std::int64_t, 3>{a.dims[0], a.dims[1], a.dims[2]};
-  if (!a.type.empty()) raw.type = formats::parse_scalar_type(a.type);  // checked in check_mesh_args
-  raw.endian = a.endian == "big" ? formats::Endian::Big : formats::Endian::Little;
-  if (!a.spacing.empty()) raw.spacing = {a.spacing[0], a.spacing[1], a.spacing[2]};
-  if (!a.origin.empty()) raw.origin = {a.origin[0], a.origin[1], a.origin[2]};
-
   // The table (small) before the volume (large), so a table that cannot serve fails at once.
   tablegen::IsoTable file_table;
-  const tablegen::IsoTable* table = nullptr;
-  if (!a.table_file.empty()) {
-    file_table = formats::read_xit(std::filesystem::path(a.table_file));
-    if (a.snap > 0 && file_table.labels != tablegen::Labels::Ternary)
-      throw std::invalid_argument(fmt::format("{}: --snap needs a ternary ('-','=','+') table; this one is binary",
-                                              a.table_file));
-    table = &file_table;
-  } else {
-    table = &mesher::cube_table(a.classic ? tablegen::Labels::Binary : tablegen::Labels::Ternary);
-  }
-  vol = formats::read_volume(a.input, raw, a.field);
-  mesher::GridMeshOptions o;
-  o.isovalue = a.iso;
-  o.snap = a.snap;
-  o.table = table;
-  o.duplicates = parse_duplicates(a.duplicates);
-  o.boundary_triangles = !a.no_boundary;
-  o.normals = a.normals;
-  o.threads = a.threads;
+  const tablegen::IsoTable* table = mesh_table(a, file_table);
+  vol = formats::read_volume(a.input, raw_options(a), a.field);
+  mesher::GridMeshOptions o = grid_mesh_options(a, table);
   o.progress = progress.callback(a.progress || isatty(STDERR_FILENO));
   warn_if_outside(a.iso, data_range(vol), "volume");
-
-  o.keep_components = a.keep_components;
   mesher::GridMeshStats st;
   SurfaceMesh mesh = mesher::mesh_grid(vol, o, &st);
   if (a.distances) {  // the reference: the same extraction with the extended table, unsnapped
@@ -167,21 +106,7 @@ SurfaceMesh mesh_volume(const MeshArgs& a, Report& r, Progress& progress, Volume
     if (ref.table->labels != tablegen::Labels::Ternary) ref.table = &mesher::cube_table(tablegen::Labels::Ternary);
     r.unsnapped = mesher::mesh_grid(vol, ref);
   }
-  r.counts = {{"triangles", st.triangles},
-              {"vertices", st.vertices},
-              {"snapped_vertices", st.snapped_vertices},
-              {"boundary_triangles", st.boundary_triangles},
-              {"duplicate_pairs", st.duplicate_pairs},
-              {"skipped_nonfinite_cells", st.skipped_nonfinite_cells}};
-  if (a.keep_components) {
-    r.counts.emplace_back("protected_components", st.protected_components);
-    r.counts.emplace_back("reconnected_components", st.reconnected_components);
-    r.counts.emplace_back("protected_vertices", st.protected_vertices);
-    r.counts.emplace_back("lifted_vertices", st.lifted_vertices);
-  }
-  r.phases = {{"label", st.label_s},  {"snap", st.snap_s},         {"count", st.count_s},   {"prefix", st.prefix_s},
-              {"write", st.write_s},  {"position", st.position_s}, {"normals", st.normals_s}};
-  r.mesh_s = st.mesh_s;
+  report_grid_stats(a, st, r);
   // Lengths in grid-spacing units (the paper's Table 1): the smallest spacing is the unit.
   r.grid_unit = std::min({vol.spacing[0], vol.spacing[1], vol.spacing[2]});
   return mesh;
@@ -283,7 +208,12 @@ void check_mesh_args(const MeshArgs& a) {
   if (raw_options && lower_extension(a.input) != ".raw")
     throw std::invalid_argument(fmt::format("{}: --dims, --type, --spacing and --origin apply to .raw input only",
                                             a.input));
-  (void)formats::surface_format_from_path(a.output);  // an unknown output extension
+  if (lower_extension(a.output) != ".pvtp") (void)formats::surface_format_from_path(a.output);  // an unknown extension
+  if (lower_extension(a.output) == ".pvtp" && mpi_processes() == 0)
+    throw std::invalid_argument(fmt::format("{}: .pvtp (one piece per process) is an output of `mpirun ... snapmc mesh`; "
+                                            "one process writes .vtp", a.output));
+  if (a.slab < 0) throw std::invalid_argument(fmt::format("--slab must be a number of cell planes >= 1, got {}", a.slab));
+  if (!a.memory_limit.empty()) (void)parse_size(a.memory_limit, "--memory-limit");
 }
 
 /// The quality pass on the finished (snapped, repaired) mesh, against the volume's interpolant.
@@ -318,6 +248,9 @@ void run_mesh(const MeshArgs& a) {
     throw std::invalid_argument("--classic, --table, --normals and --keep-components apply to regular volumes only");
   std::optional<tbb::global_control> limit;
   if (a.threads > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(a.threads));
+  if (!unstructured && run_mesh_big(a, files)) return;  // streamed or MPI: the volume never whole in memory
+  if (unstructured && (a.slab > 0 || mpi_processes() > 1))
+    throw std::invalid_argument("--slab and mpirun apply to regular volumes only");
 
   Report r;
   Progress progress;
@@ -373,44 +306,105 @@ void run_mesh(const MeshArgs& a) {
   qo.length_unit = r.grid_unit;
   const quality::MeshQuality q = quality::analyze(mesh, qo);
   if (r.unsnapped) add_distances(mesh, *r.unsnapped, r);
-  if (!a.stats_json.empty()) {
-    std::string j = "{\n";
-    j += fmt::format("  \"input\": {},\n  \"isovalue\": {},\n  \"snap\": {},\n  \"classic\": {},\n  \"manifold\": {},\n",
-                     json_string(a.input), json_number(a.iso), json_number(a.snap), a.classic ? "true" : "false",
-                     a.manifold ? "true" : "false");
-    for (const auto& [k, v] : r.counts) j += fmt::format("  \"{}\": {},\n", k, v);
-    for (const auto& [k, v] : r.figures) j += fmt::format("  \"{}\": {},\n", k, v);
-    j += fmt::format("  \"min_angle_deg\": {},\n  \"max_angle_deg\": {},\n  \"min_edge_length\": {},\n  \"min_area\": {},\n",
-                     json_number(q.min_angle_deg), json_number(q.max_angle_deg), json_number(q.min_edge_length),
-                     json_number(q.min_area));
-    j += fmt::format("  \"min_radius_ratio\": {},\n  \"degenerate_triangles\": {},\n  \"duplicate_triangles\": {},\n"
-                     "  \"non_manifold_edges\": {},\n",
-                     json_number(q.min_radius_ratio), q.degenerate_triangles, q.duplicate_triangles, q.non_manifold_edges);
-    for (const auto& [k, v] : r.phases) j += fmt::format("  \"{}_s\": {},\n", k, json_number(v));
-    j += fmt::format("  \"mesh_s\": {},\n", json_number(r.mesh_s));
-    j += "  \"quality\": " + quality::to_json(q) + "\n}\n";
-    files.write_text("--stats-json", j);
-  }
+  if (!a.stats_json.empty()) files.write_text("--stats-json", report_json(a, r, &q));
   files.commit();
-  if (a.stats) {
-    for (const auto& [k, v] : r.counts) fmt::print("{:<32} {}\n", k, v);
-    for (const auto& [k, v] : r.figures) fmt::print("{:<32} {}\n", k, v);
-    fmt::print("{:<32} {:.4f} deg\n", "min_angle", q.min_angle_deg);
-    fmt::print("{:<32} {:.4f} deg\n", "max_angle", q.max_angle_deg);
-    fmt::print("{:<32} {:.6g}{}\n", "min_edge_length", q.min_edge_length, r.grid_unit != 1 || !is_unstructured_input(a.input) ? " (grid units)" : "");
-    fmt::print("{:<32} {:.6g}\n", "min_area", q.min_area);
-    fmt::print("{:<32} {:.6g} (1 = equilateral)\n", "min_radius_ratio", q.min_radius_ratio);
-    fmt::print("{:<32} {}\n", "degenerate_triangles", q.degenerate_triangles);
-    fmt::print("{:<32} {}\n", "duplicate_triangles", q.duplicate_triangles);
-    fmt::print("{:<32} {}\n", "non_manifold_edges", q.non_manifold_edges);
-    fmt::print("{:<32} {}\n", "non_manifold_vertices", q.non_manifold_vertices);
-    std::string times;
-    for (const auto& [k, v] : r.phases) times += fmt::format("{} {:.3f} s, ", k, v);
-    fmt::print("time: {}mesh total {:.3f} s\n", times, r.mesh_s);
-  }
+  if (a.stats) print_report(a, r, &q);
 }
 
 }  // namespace
+
+const tablegen::IsoTable* mesh_table(const MeshArgs& a, tablegen::IsoTable& storage) {
+  if (a.table_file.empty()) return &mesher::cube_table(a.classic ? tablegen::Labels::Binary : tablegen::Labels::Ternary);
+  storage = formats::read_xit(std::filesystem::path(a.table_file));
+  if (a.snap > 0 && storage.labels != tablegen::Labels::Ternary)
+    throw std::invalid_argument(fmt::format("{}: --snap needs a ternary ('-','=','+') table; this one is binary",
+                                            a.table_file));
+  return &storage;
+}
+
+formats::RawOptions raw_options(const MeshArgs& a) {
+  formats::RawOptions raw;
+  if (!a.dims.empty()) raw.dims = std::array<std::int64_t, 3>{a.dims[0], a.dims[1], a.dims[2]};
+  if (!a.type.empty()) raw.type = formats::parse_scalar_type(a.type);  // checked in check_mesh_args
+  raw.endian = a.endian == "big" ? formats::Endian::Big : formats::Endian::Little;
+  if (!a.spacing.empty()) raw.spacing = {a.spacing[0], a.spacing[1], a.spacing[2]};
+  if (!a.origin.empty()) raw.origin = {a.origin[0], a.origin[1], a.origin[2]};
+  return raw;
+}
+
+mesher::GridMeshOptions grid_mesh_options(const MeshArgs& a, const tablegen::IsoTable* table) {
+  mesher::GridMeshOptions o;
+  o.isovalue = a.iso;
+  o.snap = a.snap;
+  o.table = table;
+  o.duplicates = parse_duplicates(a.duplicates);
+  o.boundary_triangles = !a.no_boundary;
+  o.normals = a.normals;
+  o.threads = a.threads;
+  o.keep_components = a.keep_components;
+  return o;
+}
+
+void report_grid_stats(const MeshArgs& a, const mesher::GridMeshStats& st, Report& r) {
+  r.counts = {{"triangles", st.triangles},
+              {"vertices", st.vertices},
+              {"snapped_vertices", st.snapped_vertices},
+              {"boundary_triangles", st.boundary_triangles},
+              {"duplicate_pairs", st.duplicate_pairs},
+              {"skipped_nonfinite_cells", st.skipped_nonfinite_cells}};
+  if (a.keep_components) {
+    r.counts.emplace_back("protected_components", st.protected_components);
+    r.counts.emplace_back("reconnected_components", st.reconnected_components);
+    r.counts.emplace_back("protected_vertices", st.protected_vertices);
+    r.counts.emplace_back("lifted_vertices", st.lifted_vertices);
+  }
+  r.phases = {{"label", st.label_s},  {"snap", st.snap_s},         {"count", st.count_s},   {"prefix", st.prefix_s},
+              {"write", st.write_s},  {"position", st.position_s}, {"normals", st.normals_s}};
+  r.mesh_s = st.mesh_s;
+}
+
+std::string report_json(const MeshArgs& a, const Report& r, const quality::MeshQuality* q) {
+  std::string j = "{\n";
+  j += fmt::format("  \"input\": {},\n  \"isovalue\": {},\n  \"snap\": {},\n  \"classic\": {},\n  \"manifold\": {},\n",
+                   json_string(a.input), json_number(a.iso), json_number(a.snap), a.classic ? "true" : "false",
+                   a.manifold ? "true" : "false");
+  for (const auto& [k, v] : r.counts) j += fmt::format("  \"{}\": {},\n", k, v);
+  for (const auto& [k, v] : r.figures) j += fmt::format("  \"{}\": {},\n", k, v);
+  if (q) {
+    j += fmt::format("  \"min_angle_deg\": {},\n  \"max_angle_deg\": {},\n  \"min_edge_length\": {},\n  \"min_area\": {},\n",
+                     json_number(q->min_angle_deg), json_number(q->max_angle_deg), json_number(q->min_edge_length),
+                     json_number(q->min_area));
+    j += fmt::format("  \"min_radius_ratio\": {},\n  \"degenerate_triangles\": {},\n  \"duplicate_triangles\": {},\n"
+                     "  \"non_manifold_edges\": {},\n",
+                     json_number(q->min_radius_ratio), q->degenerate_triangles, q->duplicate_triangles, q->non_manifold_edges);
+  }
+  for (const auto& [k, v] : r.phases) j += fmt::format("  \"{}_s\": {},\n", k, json_number(v));
+  if (!q) return j + fmt::format("  \"mesh_s\": {}\n}}\n", json_number(r.mesh_s));
+  j += fmt::format("  \"mesh_s\": {},\n", json_number(r.mesh_s));
+  return j + "  \"quality\": " + quality::to_json(*q) + "\n}\n";
+}
+
+void print_report(const MeshArgs& a, const Report& r, const quality::MeshQuality* q) {
+  for (const auto& [k, v] : r.counts) fmt::print("{:<32} {}\n", k, v);
+  for (const auto& [k, v] : r.figures) fmt::print("{:<32} {}\n", k, v);
+  if (q) {
+    fmt::print("{:<32} {:.4f} deg\n", "min_angle", q->min_angle_deg);
+    fmt::print("{:<32} {:.4f} deg\n", "max_angle", q->max_angle_deg);
+    fmt::print("{:<32} {:.6g}{}\n", "min_edge_length", q->min_edge_length,
+               r.grid_unit != 1 || !is_unstructured_input(a.input) ? " (grid units)" : "");
+    fmt::print("{:<32} {:.6g}\n", "min_area", q->min_area);
+    fmt::print("{:<32} {:.6g} (1 = equilateral)\n", "min_radius_ratio", q->min_radius_ratio);
+    fmt::print("{:<32} {}\n", "degenerate_triangles", q->degenerate_triangles);
+    fmt::print("{:<32} {}\n", "duplicate_triangles", q->duplicate_triangles);
+    fmt::print("{:<32} {}\n", "non_manifold_edges", q->non_manifold_edges);
+    fmt::print("{:<32} {}\n", "non_manifold_vertices", q->non_manifold_vertices);
+  } else {
+    fmt::print("quality figures need the whole surface in memory: run `snapmc quality {}`\n", a.output);
+  }
+  std::string times;
+  for (const auto& [k, v] : r.phases) times += fmt::format("{} {:.3f} s, ", k, v);
+  fmt::print("time: {}mesh total {:.3f} s\n", times, r.mesh_s);
+}
 
 void add_mesh_command(CLI::App& app) {
   auto a = std::make_shared<MeshArgs>();
@@ -458,7 +452,14 @@ void add_mesh_command(CLI::App& app) {
   cmd->add_option("--endian", a->endian, "Raw input: byte order")->check(CLI::IsMember({"little", "big"}));
   cmd->add_option("--spacing", a->spacing, "Raw input: spacing sx sy sz")->expected(3);
   cmd->add_option("--origin", a->origin, "Raw input: origin ox oy oz")->expected(3);
-  cmd->add_option("-o,--output", a->output, "Output surface: .ply .off .obj .stl .vtp")->required();
+  cmd->add_option("--memory-limit", a->memory_limit,
+                  "Regular volumes: stream the volume in z-slabs when meshing it whole would take more than SIZE "
+                  "(K/M/G suffixes, e.g. 512M; default half the machine's RAM); output is byte-identical")
+      ->type_name("SIZE");
+  cmd->add_option("--slab", a->slab, "Regular volumes: stream in z-slabs of N cell planes (byte-identical output, "
+                                     "binary or ASCII .ply .stl .off .obj)")
+      ->type_name("N");
+  cmd->add_option("-o,--output", a->output, "Output surface: .ply .off .obj .stl .vtp (.pvtp under mpirun)")->required();
   cmd->callback([a] { run_mesh(*a); });
 }
 

@@ -74,12 +74,12 @@ std::vector<SlabRange> split_slabs(i64 nz, int parts) {
 
 SlabMesh mesh_slab(const VolumeInfo& info, const SlabRange& r, std::span<const std::byte> planes,
                    const GridMeshOptions& options) {
+  SlabMesh out;
+  if (r.c1 <= r.c0) return out;  // an empty slab (more processes than cell planes): `planes` unread
   const i64 nplanes = r.p1 - r.p0;
   if (static_cast<i64>(planes.size()) != nplanes * info.plane_bytes())
     throw std::invalid_argument("mesh_slab: " + std::to_string(planes.size()) + " bytes for " +
                                 std::to_string(nplanes) + " planes");
-  SlabMesh out;
-  if (r.c1 <= r.c0) return out;  // an empty slab (more processes than cell planes)
   const VolumeView view{{info.dims[0], info.dims[1], nplanes}, info.spacing, info.origin, typed_span(info.type, planes)};
   GridMeshOptions o = options;
   o.block.offset = {0, 0, r.p0};

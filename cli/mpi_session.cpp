@@ -1,0 +1,57 @@
+// MpiSession (mpi_session.hpp) and the run's process counts: MPI when built with it and started
+// by a launcher, nothing otherwise.
+#include "mpi_session.hpp"
+
+#include <cstdlib>
+#include <string>
+
+#include "mesh_args.hpp"
+
+#ifdef SNAPMC_HAVE_MPI
+#include <mpi.h>
+#endif
+
+namespace snapmc::cli {
+namespace {
+
+int g_size = 0;  // 0: no MPI
+int g_rank = 0;
+
+/// Whether a launcher started this process: OpenMPI's mpirun, PMIx (OpenMPI 4+, Slurm) and
+/// MPICH's hydra each set their own variable.
+bool started_by_launcher() {
+  for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_SIZE", "PMI_RANK"})
+    if (std::getenv(v)) return true;
+  return false;
+}
+
+}  // namespace
+
+MpiSession::MpiSession([[maybe_unused]] int& argc, [[maybe_unused]] char**& argv) {
+#ifdef SNAPMC_HAVE_MPI
+  if (!started_by_launcher()) return;
+  int provided = 0;
+  // Only the main thread calls MPI; TBB's workers never do.
+  MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
+  MPI_Comm_size(MPI_COMM_WORLD, &g_size);
+  MPI_Comm_rank(MPI_COMM_WORLD, &g_rank);
+#endif
+}
+
+MpiSession::~MpiSession() {
+#ifdef SNAPMC_HAVE_MPI
+  if (g_size > 0) MPI_Finalize();
+#endif
+}
+
+int mpi_processes() { return g_size; }
+int mpi_rank() { return g_rank; }
+
+int mpi_local_processes() {
+  if (g_size == 0) return 1;
+  const char* local = std::getenv("OMPI_COMM_WORLD_LOCAL_SIZE");
+  const int n = local ? std::atoi(local) : 1;
+  return n > 0 ? n : 1;
+}
+
+}  // namespace snapmc::cli

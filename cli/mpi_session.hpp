@@ -1,0 +1,20 @@
+#pragma once
+// MPI for the lifetime of a `snapmc` process started by mpirun (or srun): initialised in main()
+// before the arguments are parsed, finalised when main() returns. A plain `snapmc` run never
+// starts MPI, so it needs no MPI runtime and pays nothing for it.
+namespace snapmc::cli {
+
+class MpiSession {
+ public:
+  MpiSession(int& argc, char**& argv);
+  ~MpiSession();
+  MpiSession(const MpiSession&) = delete;
+  MpiSession& operator=(const MpiSession&) = delete;
+};
+
+/// This process's rank (0 without MPI): only rank 0 prints.
+int mpi_rank();
+/// The processes on this machine (1 without MPI): each takes its share of the cores.
+int mpi_local_processes();
+
+}  // namespace snapmc::cli

@@ -1,0 +1,94 @@
+#!/usr/bin/env bash
+# MPI meshing end to end: `mpirun -n P snapmc mesh` writes the one-process output byte for byte
+# for P = 1, 2, 3, 4, 7 (more processes than cores, and than some grids have cell planes per
+# process), with and without SnapMC and normals, uint8/uint16/float32 inputs, PLY and STL; .pvtp
+# pieces; and an error on any rank stops all ranks with one message and no output.
+# Exit 77 (CTest: skipped) when the build has no MPI or mpirun is missing.
+set -u
+snapmc="$(realpath "$1")"; data="$(realpath "$2")"; have_mpi="${3:-OFF}"; here="$(dirname "$(realpath "$0")")"
+if [ "$have_mpi" != "ON" ]; then echo "SKIPPED: snapmc was built without MPI (apt-get install libopenmpi-dev openmpi-bin)"; exit 77; fi
+if ! command -v mpirun >/dev/null; then echo "SKIPPED: mpirun not found (apt-get install openmpi-bin)"; exit 77; fi
+tmp="$(mktemp -d)"; trap 'rm -rf "$tmp"' EXIT
+fail() { echo "FAIL: $*"; exit 1; }
+ok() { echo "ok: $*"; }
+as_root=(); [ "$(id -u)" -eq 0 ] && as_root=(--allow-run-as-root)
+run() { local p="$1"; shift; mpirun "${as_root[@]}" --oversubscribe -n "$p" "$snapmc" "$@"; }
+python3 "$here/make_volumes.py" "$data" "$tmp/v" || fail "making the test volumes"
+
+inputs=("$data/volumes/fuel_64x64x64_uint8.nhdr 80" "$tmp/v/fuel16.nhdr 20560" "$tmp/v/fuel_gzip.nhdr 80"
+        "$data/volumes/marschner_lobb_41x41x41_float32.nhdr 0.5" "$tmp/v/wave.vti 0.3")
+n=0
+for pair in "${inputs[@]}"; do
+  set -- $pair; in="$1"; iso="$2"
+  for opts in "" "--snap 0.3" "--snap 0.3 --normals"; do
+    for fmt in ply stl; do
+      # shellcheck disable=SC2086
+      "$snapmc" mesh "$in" --iso "$iso" $opts -o "$tmp/ref.$fmt" 2>/dev/null || fail "one process: $in $opts"
+      for p in 1 2 3 4 7; do
+        # shellcheck disable=SC2086
+        run "$p" mesh "$in" --iso "$iso" $opts -o "$tmp/p.$fmt" >/dev/null 2>"$tmp/err" || fail "-n $p: $in $opts: $(cat "$tmp/err")"
+        cmp -s "$tmp/ref.$fmt" "$tmp/p.$fmt" || fail "-n $p differs: $in $opts .$fmt"
+        n=$((n + 1))
+      done
+    done
+  done
+done
+ok "$n MPI outputs byte-identical to one process (5 inputs x 3 option sets x ply/stl x P = 1 2 3 4 7)"
+
+fuel="$data/volumes/fuel_64x64x64_uint8.nhdr"
+"$snapmc" mesh "$fuel" --iso 80 --snap 0.3 --normals --ascii -o "$tmp/ref.ply" || fail "ascii one process"
+run 3 mesh "$fuel" --iso 80 --snap 0.3 --normals --ascii -o "$tmp/p.ply" >/dev/null || fail "ascii -n 3"
+cmp -s "$tmp/ref.ply" "$tmp/p.ply" || fail "ASCII PLY under -n 3 differs"
+"$snapmc" mesh "$fuel" --iso 80 --snap 0.3 --normals -o "$tmp/ref.obj" || fail "obj one process"
+run 4 mesh "$fuel" --iso 80 --snap 0.3 --normals -o "$tmp/p.obj" >/dev/null || fail "obj -n 4"
+cmp -s "$tmp/ref.obj" "$tmp/p.obj" || fail "OBJ with normals under -n 4 differs"
+ok "ASCII PLY and OBJ with normals byte-identical"
+
+# the counts of --stats-json reduced over ranks equal the one-process counts
+"$snapmc" mesh "$fuel" --iso 80 --snap 0.3 --stats-json "$tmp/one.json" -o "$tmp/one.ply" >/dev/null || fail "stats one"
+run 3 mesh "$fuel" --iso 80 --snap 0.3 --stats-json "$tmp/three.json" -o "$tmp/three.ply" >/dev/null || fail "stats -n 3"
+python3 - "$tmp/one.json" "$tmp/three.json" <<'PY' || fail "reduced counts differ"
+import json, sys
+a, b = (json.load(open(p)) for p in sys.argv[1:])
+for k in ("triangles", "vertices", "snapped_vertices", "boundary_triangles", "duplicate_pairs"):
+    assert a[k] == b[k], (k, a[k], b[k])
+assert b["processes"] == 3
+PY
+ok "--stats-json counts reduced over ranks"
+
+# .pvtp: one .vtp piece per rank and the index; the pieces hold every triangle
+run 3 mesh "$fuel" --iso 80 --snap 0.3 -o "$tmp/out.pvtp" >/dev/null 2>"$tmp/err" || fail ".pvtp: $(cat "$tmp/err")"
+[ -f "$tmp/out.pvtp" ] && [ -f "$tmp/out/out_0.vtp" ] && [ -f "$tmp/out/out_2.vtp" ] || fail ".pvtp pieces missing"
+grep -q 'Source="out/out_2.vtp"' "$tmp/out.pvtp" || fail ".pvtp index does not list piece 2"
+total=0
+for r in 0 1 2; do
+  t=$("$snapmc" quality "$tmp/out/out_$r.vtp" --json 2>/dev/null | python3 -c 'import json,sys; print(json.load(sys.stdin)["meshes"][0]["quality"]["triangles"])') || fail "piece $r unreadable"
+  total=$((total + t))
+done
+want=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["triangles"])' "$tmp/one.json")
+[ "$total" -eq "$want" ] || fail ".pvtp pieces hold $total triangles, the surface $want"
+ok ".pvtp: 3 pieces + index, $total triangles"
+
+# errors on any rank: one message, non-zero exit, no output, an existing output untouched
+echo "keep me" > "$tmp/keep.ply"
+check_error() {  # P expected-message args...
+  local p="$1" want="$2"; shift 2
+  run "$p" "$@" -o "$tmp/keep.ply" >/dev/null 2>"$tmp/err" && fail "-n $p accepted: $*"
+  [ "$(grep -c '^snapmc: error: ' "$tmp/err")" -eq 1 ] && grep -q "^snapmc: error: .*$want" "$tmp/err" \
+    || fail "-n $p $*: expected one error line with '$want', got: $(cat "$tmp/err")"
+  [ "$(cat "$tmp/keep.ply")" = "keep me" ] || fail "$*: the existing output changed"
+  [ -z "$(find "$tmp" -maxdepth 1 -name 'keep.ply?*')" ] || fail "$*: a temporary was left"
+}
+# a file cut short in its last slab: only the last ranks' reads fail
+head -c 200000 "$data/volumes/fuel_64x64x64_uint8.raw" > "$tmp/v/short.raw"
+sed 's/fuel_64x64x64_uint8.raw/short.raw/' "$fuel" > "$tmp/v/short.nhdr"
+check_error 3 "short.raw" mesh "$tmp/v/short.nhdr" --iso 80 --snap 0.3
+# a gzip stream cut in the middle: ranks past the cut fail while decoding
+head -c 3000 "$tmp/v/fuel.raw.gz" > "$tmp/v/cut.raw.gz"
+sed 's/fuel.raw.gz/cut.raw.gz/' "$tmp/v/fuel_gzip.nhdr" > "$tmp/v/cut.nhdr"
+check_error 4 "rank [1-3]: .*cut.raw.gz" mesh "$tmp/v/cut.nhdr" --iso 80
+check_error 2 "nope.nhdr" mesh "$tmp/v/nope.nhdr" --iso 80
+check_error 2 "--iso must be a finite" mesh "$fuel" --iso inf
+check_error 3 "--manifold needs the whole surface" mesh "$fuel" --iso 80 --snap 0.3 --manifold
+check_error 2 "only .snapmc mesh." quality "$tmp/ref.ply"
+ok "errors on any rank: one message, nothing written"
