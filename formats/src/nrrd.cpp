@@ -16,6 +16,9 @@
 
 #include <snapmc/formats/volume_io.hpp>
 
+#include <snapmc/formats/volume_stream.hpp>
+
+#include "detail/plane_stream.hpp"
 #include "detail/vtk_xml.hpp"
 
 namespace snapmc::formats {
@@ -183,10 +186,10 @@ struct StreamFormat {
   std::int64_t byte_skip = 0;
 };
 
-// Raw data: the `want` bytes after `byte_skip` bytes from `pos` (byte skip -1: the last `want`
-// bytes of the file), which must end the file.
-void read_raw_stream(const Header& h, const std::string& dfile, std::ifstream& in, std::streamoff pos,
-                     std::streamoff fsize, const StreamFormat& sf, std::uint8_t* dst, std::size_t want) {
+// Raw data: where the `want` bytes after `byte_skip` bytes from `pos` start (byte skip -1: the
+// last `want` bytes of the file); they must end the file.
+std::streamoff raw_data_begin(const Header& h, const std::string& dfile, std::streamoff pos, std::streamoff fsize,
+                              const StreamFormat& sf, std::size_t want) {
   std::streamoff begin = pos;
   if (sf.byte_skip == -1) {
     begin = fsize - static_cast<std::streamoff>(want);
@@ -201,7 +204,12 @@ void read_raw_stream(const Header& h, const std::string& dfile, std::ifstream& i
                                  "file has {} ({})",
                                  dfile, want, scalar_type_name(sf.type), begin, avail < 0 ? 0 : avail,
                                  avail < static_cast<std::streamoff>(want) ? "truncated" : "too large; check byte skip"));
-  in.seekg(begin);
+  return begin;
+}
+
+void read_raw_stream(const Header& h, const std::string& dfile, std::ifstream& in, std::streamoff pos,
+                     std::streamoff fsize, const StreamFormat& sf, std::uint8_t* dst, std::size_t want) {
+  in.seekg(raw_data_begin(h, dfile, pos, fsize, sf, want));
   in.read(reinterpret_cast<char*>(dst), static_cast<std::streamsize>(want));
   if (in.gcount() != static_cast<std::streamsize>(want)) fail(h, "data file", fmt::format("{}: read error", dfile));
 }
@@ -297,19 +305,26 @@ void decode_ascii(const Header& h, const std::string& dfile, const std::string& 
   std::memcpy(detail::scalar_bytes(*ascii_dst) + ascii_offset, detail::scalar_bytes(tmp), detail::scalar_byte_size(tmp));
 }
 
-// Reads `want` decoded bytes (after `byte_skip` decoded bytes) of one data stream into `dst`.
-void decode_stream(const Header& h, const std::string& dfile, std::ifstream& in, std::streamoff start,
-                   const StreamFormat& sf, std::uint8_t* dst, std::size_t want, ScalarArray* ascii_dst,
-                   std::size_t ascii_offset, std::size_t ascii_count) {
+// Moves `in` past the line skip from `start`; returns that position and sets the file's size.
+std::streamoff skip_lines(const Header& h, const std::string& dfile, std::ifstream& in, std::streamoff start,
+                          const StreamFormat& sf, std::streamoff& fsize) {
   in.clear();
   in.seekg(0, std::ios::end);
-  const std::streamoff fsize = in.tellg();
+  fsize = in.tellg();
   in.seekg(start);
   for (std::int64_t l = 0; l < sf.line_skip; ++l) {
     in.ignore(std::numeric_limits<std::streamsize>::max(), '\n');
     if (!in) fail(h, "line skip", fmt::format("{}: file ends before skipping {} lines", dfile, sf.line_skip));
   }
-  const std::streamoff pos = in.tellg();
+  return in.tellg();
+}
+
+// Reads `want` decoded bytes (after `byte_skip` decoded bytes) of one data stream into `dst`.
+void decode_stream(const Header& h, const std::string& dfile, std::ifstream& in, std::streamoff start,
+                   const StreamFormat& sf, std::uint8_t* dst, std::size_t want, ScalarArray* ascii_dst,
+                   std::size_t ascii_offset, std::size_t ascii_count) {
+  std::streamoff fsize = 0;
+  const std::streamoff pos = skip_lines(h, dfile, in, start, sf, fsize);
   if (sf.enc == Encoding::Raw) {
     read_raw_stream(h, dfile, in, pos, fsize, sf, dst, want);
     return;
@@ -564,35 +579,199 @@ void read_values(const Header& h, const std::filesystem::path& path, const DataF
   }
 }
 
-// A negative direction walks the axis backwards: store it forwards from the far end.
+// A negative direction walks the axis backwards: the volume stores it forwards from the far end,
+// so its origin is the far end's position.
+void shift_flipped_origins(Volume& vol, const std::array<bool, 3>& flip) {
+  for (std::size_t a = 0; a < 3; ++a)
+    if (flip[a]) vol.origin[a] -= static_cast<double>(vol.dims[a] - 1) * vol.spacing[a];
+}
+
 void apply_flips(Volume& vol, const std::array<bool, 3>& flip) {
   for (int a = 0; a < 3; ++a)
-    if (flip[static_cast<std::size_t>(a)]) {
-      vol.origin[static_cast<std::size_t>(a)] -= static_cast<double>(vol.dims[static_cast<std::size_t>(a)] - 1) *
-                                                 vol.spacing[static_cast<std::size_t>(a)];
-      std::visit([&](auto& v) { flip_axis(v, vol.dims, a); }, vol.values);
-    }
+    if (flip[static_cast<std::size_t>(a)]) std::visit([&](auto& v) { flip_axis(v, vol.dims, a); }, vol.values);
+}
+
+// Everything the header says, every rule checked, before any value is read: the whole-file
+// reader and the stream share it. `vol` has the final geometry and field name, no values.
+struct NrrdPlan {
+  Header h;
+  Volume vol;
+  Layout l;
+  StreamFormat sf;
+  bool big = false;
+  std::array<bool, 3> flip{false, false, false};
+  DataFiles d;
+};
+
+NrrdPlan plan_nrrd(const std::filesystem::path& path) {
+  NrrdPlan p;
+  p.h = read_header(path);
+  p.l = read_layout(p.h, p.vol);
+  p.sf.type = p.l.type;
+  p.sf.enc = read_encoding(p.h);
+  p.big = read_big_endian(p.h);
+  p.flip = read_geometry(p.h, p.l, p.vol);
+  read_skips(p.h, p.sf);
+  p.d = data_files(p.h, path, p.l);
+  check_room(p.h, path, p.d, p.l, p.sf.enc);
+  shift_flipped_origins(p.vol, p.flip);
+  if (const std::string* c = get_field(p.h, "content")) p.vol.field_name = *c;
+  return p;
 }
 
 }  // namespace
 
 Volume read_nrrd(const std::filesystem::path& path) {
-  const Header h = read_header(path);
-  Volume vol;
-  const Layout l = read_layout(h, vol);
-  StreamFormat sf;
-  sf.type = l.type;
-  sf.enc = read_encoding(h);
-  const bool big = read_big_endian(h);
-  const std::array<bool, 3> flip = read_geometry(h, l, vol);
-  read_skips(h, sf);
-  const DataFiles d = data_files(h, path, l);
-  check_room(h, path, d, l, sf.enc);
-  read_values(h, path, d, l, sf, vol);
-  if (sf.enc != Encoding::Ascii) detail::to_native(vol.values, big);
-  apply_flips(vol, flip);
-  if (const std::string* c = get_field(h, "content")) vol.field_name = *c;
-  return vol;
+  NrrdPlan p = plan_nrrd(path);
+  read_values(p.h, path, p.d, p.l, p.sf, p.vol);
+  if (p.sf.enc != Encoding::Ascii) detail::to_native(p.vol.values, p.big);
+  apply_flips(p.vol, p.flip);
+  return std::move(p.vol);
+}
+
+// ---- streaming ---------------------------------------------------------------------------
+
+namespace {
+
+// Reverses the x and/or y order of one plane of `tsize`-byte values in place.
+void flip_plane(std::byte* plane, std::int64_t nx, std::int64_t ny, std::size_t tsize, bool fx, bool fy) {
+  const std::size_t row = static_cast<std::size_t>(nx) * tsize;
+  if (fy)
+    for (std::int64_t j = 0; 2 * j < ny - 1; ++j)
+      std::swap_ranges(plane + static_cast<std::size_t>(j) * row, plane + static_cast<std::size_t>(j + 1) * row,
+                       plane + static_cast<std::size_t>(ny - 1 - j) * row);
+  if (fx)
+    for (std::int64_t j = 0; j < ny; ++j) {
+      std::byte* r = plane + static_cast<std::size_t>(j) * row;
+      for (std::int64_t i = 0; 2 * i < nx - 1; ++i)
+        std::swap_ranges(r + static_cast<std::size_t>(i) * tsize, r + static_cast<std::size_t>(i + 1) * tsize,
+                         r + static_cast<std::size_t>(nx - 1 - i) * tsize);
+    }
+}
+
+// The data streams of a NRRD volume, concatenated: the attached data or each data file in turn,
+// each holding `seg_bytes` decoded bytes. Raw data is read at offsets; gzip data forward.
+class NrrdStream final : public detail::PlaneStream {
+ public:
+  NrrdStream(const std::filesystem::path& path, NrrdPlan p)
+      : PlaneStream(p.h.file, VolumeInfo{p.vol.dims, p.vol.spacing, p.vol.origin, p.l.type, p.vol.field_name}),
+        p_(std::move(p)), seg_bytes_(static_cast<std::uint64_t>(p_.d.per_file * p_.l.tsize)) {
+    if (p_.d.files.empty()) segs_.push_back(Segment{path, h().data_offset, h().file});
+    for (const auto& f : p_.d.files) segs_.push_back(Segment{f, 0, f.string()});
+    // Raw data: every file's data start and exact size are checked now, as the whole reader does.
+    for (auto& s : segs_) s.begin = data_begin(s);
+  }
+
+ private:
+  struct Segment {
+    std::filesystem::path path;
+    std::streamoff begin;  // the header's data offset, then: raw, the data; gzip, the compressed data
+    std::string name;      // for messages
+  };
+
+  [[nodiscard]] const Header& h() const { return p_.h; }
+
+  std::streamoff data_begin(const Segment& s) const {
+    std::ifstream in(s.path, std::ios::binary);
+    if (!in) fail(h(), "data file", fmt::format("cannot open data file {}", s.name));
+    std::streamoff fsize = 0;
+    const std::streamoff pos = skip_lines(h(), s.name, in, s.begin, p_.sf, fsize);
+    if (p_.sf.enc != Encoding::Raw) return pos;
+    return raw_data_begin(h(), s.name, pos, fsize, p_.sf, static_cast<std::size_t>(seg_bytes_));
+  }
+
+  const detail::InputFile& file(std::size_t seg) {
+    if (!open_ || open_seg_ != seg) {
+      open_ = std::make_shared<detail::InputFile>(segs_[seg].path);
+      open_seg_ = seg;
+    }
+    return *open_;
+  }
+
+  void read(std::int64_t k0, std::int64_t k1, std::span<std::byte> dst) override {
+    const std::int64_t nz = info_.dims[2];
+    const auto pb = static_cast<std::uint64_t>(info_.plane_bytes());
+    const bool fz = p_.flip[2];
+    // Reversed z: the planes asked for are the file's planes [nz - k1, nz - k0), backwards.
+    const std::int64_t f0 = fz ? nz - k1 : k0;
+    if (p_.sf.enc == Encoding::Raw) read_raw(static_cast<std::uint64_t>(f0) * pb, dst);
+    else read_gzip(static_cast<std::uint64_t>(f0) * pb, dst);
+    const std::int64_t n = k1 - k0;
+    if (fz)
+      for (std::int64_t i = 0; 2 * i < n - 1; ++i)
+        std::swap_ranges(dst.data() + i * pb, dst.data() + (i + 1) * pb, dst.data() + (n - 1 - i) * pb);
+    const int tsize = scalar_type_size(info_.type);
+    detail::to_host(dst, tsize, p_.big);
+    if (p_.flip[0] || p_.flip[1])
+      for (std::int64_t i = 0; i < n; ++i)
+        flip_plane(dst.data() + i * pb, info_.dims[0], info_.dims[1], static_cast<std::size_t>(tsize), p_.flip[0],
+                   p_.flip[1]);
+  }
+
+  // Decoded bytes [off, off + dst.size()) of the concatenated streams: one pread per file touched.
+  void read_raw(std::uint64_t off, std::span<std::byte> dst) {
+    std::size_t done = 0;
+    while (done < dst.size()) {
+      const std::size_t seg = static_cast<std::size_t>((off + done) / seg_bytes_);
+      const std::uint64_t in_seg = (off + done) % seg_bytes_;
+      const std::size_t m = static_cast<std::size_t>(std::min<std::uint64_t>(dst.size() - done, seg_bytes_ - in_seg));
+      file(seg).read_exact(dst.data() + done, m, static_cast<std::uint64_t>(segs_[seg].begin) + in_seg, "NRRD data");
+      done += m;
+    }
+  }
+
+  // Gzip: decodes forward to `off` (dropping what lies before), then into dst.
+  void read_gzip(std::uint64_t off, std::span<std::byte> dst) {
+    if (off > pos_) advance(nullptr, off - pos_);
+    advance(dst.data(), dst.size());
+  }
+
+  void advance(std::byte* dst, std::uint64_t n) {
+    while (n > 0) {
+      const std::size_t seg = static_cast<std::size_t>(pos_ / seg_bytes_);
+      if (!gz_ || gz_seg_ != seg) open_gzip(seg);
+      const std::uint64_t seg_end = (seg + 1) * seg_bytes_;
+      const std::uint64_t m = std::min(n, seg_end - pos_);
+      gz_->read(dst, m);
+      pos_ += m;
+      n -= m;
+      if (dst) dst += m;
+      if (pos_ == seg_end && !gz_->at_end())
+        fail(h(), "sizes", fmt::format("{}: gzip data holds more than the {} bytes the header's sizes need",
+                                       segs_[seg].name, seg_bytes_));
+    }
+  }
+
+  void open_gzip(std::size_t seg) {
+    const std::string what = fmt::format("{}: NRRD field 'sizes': {}", h().file, segs_[seg].name);
+    (void)file(seg);
+    gz_ = std::make_unique<detail::GzipReader>(open_, static_cast<std::uint64_t>(segs_[seg].begin), what);
+    gz_seg_ = seg;
+    gz_->read(nullptr, static_cast<std::uint64_t>(p_.sf.byte_skip));  // byte skip counts decoded bytes
+  }
+
+  NrrdPlan p_;
+  std::uint64_t seg_bytes_;
+  std::vector<Segment> segs_;
+  std::shared_ptr<detail::InputFile> open_;  // the file last read (one open at a time)
+  std::size_t open_seg_ = 0;
+  std::unique_ptr<detail::GzipReader> gz_;
+  std::size_t gz_seg_ = 0;
+  std::uint64_t pos_ = 0;  // gzip: decoded bytes consumed so far, over all streams
+};
+
+}  // namespace
+
+std::unique_ptr<PlaneSource> detail::open_nrrd_stream(const std::filesystem::path& path) {
+  NrrdPlan p = plan_nrrd(path);
+  if (p.sf.enc == Encoding::Ascii || p.sf.enc == Encoding::Hex)
+    throw NotStreamable(fmt::format("{}: NRRD encoding '{}' cannot be streamed (text must be parsed value by value "
+                                    "from the start); read it whole with read_volume, or convert it to raw or gzip "
+                                    "encoding", p.h.file, need_field(p.h, "encoding")));
+  if (p.sf.enc == Encoding::Gzip && p.flip[2])
+    throw NotStreamable(fmt::format("{}: NRRD axis z runs backwards (a negative space direction) in gzip data, which "
+                                    "decodes only forward; read it whole with read_volume, or store it raw", p.h.file));
+  return std::make_unique<NrrdStream>(path, std::move(p));
 }
 
 }  // namespace snapmc::formats

@@ -1,10 +1,13 @@
-// read_volume (by extension) and the scalar type names shared by every volume format.
+// read_volume and open_volume_stream (by extension) and the scalar type names shared by every volume format.
 
 #include <cctype>
 #include <fmt/format.h>
 #include <string>
 
 #include <snapmc/formats/volume_io.hpp>
+#include <snapmc/formats/volume_stream.hpp>
+
+#include "detail/plane_stream.hpp"
 
 namespace snapmc::formats {
 
@@ -47,29 +50,69 @@ std::optional<ScalarType> parse_scalar_type(std::string_view name) {
   return std::nullopt;
 }
 
-Volume read_volume(const std::filesystem::path& path, const RawOptions& raw, const std::string& field) {
+namespace {
+
+enum class VolumeKind { Raw, Nrrd, VtkLegacy, Vti };
+
+// The one extension rule of read_volume and open_volume_stream.
+VolumeKind volume_kind(const std::filesystem::path& path) {
   std::string ext = path.extension().string();
   for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  // A raw or NRRD volume holds one scalar field: a `field` asked for is an error unless it names
-  // that one (NRRD: its "content"), never silently ignored.
-  if (ext == ".raw") {
-    if (!field.empty())
-      throw FormatError(fmt::format("{}: no field named '{}': a raw volume has one unnamed scalar field", path.string(),
-                                    field));
-    return read_raw(path, raw);
-  }
-  if (ext == ".nrrd" || ext == ".nhdr") {
-    Volume v = read_nrrd(path);
-    if (!field.empty() && field != v.field_name)
-      throw FormatError(fmt::format("{}: no field named '{}': a NRRD volume has one scalar field{}", path.string(), field,
-                                    v.field_name.empty() ? std::string(", unnamed")
-                                                         : fmt::format(" (content '{}')", v.field_name)));
-    return v;
-  }
-  if (ext == ".vtk") return read_vtk_structured_points(path, field);
-  if (ext == ".vti") return read_vti(path, field);
+  if (ext == ".raw") return VolumeKind::Raw;
+  if (ext == ".nrrd" || ext == ".nhdr") return VolumeKind::Nrrd;
+  if (ext == ".vtk") return VolumeKind::VtkLegacy;
+  if (ext == ".vti") return VolumeKind::Vti;
   throw FormatError(fmt::format("{}: unknown volume extension '{}' (supported: .raw .nrrd .nhdr .vtk .vti)",
                                 path.string(), ext));
+}
+
+// A raw or NRRD volume holds one scalar field: a `field` asked for is an error unless it names
+// that one (NRRD: its "content"), never silently ignored.
+void check_raw_field(const std::filesystem::path& path, const std::string& field) {
+  if (!field.empty())
+    throw FormatError(fmt::format("{}: no field named '{}': a raw volume has one unnamed scalar field", path.string(),
+                                  field));
+}
+
+void check_nrrd_field(const std::filesystem::path& path, const std::string& field, const std::string& content) {
+  if (!field.empty() && field != content)
+    throw FormatError(fmt::format("{}: no field named '{}': a NRRD volume has one scalar field{}", path.string(), field,
+                                  content.empty() ? std::string(", unnamed") : fmt::format(" (content '{}')", content)));
+}
+
+}  // namespace
+
+Volume read_volume(const std::filesystem::path& path, const RawOptions& raw, const std::string& field) {
+  switch (volume_kind(path)) {
+    case VolumeKind::Raw:
+      check_raw_field(path, field);
+      return read_raw(path, raw);
+    case VolumeKind::Nrrd: {
+      Volume v = read_nrrd(path);
+      check_nrrd_field(path, field, v.field_name);
+      return v;
+    }
+    case VolumeKind::VtkLegacy: return read_vtk_structured_points(path, field);
+    case VolumeKind::Vti: return read_vti(path, field);
+  }
+  return {};  // unreachable
+}
+
+std::unique_ptr<PlaneSource> open_volume_stream(const std::filesystem::path& path, const RawOptions& raw,
+                                                const std::string& field) {
+  switch (volume_kind(path)) {
+    case VolumeKind::Raw:
+      check_raw_field(path, field);
+      return detail::open_raw_stream(path, raw);
+    case VolumeKind::Nrrd: {
+      auto s = detail::open_nrrd_stream(path);
+      check_nrrd_field(path, field, s->info().field_name);
+      return s;
+    }
+    case VolumeKind::VtkLegacy: return detail::open_vtk_structured_points_stream(path, field);
+    case VolumeKind::Vti: return detail::open_vti_stream(path, field);
+  }
+  return {};  // unreachable
 }
 
 }  // namespace snapmc::formats

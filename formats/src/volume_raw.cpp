@@ -10,6 +10,7 @@
 
 #include <snapmc/formats/volume_io.hpp>
 
+#include "detail/plane_stream.hpp"
 #include "detail/vtk_xml.hpp"
 
 namespace snapmc::formats {
@@ -54,9 +55,16 @@ std::optional<std::array<std::int64_t, 3>> parse_dims_token(const std::string& t
   return d;
 }
 
-}  // namespace
+struct RawLayout {
+  std::array<std::int64_t, 3> dims;
+  ScalarType type;
+  std::int64_t n;      // values
+  std::int64_t bytes;  // of data, header excluded
+};
 
-Volume read_raw(const std::filesystem::path& path, const RawOptions& options) {
+// What a raw file holds, every rule of read_raw checked (file size included): the whole-file
+// reader and the stream share it.
+RawLayout raw_layout(const std::filesystem::path& path, const RawOptions& options) {
   const std::string file = path.string();
   auto dims = options.dims;
   auto type = options.type;
@@ -77,7 +85,7 @@ Volume read_raw(const std::filesystem::path& path, const RawOptions& options) {
   if (!type)
     throw FormatError(fmt::format("{}: raw volume: scalar type not given and not in the file name (one of int8 uint8 "
                                   "int16 uint16 int32 uint32 int64 uint64 float32 float64)", file));
-  const auto& d = *dims;
+  const auto d = *dims;
   for (int a = 0; a < 3; ++a)
     if (d[static_cast<std::size_t>(a)] <= 0)
       throw FormatError(fmt::format("{}: raw volume: dims {}x{}x{}: every dimension must be positive", file, d[0], d[1],
@@ -97,11 +105,20 @@ Volume read_raw(const std::filesystem::path& path, const RawOptions& options) {
                                   "file has {} ({})",
                                   file, total, d[0], d[1], d[2], scalar_type_name(*type), bytes, options.header_bytes,
                                   fsize, fsize < static_cast<std::uintmax_t>(total) ? "truncated" : "too large"));
+  return RawLayout{d, *type, n, bytes};
+}
+
+}  // namespace
+
+Volume read_raw(const std::filesystem::path& path, const RawOptions& options) {
+  const std::string file = path.string();
+  const RawLayout l = raw_layout(path, options);
+  const std::int64_t n = l.n, bytes = l.bytes;
   Volume vol;
-  vol.dims = d;
+  vol.dims = l.dims;
   vol.spacing = options.spacing;
   vol.origin = options.origin;
-  vol.values = detail::make_scalar_array(*type, static_cast<std::size_t>(n));
+  vol.values = detail::make_scalar_array(l.type, static_cast<std::size_t>(n));
   std::ifstream in(path, std::ios::binary);
   if (!in) throw FormatError(fmt::format("{}: cannot open file", file));
   in.seekg(options.header_bytes);
@@ -109,6 +126,35 @@ Volume read_raw(const std::filesystem::path& path, const RawOptions& options) {
   if (in.gcount() != bytes) throw FormatError(fmt::format("{}: read error after {} of {} bytes", file, in.gcount(), bytes));
   detail::to_native(vol.values, options.endian == Endian::Big);
   return vol;
+}
+
+
+namespace {
+
+// Planes [k0, k1) are one contiguous run of the file: one pread, a swap only for the other order.
+class RawStream final : public detail::PlaneStream {
+ public:
+  RawStream(const std::filesystem::path& path, const RawOptions& o, const RawLayout& l)
+      : PlaneStream(path.string(), VolumeInfo{l.dims, o.spacing, o.origin, l.type, {}}), in_(path),
+        start_(static_cast<std::uint64_t>(o.header_bytes)), big_(o.endian == Endian::Big) {}
+
+ private:
+  void read(std::int64_t k0, std::int64_t k1, std::span<std::byte> dst) override {
+    const auto pb = static_cast<std::uint64_t>(info_.plane_bytes());
+    in_.read_exact(dst.data(), dst.size(), start_ + static_cast<std::uint64_t>(k0) * pb,
+                   fmt::format("planes {}..{}", k0, k1 - 1));
+    detail::to_host(dst, scalar_type_size(info_.type), big_);
+  }
+
+  detail::InputFile in_;
+  std::uint64_t start_;
+  bool big_;
+};
+
+}  // namespace
+
+std::unique_ptr<PlaneSource> detail::open_raw_stream(const std::filesystem::path& path, const RawOptions& o) {
+  return std::make_unique<RawStream>(path, o, raw_layout(path, o));
 }
 
 }  // namespace snapmc::formats

@@ -15,6 +15,7 @@
 
 #include <algorithm>
 #include <array>
+#include <memory>
 #include <cctype>
 #include <cmath>
 #include <cstdint>
@@ -31,6 +32,9 @@
 #include <snapmc/formats/unstructured_io.hpp>
 #include <snapmc/formats/volume_io.hpp>
 
+#include <snapmc/formats/volume_stream.hpp>
+
+#include "detail/plane_stream.hpp"
 #include "detail/text_scan.hpp"
 
 namespace snapmc::formats {
@@ -142,7 +146,11 @@ struct ArrayInfo {
 
 class Legacy {
  public:
-  explicit Legacy(const std::filesystem::path& path) : path_(path.string()), data_(scan::read_file(path)), c_(data_) {}
+  explicit Legacy(const std::filesystem::path& path) : path_(path.string()), owned_(scan::read_file(path)), c_(owned_) {}
+  /// Locate mode (streams): the file is mapped, not read, and arrays are skipped or located by
+  /// their sizes without touching their bytes; text (ASCII) data cannot be located.
+  Legacy(const std::filesystem::path& path, std::unique_ptr<detail::MappedFile> map)
+      : path_(path.string()), map_(std::move(map)), c_(map_->view()), locate_(true) {}
 
   // ---- errors -------------------------------------------------------------------------------
   [[noreturn]] void fail_at(const char* where, const std::string& what) const {
@@ -223,14 +231,7 @@ class Legacy {
   std::vector<Out> read_vector(VType t, std::size_t count, std::string_view what) {
     const char* header_at = c_.pos();
     if (binary_) c_.skip_line();  // binary data starts on the next line
-    const std::size_t room = c_.remaining();
-    const bool fits = binary_ ? (t == VType::Bit ? (count + 7) / 8 <= room
-                                                 : count <= room / static_cast<std::size_t>(byte_size(t)))
-                              : count <= room / 2 + 1;
-    if (!fits)
-      fail_at(header_at, fmt::format("{}: {} {} values announced but only {} bytes remain (truncated file "
-                                     "or wrong count)",
-                                     what, count, vtype_label(t), room));
+    check_room(t, count, what, header_at);
     std::vector<Out> out(count);
     if (binary_) {
       read_binary(t, count, out.data());
@@ -240,7 +241,40 @@ class Legacy {
     skip_metadata();
     return out;
   }
-  void skip(const ArrayInfo& a) { (void)read_vector<double>(a.type, a.tuples * a.components, a.name); }
+  /// The file must hold `count` values of type `t` from the cursor (checked before reading or
+  /// allocating, so a wrong count never asks for absurd memory).
+  void check_room(VType t, std::size_t count, std::string_view what, const char* header_at) const {
+    const std::size_t room = c_.remaining();
+    const bool fits = binary_ ? (t == VType::Bit ? (count + 7) / 8 <= room
+                                                 : count <= room / static_cast<std::size_t>(byte_size(t)))
+                              : count <= room / 2 + 1;
+    if (!fits)
+      fail_at(header_at, fmt::format("{}: {} {} values announced but only {} bytes remain (truncated file "
+                                     "or wrong count)",
+                                     what, count, vtype_label(t), room));
+  }
+
+  void skip(const ArrayInfo& a) {
+    if (locate_) (void)locate_vector(a.type, a.tuples * a.components, a.name);
+    else (void)read_vector<double>(a.type, a.tuples * a.components, a.name);
+  }
+
+  /// Locate mode: the offset of `count` binary values of type `t`, checked to fit in the file as
+  /// read_vector checks them, and moves past them without reading them.
+  std::size_t locate_vector(VType t, std::size_t count, std::string_view what) {
+    if (!binary_)
+      throw NotStreamable(fmt::format("{}: an ASCII VTK file cannot be streamed (its values must be parsed one by one "
+                                      "from the start); read it whole with read_volume, or convert it to BINARY",
+                                      path_));
+    const char* header_at = c_.pos();
+    c_.skip_line();  // binary data starts on the next line
+    check_room(t, count, what, header_at);
+    const std::size_t bytes = t == VType::Bit ? (count + 7) / 8 : count * static_cast<std::size_t>(byte_size(t));
+    const std::size_t at = c_.offset();
+    (void)c_.bytes(bytes);
+    skip_metadata();
+    return at;
+  }
 
   static int byte_size(VType t) {
     constexpr int sizes[] = {1, 1, 1, 2, 2, 4, 4, 8, 8, 4, 8};
@@ -422,8 +456,10 @@ class Legacy {
   }
 
   std::string path_;
-  std::string data_;
+  std::string owned_;                        // the whole file (whole-volume reads)
+  std::unique_ptr<detail::MappedFile> map_;  // or its mapping (locate mode)
   scan::Cursor c_;
+  bool locate_ = false;
   bool binary_ = false;
   int major_ = 0;
   int minor_ = 0;
@@ -892,6 +928,9 @@ struct SpState {
   // The default array: the first one-component SCALARS, else the first one-component point
   // FIELD array.
   bool found_is_scalars = false;
+  // Locate mode: where the taken array's binary (big-endian) values start, and their type.
+  std::size_t data_offset = 0;
+  VType data_type = VType::UInt8;
 };
 
 /// Reads the point array the volume takes (`field` by name, else the default) into st.vol and
@@ -919,9 +958,14 @@ void take_volume_array(Legacy& r, SpState& st, const std::string& field, const A
     r.skip(a);
     return;
   }
-  visit_vtype(a.type, [&]<class T>(std::type_identity<T>) {
-    st.vol.values = r.read_vector<T>(a.type, a.tuples, a.name);
-  });
+  if (r.locate_) {
+    st.data_offset = r.locate_vector(a.type, a.tuples, a.name);
+    st.data_type = a.type;
+  } else {
+    visit_vtype(a.type, [&]<class T>(std::type_identity<T>) {
+      st.vol.values = r.read_vector<T>(a.type, a.tuples, a.name);
+    });
+  }
   st.vol.field_name = a.name;
   st.found = true;
   st.found_is_scalars = a.kind == "SCALARS";
@@ -985,8 +1029,11 @@ void volume_keyword(Legacy& r, SpState& st, const std::string& field, std::strin
 
 }  // namespace
 
-Volume read_vtk_structured_points(const std::filesystem::path& path, const std::string& field) {
-  Legacy r(path);
+namespace {
+
+// The one walk over a STRUCTURED_POINTS file: header, geometry, and the array taken (read, or
+// in locate mode located), every other array skipped.
+SpState walk_structured_points(Legacy& r, const std::string& field) {
   const char* dataset_at = r.c_.pos();
   const std::string dataset = r.header();
   if (!scan::iequals(dataset, "STRUCTURED_POINTS"))
@@ -999,7 +1046,45 @@ Volume read_vtk_structured_points(const std::filesystem::path& path, const std::
     throw FormatError(fmt::format("{}: DIMENSIONS: missing (a STRUCTURED_POINTS file needs DIMENSIONS nx ny nz)", r.path_));
   }
   if (!st.found) fail_no_volume_array(r, st, field);
-  return std::move(st.vol);
+  return st;
+}
+
+// The located array's planes are contiguous big-endian values: one pread per call and a swap.
+class StructuredPointsStream final : public detail::PlaneStream {
+ public:
+  StructuredPointsStream(const std::filesystem::path& path, const SpState& st)
+      : PlaneStream(path.string(), VolumeInfo{st.vol.dims, st.vol.spacing, st.vol.origin,
+                                              static_cast<ScalarType>(static_cast<int>(st.data_type) - 1),
+                                              st.vol.field_name}),
+        in_(path), start_(st.data_offset) {}
+
+ private:
+  void read(std::int64_t k0, std::int64_t k1, std::span<std::byte> dst) override {
+    const auto pb = static_cast<std::uint64_t>(info_.plane_bytes());
+    in_.read_exact(dst.data(), dst.size(), start_ + static_cast<std::uint64_t>(k0) * pb,
+                   fmt::format("array '{}' planes {}..{}", info_.field_name, k0, k1 - 1));
+    detail::to_host(dst, scalar_type_size(info_.type), true);
+  }
+
+  detail::InputFile in_;
+  std::uint64_t start_;
+};
+
+}  // namespace
+
+Volume read_vtk_structured_points(const std::filesystem::path& path, const std::string& field) {
+  Legacy r(path);
+  return std::move(walk_structured_points(r, field).vol);
+}
+
+std::unique_ptr<PlaneSource> detail::open_vtk_structured_points_stream(const std::filesystem::path& path,
+                                                                       const std::string& field) {
+  Legacy r(path, std::make_unique<detail::MappedFile>(path));
+  const SpState st = walk_structured_points(r, field);
+  if (st.data_type == VType::Bit)
+    throw NotStreamable(fmt::format("{}: array '{}' is of type bit, which cannot be streamed; read it whole with "
+                                    "read_volume", r.path_, st.vol.field_name));
+  return std::make_unique<StructuredPointsStream>(path, st);
 }
 
 }  // namespace snapmc::formats

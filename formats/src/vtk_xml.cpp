@@ -1,6 +1,8 @@
 // VTK XML ImageData (.vti) and UnstructuredGrid (.vtu) readers.
 
 #include <cmath>
+#include <cstring>
+#include <memory>
 #include <fmt/format.h>
 #include <limits>
 #include <string>
@@ -9,6 +11,9 @@
 #include <snapmc/formats/unstructured_io.hpp>
 #include <snapmc/formats/volume_io.hpp>
 
+#include <snapmc/formats/volume_stream.hpp>
+
+#include "detail/plane_stream.hpp"
 #include "detail/vtk_xml.hpp"
 
 namespace snapmc::formats {
@@ -63,10 +68,15 @@ const XmlNode* choose_scalar_array(const detail::VtkXmlFile& f, const XmlNode& p
                                 array_names(pd)));
 }
 
-}  // namespace
+// What <ImageData> says before any piece: geometry (in `vol`, no values) and extents.
+struct VtiGeometry {
+  Volume vol;
+  std::array<std::int64_t, 6> whole{};
+  std::uint64_t total = 1;  // points
+  std::vector<const XmlNode*> pieces;
+};
 
-Volume read_vti(const std::filesystem::path& path, const std::string& field) {
-  const detail::VtkXmlFile f = detail::load_vtk_xml(path, "ImageData");
+VtiGeometry vti_geometry(const detail::VtkXmlFile& f) {
   const XmlNode* img = detail::child(f.root, "ImageData");
   if (!img) throw FormatError(fmt::format("{}: no <ImageData> element", f.file));
   const auto whole = extent_attribute(f, *img, "WholeExtent", "ImageData");
@@ -92,8 +102,10 @@ Volume read_vti(const std::filesystem::path& path, const std::string& field) {
             f.file, detail::attribute(*img, "Direction").value_or("")));
   }
 
-  Volume vol;
-  std::uint64_t total = 1;
+  VtiGeometry g;
+  Volume& vol = g.vol;
+  std::uint64_t& total = g.total;
+  g.whole = whole;
   for (int a = 0; a < 3; ++a) {
     const std::int64_t n = whole[static_cast<std::size_t>(2 * a + 1)] - whole[static_cast<std::size_t>(2 * a)] + 1;
     vol.dims[static_cast<std::size_t>(a)] = n;
@@ -107,26 +119,54 @@ Volume read_vti(const std::filesystem::path& path, const std::string& field) {
                                                   spacing[static_cast<std::size_t>(a)];
   }
 
-  const auto pieces = detail::children(*img, "Piece");
-  if (pieces.empty()) throw FormatError(fmt::format("{}: ImageData has no <Piece>", f.file));
+  g.pieces = detail::children(*img, "Piece");
+  if (g.pieces.empty()) throw FormatError(fmt::format("{}: ImageData has no <Piece>", f.file));
+  return g;
+}
+
+// A piece's Extent (default: the whole extent), checked to lie inside the whole extent.
+std::array<std::int64_t, 6> piece_extent(const detail::VtkXmlFile& f, const VtiGeometry& g, std::size_t p) {
+  const std::string where = fmt::format("Piece {}", p);
+  const auto& whole = g.whole;
+  const auto ext = detail::attribute(*g.pieces[p], "Extent") ? extent_attribute(f, *g.pieces[p], "Extent", where) : whole;
+  for (int a = 0; a < 3; ++a)
+    if (ext[static_cast<std::size_t>(2 * a)] < whole[static_cast<std::size_t>(2 * a)] ||
+        ext[static_cast<std::size_t>(2 * a + 1)] > whole[static_cast<std::size_t>(2 * a + 1)])
+      throw FormatError(fmt::format("{}: {}: Extent lies outside WholeExtent", f.file, where));
+  return ext;
+}
+
+const XmlNode& piece_point_data(const detail::VtkXmlFile& f, const XmlNode& piece, const std::string& where) {
+  const XmlNode* pd = detail::child(piece, "PointData");
+  if (!pd) throw FormatError(fmt::format("{}: {}: no <PointData> (a volume needs point values)", f.file, where));
+  return *pd;
+}
+
+[[noreturn]] void fail_components(const detail::VtkXmlFile& f, const std::string& where, const std::string& name,
+                                  int components) {
+  throw FormatError(fmt::format("{}: {} PointData DataArray '{}' has {} components; a volume needs a scalar", f.file,
+                                where, name, components));
+}
+
+}  // namespace
+
+Volume read_vti(const std::filesystem::path& path, const std::string& field) {
+  const detail::VtkXmlFile f = detail::load_vtk_xml(path, "ImageData");
+  VtiGeometry g = vti_geometry(f);
+  Volume& vol = g.vol;
+  const auto& whole = g.whole;
+  const auto& pieces = g.pieces;
+  const std::uint64_t total = g.total;
   std::uint64_t covered = 0;
   bool have_values = false;
   ScalarType vtype = ScalarType::UInt8;
   for (std::size_t p = 0; p < pieces.size(); ++p) {
     const std::string where = fmt::format("Piece {}", p);
-    const auto ext = detail::attribute(*pieces[p], "Extent") ? extent_attribute(f, *pieces[p], "Extent", where) : whole;
-    for (int a = 0; a < 3; ++a)
-      if (ext[static_cast<std::size_t>(2 * a)] < whole[static_cast<std::size_t>(2 * a)] ||
-          ext[static_cast<std::size_t>(2 * a + 1)] > whole[static_cast<std::size_t>(2 * a + 1)])
-        throw FormatError(fmt::format("{}: {}: Extent lies outside WholeExtent", f.file, where));
+    const auto ext = piece_extent(f, g, p);
     const std::int64_t px = ext[1] - ext[0] + 1, py = ext[3] - ext[2] + 1, pz = ext[5] - ext[4] + 1;
-    const XmlNode* pd = detail::child(*pieces[p], "PointData");
-    if (!pd) throw FormatError(fmt::format("{}: {}: no <PointData> (a volume needs point values)", f.file, where));
-    const XmlNode* arr = choose_scalar_array(f, *pd, field, where);
+    const XmlNode* arr = choose_scalar_array(f, piece_point_data(f, *pieces[p], where), field, where);
     detail::DataArray da = detail::decode_data_array(f, *arr, px * py * pz, where + " PointData");
-    if (da.components != 1)
-      throw FormatError(fmt::format("{}: {} PointData DataArray '{}' has {} components; a volume needs a scalar", f.file,
-                                    where, da.name, da.components));
+    if (da.components != 1) fail_components(f, where, da.name, da.components);
     if (!have_values) {
       vol.field_name = da.name;
       vtype = static_cast<ScalarType>(da.values.index());
@@ -158,6 +198,92 @@ Volume read_vti(const std::filesystem::path& path, const std::string& field) {
   if (covered < total)
     throw FormatError(fmt::format("{}: the pieces do not cover the WholeExtent ({} of {} points)", f.file, covered, total));
   return vol;
+}
+
+// ---- VTI streams -----------------------------------------------------------------------------
+
+namespace {
+
+// One appended raw array: uncompressed, a pread per call; zlib, only the blocks the planes
+// overlap are read and inflated (the last one kept, as the next call usually starts in it).
+class VtiStream final : public detail::PlaneStream {
+ public:
+  VtiStream(std::shared_ptr<detail::InputFile> in, const Volume& geo, detail::AppendedArray a, bool big)
+      : PlaneStream(in->name(), VolumeInfo{geo.dims, geo.spacing, geo.origin, a.type, a.name}), in_(std::move(in)),
+        a_(std::move(a)), big_(big) {
+    if (a_.zlib) {
+      starts_.reserve(a_.zlib->csize.size() + 1);
+      std::uint64_t at = a_.data_offset;
+      for (const std::uint64_t c : a_.zlib->csize) {
+        starts_.push_back(at);
+        at += c;
+      }
+    }
+  }
+
+ private:
+  void read(std::int64_t k0, std::int64_t k1, std::span<std::byte> dst) override {
+    const std::uint64_t off = static_cast<std::uint64_t>(k0) * static_cast<std::uint64_t>(info_.plane_bytes());
+    if (!a_.zlib) {
+      in_->read_exact(dst.data(), dst.size(), a_.data_offset + off, fmt::format("{} planes {}..{}", a_.ctx, k0, k1 - 1));
+    } else {
+      read_blocks(off, dst);
+    }
+    detail::to_host(dst, scalar_type_size(info_.type), big_);
+  }
+
+  void read_blocks(std::uint64_t off, std::span<std::byte> dst) {
+    const detail::ZlibBlocks& z = *a_.zlib;
+    auto* out = reinterpret_cast<std::uint8_t*>(dst.data());
+    std::uint64_t done = 0;
+    while (done < dst.size()) {
+      const std::uint64_t pos = off + done;
+      const std::size_t b = static_cast<std::size_t>(pos / z.block);
+      const std::uint64_t in_block = pos - b * z.block;
+      const std::uint64_t m = std::min<std::uint64_t>(dst.size() - done, z.block_size(b) - in_block);
+      if (in_block == 0 && m == z.block_size(b)) {
+        inflate(b, out + done);  // a whole block: straight into place
+      } else {
+        if (cached_ != b) {
+          cache_.resize(static_cast<std::size_t>(z.block));
+          inflate(b, cache_.data());
+          cached_ = b;
+        }
+        std::memcpy(out + done, cache_.data() + in_block, static_cast<std::size_t>(m));
+      }
+      done += m;
+    }
+  }
+
+  void inflate(std::size_t b, std::uint8_t* to) {
+    cbuf_.resize(static_cast<std::size_t>(a_.zlib->csize[b]));
+    in_->read_exact(cbuf_.data(), cbuf_.size(), starts_[b], fmt::format("{} compressed block {}", a_.ctx, b));
+    detail::uncompress_block(a_.ctx, *a_.zlib, b, cbuf_.data(), to);
+  }
+
+  std::shared_ptr<detail::InputFile> in_;
+  detail::AppendedArray a_;
+  bool big_;
+  std::vector<std::uint64_t> starts_;  // file offset of each compressed block
+  std::vector<std::uint8_t> cbuf_, cache_;
+  std::size_t cached_ = static_cast<std::size_t>(-1);
+};
+
+}  // namespace
+
+std::unique_ptr<PlaneSource> detail::open_vti_stream(const std::filesystem::path& path, const std::string& field) {
+  const detail::VtkXmlFile f = detail::load_vtk_xml_header(path, "ImageData");
+  const VtiGeometry g = vti_geometry(f);
+  if (g.pieces.size() != 1 || piece_extent(f, g, 0) != g.whole)
+    throw NotStreamable(fmt::format("{}: an ImageData of {} pieces cannot be streamed (only one piece covering the "
+                                    "WholeExtent); read it whole with read_volume", f.file, g.pieces.size()));
+  const std::string where = "Piece 0";
+  const XmlNode* arr = choose_scalar_array(f, piece_point_data(f, *g.pieces[0], where), field, where);
+  auto in = std::make_shared<detail::InputFile>(path);
+  detail::AppendedArray a =
+      detail::locate_appended_array(f, *arr, static_cast<std::int64_t>(g.total), where + " PointData", *in);
+  if (a.components != 1) fail_components(f, where, a.name, a.components);
+  return std::make_unique<VtiStream>(std::move(in), g.vol, std::move(a), f.big_endian);
 }
 
 // ---------------------------------------------------------------------------------------------

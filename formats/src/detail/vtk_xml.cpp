@@ -13,8 +13,10 @@
 #include <zlib.h>
 
 #include <snapmc/formats/error.hpp>
+#include <snapmc/formats/volume_stream.hpp>
 
 #include "base64.hpp"
+#include "plane_stream.hpp"
 
 namespace snapmc::formats::detail {
 
@@ -210,16 +212,10 @@ const XmlNode* find_data_array(const XmlNode& parent, std::string_view name) {
 
 // ---- loading -------------------------------------------------------------------------------
 
-VtkXmlFile load_vtk_xml(const std::filesystem::path& path, std::string_view expected_type) {
-  VtkXmlFile f;
-  f.file = path.string();
-  {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw FormatError(fmt::format("{}: cannot open file", f.file));
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    f.content = std::move(ss).str();
-  }
+namespace {
+
+// Parses f.content: the whole file, or at least all of it up to the first byte of appended data.
+void parse_vtk_xml(VtkXmlFile& f, std::string_view expected_type) {
   // The appended section is raw bytes, not XML: parse only what precedes it, closed by hand.
   std::string xml;
   std::string appended_tag;
@@ -229,7 +225,7 @@ VtkXmlFile load_vtk_xml(const std::filesystem::path& path, std::string_view expe
     if (gt == std::string::npos) throw FormatError(fmt::format("{}: AppendedData: unterminated start tag", f.file));
     appended_tag = f.content.substr(mark, gt + 1 - mark);
     if (appended_tag.size() >= 2 && appended_tag[appended_tag.size() - 2] != '/')
-      appended_tag.insert(appended_tag.size() - 1, "/");
+      appended_tag = appended_tag.substr(0, appended_tag.size() - 1) + "/>";  // (not insert: GCC 12 -Wrestrict)
     std::size_t u = gt + 1;
     while (u < f.content.size() && is_space(f.content[u])) ++u;
     if (u >= f.content.size() || f.content[u] != '_')
@@ -280,6 +276,47 @@ VtkXmlFile load_vtk_xml(const std::filesystem::path& path, std::string_view expe
     else if (enc != "raw")
       throw FormatError(fmt::format("{}: AppendedData encoding=\"{}\": expected raw or base64", f.file, enc));
   }
+}
+
+}  // namespace
+
+VtkXmlFile load_vtk_xml(const std::filesystem::path& path, std::string_view expected_type) {
+  VtkXmlFile f;
+  f.file = path.string();
+  {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw FormatError(fmt::format("{}: cannot open file", f.file));
+    std::ostringstream ss;
+    ss << in.rdbuf();
+    f.content = std::move(ss).str();
+  }
+  parse_vtk_xml(f, expected_type);
+  return f;
+}
+
+VtkXmlFile load_vtk_xml_header(const std::filesystem::path& path, std::string_view expected_type) {
+  VtkXmlFile f;
+  f.file = path.string();
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw FormatError(fmt::format("{}: cannot open file", f.file));
+  // Reads on until the first byte after <AppendedData ...> that is not a space (the '_'), or
+  // the end of a file without appended data: the XML is all the parse needs.
+  constexpr std::string_view kMark = "<AppendedData";
+  std::size_t mark = std::string::npos;
+  char buf[1 << 16];
+  while (in) {
+    const std::size_t old = f.content.size();
+    in.read(buf, sizeof buf);
+    f.content.append(buf, static_cast<std::size_t>(in.gcount()));
+    if (mark == std::string::npos) mark = f.content.find(kMark, old < kMark.size() ? 0 : old - kMark.size());
+    if (mark == std::string::npos) continue;
+    const std::size_t gt = f.content.find('>', mark);
+    if (gt == std::string::npos) continue;
+    std::size_t u = gt + 1;
+    while (u < f.content.size() && is_space(f.content[u])) ++u;
+    if (u < f.content.size()) break;
+  }
+  parse_vtk_xml(f, expected_type);
   return f;
 }
 
@@ -292,8 +329,16 @@ class ByteSource {
  public:
   explicit ByteSource(std::string_view raw) : raw_(raw), b64_(std::string_view{}), is_raw_(true) {}
   explicit ByteSource(Base64Reader r) : b64_(r), is_raw_(false) {}
+  /// Raw bytes of a file from `begin` on, read where they are needed (streams).
+  ByteSource(const InputFile& file, std::uint64_t begin)
+      : b64_(std::string_view{}), is_raw_(true), file_(&file), pos_(static_cast<std::size_t>(begin)) {}
 
   bool read(void* out, std::size_t n) {
+    if (file_) {
+      if (n > file_->size() - pos_ || file_->read_some(out, n, pos_) != n) return false;
+      pos_ += n;
+      return true;
+    }
     if (is_raw_) {
       if (n > raw_.size() - pos_) return false;
       std::memcpy(out, raw_.data() + pos_, n);
@@ -304,14 +349,18 @@ class ByteSource {
   }
   /// Upper bound on the bytes left (to refuse absurd sizes before allocating).
   [[nodiscard]] std::size_t max_remaining(std::size_t text_size) const {
+    if (file_) return static_cast<std::size_t>(file_->size()) - pos_;
     return is_raw_ ? raw_.size() - pos_ : (text_size / 4 + 1) * 3;
   }
+  /// Raw sources: bytes taken so far (file mode: the file offset reached).
+  [[nodiscard]] std::size_t position() const { return pos_; }
 
  private:
   std::string_view raw_;
-  std::size_t pos_ = 0;
   Base64Reader b64_;
   bool is_raw_;
+  const InputFile* file_ = nullptr;
+  std::size_t pos_ = 0;
 };
 
 // What a <DataArray>'s attributes announce, with the prefix that names it in messages.
@@ -410,6 +459,7 @@ class BinaryArrayReader {
       : a_(a), src_(src), text_size_(text_size), hsize_(f.header64 ? 8 : 4), big_endian_(f.big_endian) {}
 
   [[nodiscard]] std::size_t hsize() const { return hsize_; }
+  [[nodiscard]] std::size_t position() const { return src_.position(); }
   [[nodiscard]] std::size_t max_remaining() const { return src_.max_remaining(text_size_); }
 
   std::uint64_t header_word(const char* what) {
@@ -482,18 +532,38 @@ BinaryArrayReader open_binary_array(const VtkXmlFile& f, const XmlNode& node, co
 }
 
 // Uncompressed: one size word, then the values.
-void decode_uncompressed(BinaryArrayReader& rd, const ArrayHead& a, DataArray& out) {
+// Its size word, checked against the head and the data left.
+std::uint64_t uncompressed_size(BinaryArrayReader& rd, const ArrayHead& a) {
   const std::uint64_t nbytes = rd.header_word("size");
   if (nbytes > rd.max_remaining())
     throw FormatError(fmt::format("{}: header announces {} bytes but the data is shorter", a.ctx, nbytes));
+  return nbytes;
+}
+
+void decode_uncompressed(BinaryArrayReader& rd, const ArrayHead& a, DataArray& out) {
+  const std::uint64_t nbytes = uncompressed_size(rd, a);
   const std::size_t n = rd.check_total(nbytes);
   out.values = make_scalar_array(a.type, n);
   rd.payload(scalar_bytes(out.values), static_cast<std::size_t>(nbytes), "array");
 }
 
+}  // namespace
+
+void uncompress_block(const std::string& ctx, const ZlibBlocks& z, std::size_t b, const std::uint8_t* src,
+                      std::uint8_t* dst) {
+  const std::uint64_t want = z.block_size(b);
+  uLongf got = static_cast<uLongf>(want);
+  const int rc = ::uncompress(dst, &got, src, static_cast<uLong>(z.csize[b]));
+  if (rc != Z_OK || got != want)
+    throw FormatError(fmt::format("{}: zlib block {} of {} does not decompress to {} bytes ({})", ctx, b,
+                                  z.csize.size(), want, rc == Z_OK ? "wrong size" : zError(rc)));
+}
+
+namespace {
+
 // vtkZLibDataCompressor: block count, block size, last block size, each compressed size, then
 // the compressed blocks.
-void decode_zlib(BinaryArrayReader& rd, const ArrayHead& a, DataArray& out) {
+ZlibBlocks read_zlib_header(BinaryArrayReader& rd, const ArrayHead& a) {
   const std::string& ctx = a.ctx;
   const std::uint64_t nblocks = rd.header_word("compression");
   const std::uint64_t block = rd.header_word("compression");
@@ -516,20 +586,20 @@ void decode_zlib(BinaryArrayReader& rd, const ArrayHead& a, DataArray& out) {
   if (nblocks > 0 && (block == 0 || total / nblocks > block + 1 || total > csum * 1100 + 4096))
     throw FormatError(fmt::format("{}: implausible compression header ({} blocks of {} bytes, last {})", ctx, nblocks,
                                   block, last));
-  const std::size_t n = rd.check_total(total);
-  out.values = make_scalar_array(a.type, n);
+  (void)rd.check_total(total);
+  return ZlibBlocks{block, last_size, total, csum, std::move(csize)};
+}
+
+void decode_zlib(BinaryArrayReader& rd, const ArrayHead& a, DataArray& out) {
+  const ZlibBlocks z = read_zlib_header(rd, a);
+  out.values = make_scalar_array(a.type, static_cast<std::size_t>(z.total / a.tsize));
   std::uint8_t* dst = scalar_bytes(out.values);
   std::vector<std::uint8_t> cbuf;
-  for (std::size_t b = 0; b < csize.size(); ++b) {
-    cbuf.resize(static_cast<std::size_t>(csize[b]));
+  for (std::size_t b = 0; b < z.csize.size(); ++b) {
+    cbuf.resize(static_cast<std::size_t>(z.csize[b]));
     rd.payload(cbuf.data(), cbuf.size(), "compressed block");
-    const std::uint64_t want = (b + 1 == csize.size()) ? last_size : block;
-    uLongf got = static_cast<uLongf>(want);
-    const int rc = ::uncompress(dst, &got, cbuf.data(), static_cast<uLong>(cbuf.size()));
-    if (rc != Z_OK || got != want)
-      throw FormatError(fmt::format("{}: zlib block {} of {} does not decompress to {} bytes ({})", ctx, b,
-                                    csize.size(), want, rc == Z_OK ? "wrong size" : zError(rc)));
-    dst += want;
+    uncompress_block(a.ctx, z, b, cbuf.data(), dst);
+    dst += z.block_size(b);
   }
 }
 
@@ -551,6 +621,40 @@ DataArray decode_data_array(const VtkXmlFile& f, const XmlNode& node, std::int64
     decode_zlib(rd, a, out);
   }
   to_native(out.values, f.big_endian);
+  return out;
+}
+
+AppendedArray locate_appended_array(const VtkXmlFile& f, const XmlNode& node, std::int64_t expected_tuples,
+                                    std::string_view where, const InputFile& file) {
+  DataArray names;
+  const ArrayHead a = read_array_head(f, node, expected_tuples, where, names);
+  const std::string format = attribute(node, "format").value_or("");
+  const std::string how = "read it whole with read_volume, or write it with appended raw data";
+  if (format != "appended")
+    throw NotStreamable(fmt::format("{}: format=\"{}\" (inline data) cannot be streamed: the XML parser would hold the "
+                                    "whole file; {}", a.ctx, format, how));
+  if (f.appended == std::string::npos)
+    throw FormatError(fmt::format("{}: format=\"appended\" but the file has no AppendedData section", a.ctx));
+  if (!f.appended_raw)
+    throw NotStreamable(fmt::format("{}: base64 appended data cannot be streamed; {}", a.ctx, how));
+  const std::int64_t off = int_attribute(f, node, "offset", fmt::format("{} DataArray '{}'", where, names.name));
+  if (off < 0 || static_cast<std::uint64_t>(off) > file.size() - f.appended)
+    throw FormatError(fmt::format("{}: offset={} lies outside the appended data ({} bytes)", a.ctx, off,
+                                  file.size() - f.appended));
+  BinaryArrayReader rd(f, a, ByteSource(file, f.appended + static_cast<std::uint64_t>(off)), 0);
+  AppendedArray out{a.ctx, a.type, names.components, names.name, 0, 0, std::nullopt};
+  if (!f.zlib) {
+    out.nbytes = uncompressed_size(rd, a);
+    (void)rd.check_total(out.nbytes);
+  } else {
+    out.zlib = read_zlib_header(rd, a);
+    out.nbytes = out.zlib->total;
+    // The compressed blocks must all be in the file; its size is known, so say so now.
+    if (out.zlib->csum > rd.max_remaining())
+      throw FormatError(fmt::format("{}: truncated: the compressed blocks need {} bytes, the file has {} after the "
+                                    "compression header", a.ctx, out.zlib->csum, rd.max_remaining()));
+  }
+  out.data_offset = rd.position();
   return out;
 }
 

@@ -52,6 +52,10 @@ struct VtkXmlFile {
 /// Reads and parses `path`; checks VTKFile type == `expected_type`. FormatError on failure.
 [[nodiscard]] VtkXmlFile load_vtk_xml(const std::filesystem::path& path, std::string_view expected_type);
 
+/// The same, reading only the file's XML (up to the first byte of its appended data): streams
+/// read the appended data where they need it. f.appended is then the file offset of that data.
+[[nodiscard]] VtkXmlFile load_vtk_xml_header(const std::filesystem::path& path, std::string_view expected_type);
+
 [[nodiscard]] std::optional<std::string> attribute(const XmlNode& node, const char* name);
 /// Child elements with tag `tag`, in file order.
 [[nodiscard]] std::vector<const XmlNode*> children(const XmlNode& node, std::string_view tag);
@@ -80,6 +84,38 @@ struct DataArray {
 
 /// The <DataArray> child of `parent` whose Name is `name`, or nullptr.
 [[nodiscard]] const XmlNode* find_data_array(const XmlNode& parent, std::string_view name);
+
+/// The block layout of a vtkZLibDataCompressor array, checked.
+struct ZlibBlocks {
+  std::uint64_t block = 0;      ///< decoded size of every block but the last
+  std::uint64_t last_size = 0;  ///< decoded size of the last block
+  std::uint64_t total = 0;      ///< decoded bytes
+  std::uint64_t csum = 0;       ///< compressed bytes
+  std::vector<std::uint64_t> csize;  ///< compressed size of each block
+  [[nodiscard]] std::uint64_t block_size(std::size_t b) const { return b + 1 == csize.size() ? last_size : block; }
+};
+/// Decompresses block `b` (z.csize[b] bytes at src) into dst (z.block_size(b) bytes); FormatError
+/// naming `ctx` if it does not give exactly that many.
+void uncompress_block(const std::string& ctx, const ZlibBlocks& z, std::size_t b, const std::uint8_t* src,
+                      std::uint8_t* dst);
+
+class InputFile;
+
+/// Where an appended raw <DataArray>'s values are in the file, every rule of decode_data_array
+/// checked (sizes against the head and the file) but no value read. Inline or base64 data throws
+/// NotStreamable.
+struct AppendedArray {
+  std::string ctx;  ///< "<file>: <where> DataArray '<name>'", for messages
+  ScalarType type = ScalarType::UInt8;
+  int components = 1;
+  std::string name;
+  std::uint64_t data_offset = 0;  ///< file offset of the values (uncompressed) or first block
+  std::uint64_t nbytes = 0;       ///< decoded bytes
+  std::optional<ZlibBlocks> zlib;
+};
+[[nodiscard]] AppendedArray locate_appended_array(const VtkXmlFile& f, const XmlNode& array,
+                                                  std::int64_t expected_tuples, std::string_view where,
+                                                  const InputFile& file);
 
 [[nodiscard]] std::vector<double> to_doubles(const ScalarArray& a);
 /// Integer arrays only (FormatError naming `what` for floating-point or out-of-range values).
