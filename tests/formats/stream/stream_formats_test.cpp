@@ -3,7 +3,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <bit>
+#include <sys/stat.h>
 
 #include "stream_test_util.hpp"
 
@@ -150,6 +152,47 @@ INSTANTIATE_TEST_SUITE_P(Types, StreamFormats,
                                            Case{ScalarType::Float64, false}, Case{ScalarType::Float64, true},
                                            Case{ScalarType::UInt8, true}),
                          case_name);
+
+// ---- only the header is read ------------------------------------------------------------------
+
+/// `head` followed by zeros up to `size` bytes, as a sparse file (false if the file system
+/// stores the zeros: the test is then skipped rather than write gigabytes).
+bool write_sparse(const fs::path& p, const std::string& head, std::uintmax_t size) {
+  write_file(p, head);
+  fs::resize_file(p, size);
+  struct stat st {};
+  return ::stat(p.c_str(), &st) == 0 && static_cast<std::uintmax_t>(st.st_blocks) * 512 < (std::uintmax_t{1} << 30);
+}
+
+// 4096 x 4096 x 512 uint16 = 16 GiB of (sparse) zeros: opening reads the header only and a
+// read the planes it asks for, so the last planes come back at once and without the memory of
+// the volume (a whole-volume read would need 16 GiB).
+TEST(StreamHuge, SixteenGibibyteFilesOpenAndReadTheirLastPlanes) {
+  const fs::path dir = scratch_dir();
+  const std::uintmax_t data = std::uintmax_t{4096} * 4096 * 512 * 2;
+  const std::string nhdr = "NRRD0004\ntype: uint16\ndimension: 3\nsizes: 4096 4096 512\nendian: big\nencoding: raw\n\n";
+  const std::string vtk = "# vtk DataFile Version 3.0\nhuge\nBINARY\nDATASET STRUCTURED_POINTS\nDIMENSIONS 4096 4096 512\n"
+                          "POINT_DATA 8589934592\nSCALARS z unsigned_short 1\nLOOKUP_TABLE default\n";
+  const std::string vti_head = "<VTKFile type=\"ImageData\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n"
+                               "<ImageData WholeExtent=\"0 4095 0 4095 0 511\"><Piece Extent=\"0 4095 0 4095 0 511\">"
+                               "<PointData><DataArray type=\"UInt16\" Name=\"z\" format=\"appended\" offset=\"0\"/>"
+                               "</PointData></Piece></ImageData>\n<AppendedData encoding=\"raw\">_";
+  const struct {
+    const char* name;
+    std::string head;
+  } files[] = {{"h_4096x4096x512_uint16.raw", ""}, {"h.nrrd", nhdr}, {"h.vtk", vtk},
+               {"h.vti", vti_head + header_word(data, true, false)}};
+  for (const auto& f : files) {
+    if (!write_sparse(dir / f.name, f.head, f.head.size() + data)) GTEST_SKIP() << "no sparse files here";
+    const auto s = open_volume_stream(dir / f.name);
+    ASSERT_EQ(s->info().num_points(), std::int64_t{4096} * 4096 * 512) << f.name;
+    std::vector<std::byte> planes(2 * static_cast<std::size_t>(s->info().plane_bytes()), std::byte{1});
+    s->read_planes(510, 512, planes);
+    EXPECT_TRUE(std::all_of(planes.begin(), planes.end(), [](std::byte b) { return b == std::byte{0}; })) << f.name;
+    fs::remove(dir / f.name);
+  }
+  fs::remove_all(dir);
+}
 
 // ---- the project's small data ----------------------------------------------------------------
 
