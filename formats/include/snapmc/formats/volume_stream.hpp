@@ -20,8 +20,8 @@
 /// What does not: text encodings (VTK ASCII, NRRD ascii and hex, VTI format="ascii"), VTI inline
 /// base64 (format="binary": the XML parser would hold the whole file) and appended base64, VTI
 /// with several pieces, NRRD gzip with z reversed. These throw `NotStreamable` naming the file
-/// and what to do: read it whole with `read_volume`, or convert it once (e.g. `snapmc convert` to
-/// a raw or NRRD raw file).
+/// and what to do: read it whole with `read_volume`, or convert it once to a binary encoding
+/// (raw, NRRD raw or gzip, VTK BINARY, VTI appended raw).
 
 #include <filesystem>
 #include <memory>
