@@ -5,6 +5,7 @@
 #include <memory>
 #include <fmt/format.h>
 #include <limits>
+#include <stdexcept>
 #include <string>
 
 #include <snapmc/core/vtk_order.hpp>
@@ -204,13 +205,16 @@ Volume read_vti(const std::filesystem::path& path, const std::string& field) {
 
 namespace {
 
-// One appended raw array: uncompressed, a pread per call; zlib, only the blocks the planes
+// One appended array. Raw data: uncompressed, a pread per call; zlib, only the blocks the planes
 // overlap are read and inflated (the last one kept, as the next call usually starts in it).
+// Base64 data is decoded forward from the file's mapping: skipped bytes (or skipped compressed
+// blocks, never inflated) are decoded and dropped.
 class VtiStream final : public detail::PlaneStream {
  public:
-  VtiStream(std::shared_ptr<detail::InputFile> in, const Volume& geo, detail::AppendedArray a, bool big)
+  VtiStream(std::shared_ptr<detail::InputFile> in, std::unique_ptr<detail::MappedFile> map, const Volume& geo,
+            detail::AppendedArray a, bool big)
       : PlaneStream(in->name(), VolumeInfo{geo.dims, geo.spacing, geo.origin, a.type, a.name}), in_(std::move(in)),
-        a_(std::move(a)), big_(big) {
+        map_(std::move(map)), a_(std::move(a)), big_(big) {
     if (a_.zlib) {
       starts_.reserve(a_.zlib->csize.size() + 1);
       std::uint64_t at = a_.data_offset;
@@ -224,10 +228,13 @@ class VtiStream final : public detail::PlaneStream {
  private:
   void read(std::int64_t k0, std::int64_t k1, std::span<std::byte> dst) override {
     const std::uint64_t off = static_cast<std::uint64_t>(k0) * static_cast<std::uint64_t>(info_.plane_bytes());
-    if (!a_.zlib) {
-      in_->read_exact(dst.data(), dst.size(), a_.data_offset + off, fmt::format("{} planes {}..{}", a_.ctx, k0, k1 - 1));
-    } else {
+    if (a_.zlib) {
       read_blocks(off, dst);
+    } else if (a_.base64) {
+      if (off > b64_pos_) decode(nullptr, off - b64_pos_, "array");
+      decode(dst.data(), dst.size(), "array");
+    } else {
+      in_->read_exact(dst.data(), dst.size(), a_.data_offset + off, fmt::format("{} planes {}..{}", a_.ctx, k0, k1 - 1));
     }
     detail::to_host(dst, scalar_type_size(info_.type), big_);
   }
@@ -255,18 +262,45 @@ class VtiStream final : public detail::PlaneStream {
     }
   }
 
+  // Block b's compressed bytes into cbuf_ (base64: the blocks before it decoded and dropped).
   void inflate(std::size_t b, std::uint8_t* to) {
     cbuf_.resize(static_cast<std::size_t>(a_.zlib->csize[b]));
-    in_->read_exact(cbuf_.data(), cbuf_.size(), starts_[b], fmt::format("{} compressed block {}", a_.ctx, b));
+    if (a_.base64) {
+      for (; next_block_ < b; ++next_block_) decode(nullptr, a_.zlib->csize[next_block_], "compressed block");
+      decode(reinterpret_cast<std::byte*>(cbuf_.data()), cbuf_.size(), "compressed block");
+      ++next_block_;
+    } else {
+      in_->read_exact(cbuf_.data(), cbuf_.size(), starts_[b], fmt::format("{} compressed block {}", a_.ctx, b));
+    }
     detail::uncompress_block(a_.ctx, *a_.zlib, b, cbuf_.data(), to);
   }
 
+  // The next `n` base64-decoded bytes into dst (nullptr: dropped).
+  void decode(std::byte* dst, std::uint64_t n, const char* what) {
+    std::vector<std::byte> scratch(dst ? 0 : static_cast<std::size_t>(std::min<std::uint64_t>(n, 1 << 16)));
+    for (std::uint64_t done = 0; done < n;) {
+      const std::size_t m = static_cast<std::size_t>(dst ? n - done : std::min<std::uint64_t>(n - done, scratch.size()));
+      bool ok = false;
+      try {
+        ok = a_.base64->read(dst ? dst + done : scratch.data(), m);
+      } catch (const std::invalid_argument& e) {
+        throw FormatError(fmt::format("{}: bad base64 data: {}", a_.ctx, e.what()));
+      }
+      if (!ok) throw FormatError(fmt::format("{}: truncated: the base64 {} data ends early", a_.ctx, what));
+      done += m;
+    }
+    b64_pos_ += n;
+  }
+
   std::shared_ptr<detail::InputFile> in_;
+  std::unique_ptr<detail::MappedFile> map_;  // base64: the text a_.base64 reads
   detail::AppendedArray a_;
   bool big_;
-  std::vector<std::uint64_t> starts_;  // file offset of each compressed block
+  std::vector<std::uint64_t> starts_;  // raw: file offset of each compressed block
   std::vector<std::uint8_t> cbuf_, cache_;
   std::size_t cached_ = static_cast<std::size_t>(-1);
+  std::uint64_t b64_pos_ = 0;   // base64 uncompressed: decoded bytes consumed
+  std::size_t next_block_ = 0;  // base64 zlib: the block the reader stands at
 };
 
 }  // namespace
@@ -280,10 +314,11 @@ std::unique_ptr<PlaneSource> detail::open_vti_stream(const std::filesystem::path
   const std::string where = "Piece 0";
   const XmlNode* arr = choose_scalar_array(f, piece_point_data(f, *g.pieces[0], where), field, where);
   auto in = std::make_shared<detail::InputFile>(path);
-  detail::AppendedArray a =
-      detail::locate_appended_array(f, *arr, static_cast<std::int64_t>(g.total), where + " PointData", *in);
+  auto map = f.appended_raw ? nullptr : std::make_unique<detail::MappedFile>(path);
+  detail::AppendedArray a = detail::locate_appended_array(f, *arr, static_cast<std::int64_t>(g.total),
+                                                          where + " PointData", *in, map ? map->view() : "");
   if (a.components != 1) fail_components(f, where, a.name, a.components);
-  return std::make_unique<VtiStream>(std::move(in), g.vol, std::move(a), f.big_endian);
+  return std::make_unique<VtiStream>(std::move(in), std::move(map), g.vol, std::move(a), f.big_endian);
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -354,6 +354,8 @@ class ByteSource {
   }
   /// Raw sources: bytes taken so far (file mode: the file offset reached).
   [[nodiscard]] std::size_t position() const { return pos_; }
+  /// Base64 sources: the reader where it stands.
+  [[nodiscard]] const Base64Reader& base64() const { return b64_; }
 
  private:
   std::string_view raw_;
@@ -460,6 +462,7 @@ class BinaryArrayReader {
 
   [[nodiscard]] std::size_t hsize() const { return hsize_; }
   [[nodiscard]] std::size_t position() const { return src_.position(); }
+  [[nodiscard]] const Base64Reader& base64() const { return src_.base64(); }
   [[nodiscard]] std::size_t max_remaining() const { return src_.max_remaining(text_size_); }
 
   std::uint64_t header_word(const char* what) {
@@ -625,7 +628,7 @@ DataArray decode_data_array(const VtkXmlFile& f, const XmlNode& node, std::int64
 }
 
 AppendedArray locate_appended_array(const VtkXmlFile& f, const XmlNode& node, std::int64_t expected_tuples,
-                                    std::string_view where, const InputFile& file) {
+                                    std::string_view where, const InputFile& file, std::string_view mapped) {
   DataArray names;
   const ArrayHead a = read_array_head(f, node, expected_tuples, where, names);
   const std::string format = attribute(node, "format").value_or("");
@@ -635,14 +638,16 @@ AppendedArray locate_appended_array(const VtkXmlFile& f, const XmlNode& node, st
                                     "whole file; {}", a.ctx, format, how));
   if (f.appended == std::string::npos)
     throw FormatError(fmt::format("{}: format=\"appended\" but the file has no AppendedData section", a.ctx));
-  if (!f.appended_raw)
-    throw NotStreamable(fmt::format("{}: base64 appended data cannot be streamed; {}", a.ctx, how));
   const std::int64_t off = int_attribute(f, node, "offset", fmt::format("{} DataArray '{}'", where, names.name));
   if (off < 0 || static_cast<std::uint64_t>(off) > file.size() - f.appended)
     throw FormatError(fmt::format("{}: offset={} lies outside the appended data ({} bytes)", a.ctx, off,
                                   file.size() - f.appended));
-  BinaryArrayReader rd(f, a, ByteSource(file, f.appended + static_cast<std::uint64_t>(off)), 0);
-  AppendedArray out{a.ctx, a.type, names.components, names.name, 0, 0, std::nullopt};
+  const std::uint64_t start = f.appended + static_cast<std::uint64_t>(off);
+  // Base64 is decoded forward from the mapping: the file's own pages, nothing copied.
+  const std::string_view text = f.appended_raw ? std::string_view{} : mapped.substr(static_cast<std::size_t>(start));
+  BinaryArrayReader rd = f.appended_raw ? BinaryArrayReader(f, a, ByteSource(file, start), 0)
+                                        : BinaryArrayReader(f, a, ByteSource(Base64Reader(text)), text.size());
+  AppendedArray out{a.ctx, a.type, names.components, names.name, 0, 0, std::nullopt, std::nullopt};
   if (!f.zlib) {
     out.nbytes = uncompressed_size(rd, a);
     (void)rd.check_total(out.nbytes);
@@ -654,7 +659,8 @@ AppendedArray locate_appended_array(const VtkXmlFile& f, const XmlNode& node, st
       throw FormatError(fmt::format("{}: truncated: the compressed blocks need {} bytes, the file has {} after the "
                                     "compression header", a.ctx, out.zlib->csum, rd.max_remaining()));
   }
-  out.data_offset = rd.position();
+  if (f.appended_raw) out.data_offset = rd.position();
+  else out.base64 = rd.base64();
   return out;
 }
 

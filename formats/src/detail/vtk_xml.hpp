@@ -15,6 +15,8 @@
 
 #include <snapmc/core/volume.hpp>
 
+#include "base64.hpp"
+
 namespace snapmc::formats::detail {
 
 using XmlNode = boost::property_tree::ptree;
@@ -101,21 +103,23 @@ void uncompress_block(const std::string& ctx, const ZlibBlocks& z, std::size_t b
 
 class InputFile;
 
-/// Where an appended raw <DataArray>'s values are in the file, every rule of decode_data_array
-/// checked (sizes against the head and the file) but no value read. Inline or base64 data throws
+/// Where an appended <DataArray>'s values are in the file, every rule of decode_data_array
+/// checked (sizes against the head and the file) but no value read. Inline data throws
 /// NotStreamable.
 struct AppendedArray {
   std::string ctx;  ///< "<file>: <where> DataArray '<name>'", for messages
   ScalarType type = ScalarType::UInt8;
   int components = 1;
   std::string name;
-  std::uint64_t data_offset = 0;  ///< file offset of the values (uncompressed) or first block
+  std::uint64_t data_offset = 0;  ///< raw: file offset of the values (uncompressed) or first block
   std::uint64_t nbytes = 0;       ///< decoded bytes
   std::optional<ZlibBlocks> zlib;
+  std::optional<Base64Reader> base64;  ///< base64: the reader just after the header words
 };
+/// `mapped`: the whole file (its mapping) when the appended data is base64, else unused.
 [[nodiscard]] AppendedArray locate_appended_array(const VtkXmlFile& f, const XmlNode& array,
                                                   std::int64_t expected_tuples, std::string_view where,
-                                                  const InputFile& file);
+                                                  const InputFile& file, std::string_view mapped);
 
 [[nodiscard]] std::vector<double> to_doubles(const ScalarArray& a);
 /// Integer arrays only (FormatError naming `what` for floating-point or out-of-range values).

@@ -109,6 +109,20 @@ TEST(StreamTruncated, VtiFailsAtOpen) {
   }
 }
 
+TEST(StreamTruncated, VtiBase64FailsAtOpenOrAtTheRead) {
+  const fs::path dir = scratch_dir();
+  for (const bool zlib : {false, true}) {
+    const std::string full = vti_appended(ScalarType::Int16, zlib, false, false, 64, true);
+    const std::size_t end = full.find("\n  </AppendedData>");
+    write_file(dir / "t.vti", full.substr(0, end - 40) + full.substr(end));  // the last 30 bytes of 'b' missing
+    expect_read_error(dir / "t.vti", {"t.vti", "DataArray 'b'"});
+    std::string bad = full;
+    bad[end - 100] = '#';
+    write_file(dir / "bad.vti", bad);
+    expect_read_error(dir / "bad.vti", {"bad.vti", "DataArray 'b'", "base64"});
+  }
+}
+
 TEST(StreamTruncated, VtiCorruptBlockFailsAtTheRead) {
   const fs::path dir = scratch_dir();
   std::string s = vti_appended(ScalarType::Int16, true, false, false, 64);

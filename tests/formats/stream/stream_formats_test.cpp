@@ -137,6 +137,16 @@ TEST_P(StreamFormats, VtiAppendedRawAndZlib) {
       expect_compared(p, {}, "b");
     }
   }
+  // Base64 appended data, decoded forward.
+  for (const bool zlib : {false, true}) {
+    const fs::path p = dir / (zlib ? "b64z.vti" : "b64.vti");
+    write_file(p, vti_appended(t, zlib, zlib, big, 64, true));
+    expect_compared(p);
+    if (zlib) {
+      write_file(p, vti_appended(t, zlib, false, big, 1000, true));
+      expect_compared(p);
+    }
+  }
   // A full last block (the header's last size 0): 35 points, 70 or more bytes a plane.
   const std::size_t pb = 35 * static_cast<std::size_t>(scalar_type_size(t));
   write_file(dir / "full.vti", vti_appended(t, true, false, big, pb));
@@ -208,15 +218,15 @@ TEST(StreamData, VolumesAndTheirDetachedHeaders) {
 
 TEST(StreamData, VtkWrittenVtiAppendedRaw) {
   // Written by VTK 9.1: 5x4x3 with Int16 'density' and Float64 'grad'.
-  for (const char* name : {"vti_appended_raw_u64.vti", "vti_appended_raw_zlib_be.vti", "vti_appended_raw_be_u32.vti"}) {
+  for (const char* name : {"vti_appended_raw_u64.vti", "vti_appended_raw_zlib_be.vti", "vti_appended_raw_be_u32.vti",
+                           "vti_appended_b64_zlib_u32.vti"}) {
     EXPECT_GE(expect_streams_like_read_volume(kData / "formats_xml" / name, {}, "density"), 6) << name;
     EXPECT_GE(expect_streams_like_read_volume(kData / "formats_xml" / name), 6) << name;
   }
 }
 
-TEST(StreamData, VtkWrittenInlineAndBase64AreNotStreamable) {
-  for (const char* name : {"vti_ascii.vti", "vti_binary_u32.vti", "vti_binary_u64_zlib.vti",
-                           "vti_appended_b64_zlib_u32.vti"})
+TEST(StreamData, VtkWrittenInlineIsNotStreamable) {
+  for (const char* name : {"vti_ascii.vti", "vti_binary_u32.vti", "vti_binary_u64_zlib.vti"})
     expect_error<NotStreamable>([&] { (void)open_volume_stream(kData / "formats_xml" / name, {}, "density"); },
                                 {name, "cannot be streamed", "read_volume"});
 }

@@ -226,10 +226,36 @@ inline std::string vti_block(const std::string& data, bool zlib, std::size_t blo
   return head + body;
 }
 
-/// A VTI with appended raw data: a 3-component Float32 'vec' first, then 'b' of type t.
-inline std::string vti_appended(ScalarType t, bool zlib, bool u64, bool big, std::size_t block = 64) {
-  const std::string a0 = vti_block(values_bytes(ScalarType::Float32, 3 * kPoints, big, 6), zlib, block, u64, big);
-  const std::string a1 = vti_block(values_bytes(t, kPoints, big, 7), zlib, block, u64, big);
+/// Standard base64, padded.
+inline std::string base64(const std::string& in) {
+  static constexpr char k[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  for (std::size_t i = 0; i < in.size(); i += 3) {
+    const std::size_t n = std::min<std::size_t>(3, in.size() - i);
+    std::uint32_t v = 0;
+    for (std::size_t j = 0; j < 3; ++j)
+      v = v << 8 | (j < n ? static_cast<unsigned char>(in[i + j]) : 0u);
+    for (std::size_t j = 0; j < 4; ++j) out += j <= n ? k[(v >> (18 - 6 * j)) & 63] : '=';
+  }
+  return out;
+}
+
+/// vti_block as VTK encodes it in base64: one run uncompressed; header and blocks as two runs
+/// when compressed.
+inline std::string vti_block_base64(const std::string& data, bool zlib, std::size_t block, bool u64, bool big) {
+  const std::string raw = vti_block(data, zlib, block, u64, big);
+  if (!zlib) return base64(raw);
+  const std::size_t nblocks = (data.size() + block - 1) / block;
+  const std::size_t head = (3 + nblocks) * (u64 ? 8 : 4);
+  return base64(raw.substr(0, head)) + base64(raw.substr(head));
+}
+
+/// A VTI with appended raw (or base64) data: a 3-component Float32 'vec' first, then 'b' of type t.
+inline std::string vti_appended(ScalarType t, bool zlib, bool u64, bool big, std::size_t block = 64,
+                                bool b64 = false) {
+  const auto encode = b64 ? vti_block_base64 : vti_block;
+  const std::string a0 = encode(values_bytes(ScalarType::Float32, 3 * kPoints, big, 6), zlib, block, u64, big);
+  const std::string a1 = encode(values_bytes(t, kPoints, big, 7), zlib, block, u64, big);
   std::string s = std::string("<?xml version=\"1.0\"?>\n<VTKFile type=\"ImageData\" version=\"1.0\" byte_order=\"") +
                   (big ? "BigEndian" : "LittleEndian") + "\" header_type=\"" + (u64 ? "UInt64" : "UInt32") + "\"" +
                   (zlib ? " compressor=\"vtkZLibDataCompressor\"" : "") + ">\n" +
@@ -238,7 +264,7 @@ inline std::string vti_appended(ScalarType t, bool zlib, bool u64, bool big, std
                   "        <DataArray type=\"Float32\" Name=\"vec\" NumberOfComponents=\"3\" format=\"appended\" "
                   "offset=\"0\"/>\n        <DataArray type=\"" + vti_type(t) + "\" Name=\"b\" format=\"appended\" offset=\"" +
                   std::to_string(a0.size()) + "\"/>\n      </PointData>\n    </Piece>\n  </ImageData>\n"
-                  "  <AppendedData encoding=\"raw\">\n   _";
+                  "  <AppendedData encoding=\"" + (b64 ? "base64" : "raw") + "\">\n   _";
   return s + a0 + a1 + "\n  </AppendedData>\n</VTKFile>\n";
 }
 

@@ -11,15 +11,17 @@
 ///    LIST or a numbered pattern of them; `line skip`, `byte skip` (also -1 for raw); axes that
 ///    run backwards (negative space directions) except z in gzip data;
 ///  - VTK legacy STRUCTURED_POINTS in BINARY (big-endian); earlier arrays are skipped by size;
-///  - VTI with one piece and its array in `<AppendedData encoding="raw">`, uncompressed or
-///    `vtkZLibDataCompressor` (only the blocks the planes overlap are decoded), UInt32/UInt64
-///    headers, either byte order.
-/// Gzip data is decoded forward once: a skipped plane is decoded and dropped, so reading z-slabs
-/// out of a gzip file costs the decode of everything before them.
+///  - VTI with one piece and its array in `<AppendedData>`, uncompressed or
+///    `vtkZLibDataCompressor`, UInt32/UInt64 headers, either byte order. Raw appended data is
+///    read at offsets (zlib: only the blocks the planes overlap are read and inflated); base64
+///    appended data is decoded forward from the file's mapping (skipped zlib blocks are decoded
+///    from base64 but not inflated).
+/// Gzip (and base64) data is decoded forward once: a skipped plane is decoded and dropped, so
+/// reading z-slabs out of such a file costs the decode of everything before them.
 ///
 /// What does not: text encodings (VTK ASCII, NRRD ascii and hex, VTI format="ascii"), VTI inline
-/// base64 (format="binary": the XML parser would hold the whole file) and appended base64, VTI
-/// with several pieces, NRRD gzip with z reversed. These throw `NotStreamable` naming the file
+/// base64 (format="binary": the XML parser would hold the whole file), VTI with several pieces,
+/// NRRD gzip with z reversed, VTK `bit` arrays. These throw `NotStreamable` naming the file
 /// and what to do: read it whole with `read_volume`, or convert it once to a binary encoding
 /// (raw, NRRD raw or gzip, VTK BINARY, VTI appended raw).
 
