@@ -31,7 +31,10 @@ void PlaneStream::read_planes(std::int64_t k0, std::int64_t k1, std::span<std::b
   if (dst.size() != want)
     throw std::invalid_argument(fmt::format("{}: read_planes({}, {}): dst holds {} bytes; {} planes of {} bytes need {}",
                                             file_, k0, k1, dst.size(), k1 - k0, info_.plane_bytes(), want));
-  if (k0 == k1) return;  // an empty request does not move the stream
+  if (k0 == k1) {  // nothing to read, but the order rule counts it like any call
+    next_ = k1;
+    return;
+  }
   try {
     read(k0, k1, dst);
   } catch (...) {

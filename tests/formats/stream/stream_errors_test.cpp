@@ -150,6 +150,8 @@ TEST(StreamRanges, OutOfOrderOutOfRangeAndWrongBuffer) {
     // A refused request leaves the stream where it was.
     s->read_planes(4, 4, std::span<std::byte>{});
     s->read_planes(4, 5, one);
+    s->read_planes(6, 6, std::span<std::byte>{});  // an empty call counts for the order too
+    expect_error<IA>([&] { s->read_planes(5, 6, one); }, {name, "forward", "ended at plane 6"});
     EXPECT_EQ(std::memcmp(one.data(), kData16.data() + 4 * 70, 70), 0) << name;
     s->read_planes(8, 9, one);  // a forward skip
     EXPECT_EQ(std::memcmp(one.data(), kData16.data() + 8 * 70, 70), 0) << name;
