@@ -100,32 +100,61 @@ SurfaceMesh read_obj(const std::filesystem::path& path) {
   return mesh;
 }
 
-void write_obj(const std::filesystem::path& path, const SurfaceMesh& mesh) {
-  const bool normals = !mesh.normals.empty();
-  ChunkedOutput out(path);
-  auto& buf = out.buffer();
-  fmt::format_to(fmt::appender(buf), "# written by snapmc: {} vertices, {} triangles\n", mesh.points.size(),
-                 mesh.triangles.size());
-  for (const Point3& p : mesh.points) {
-    fmt::format_to(fmt::appender(buf), FMT_COMPILE("v {} {} {}\n"), p[0], p[1], p[2]);
-    out.maybe_flush();
+namespace {
+
+/// `v` lines, then `vn` lines (a section of their own), then `f` with 1-based indices
+/// (`f a//a b//b c//c` with normals).
+class ObjEncoder final : public SurfaceEncoder {
+ public:
+  explicit ObjEncoder(bool normals) : SurfaceEncoder(normals) {}
+
+  void header(std::string& out, std::uint64_t vertices, std::uint64_t triangles) const override {
+    if (vertices > 0xffffffffu) throw FormatError(fmt::format("{} vertices; at most 2^32-1 can be indexed", vertices));
+    fmt::format_to(std::back_inserter(out), "# written by snapmc: {} vertices, {} triangles\n", vertices, triangles);
   }
-  for (const auto& n : mesh.normals) {
-    fmt::format_to(fmt::appender(buf), FMT_COMPILE("vn {} {} {}\n"), n[0], n[1], n[2]);
-    out.maybe_flush();
+  [[nodiscard]] bool separate_normals() const override { return has_normals(); }
+
+ protected:
+  void encode_vertices(std::string& out, std::span<const Point3> points, std::span<const Normal> /*normals*/) const override {
+    auto it = std::back_inserter(out);
+    for (const Point3& p : points) fmt::format_to(it, FMT_COMPILE("v {} {} {}\n"), p[0], p[1], p[2]);
   }
-  for (const auto& t : mesh.triangles) {
-    const std::uint64_t a = std::uint64_t{t[0]} + 1;
-    const std::uint64_t b = std::uint64_t{t[1]} + 1;
-    const std::uint64_t c = std::uint64_t{t[2]} + 1;
-    if (normals) {
-      fmt::format_to(fmt::appender(buf), FMT_COMPILE("f {}//{} {}//{} {}//{}\n"), a, a, b, b, c, c);
+  void encode_normals(std::string& out, std::span<const Normal> normals) const override {
+    auto it = std::back_inserter(out);
+    for (const Normal& n : normals) fmt::format_to(it, FMT_COMPILE("vn {} {} {}\n"), n[0], n[1], n[2]);
+  }
+  void encode_triangles(std::string& out, std::span<const Triangle> triangles, std::span<const Point3> /*points*/,
+                        std::span<const std::uint32_t> ids) const override {
+    if (ids.empty()) {
+      put_faces(out, triangles, [](std::uint32_t v) { return v; });
     } else {
-      fmt::format_to(fmt::appender(buf), FMT_COMPILE("f {} {} {}\n"), a, b, c);
+      put_faces(out, triangles, [ids](std::uint32_t v) { return ids[v]; });
     }
-    out.maybe_flush();
   }
-  out.commit();
+
+ private:
+  template <class Id>
+  void put_faces(std::string& out, std::span<const Triangle> triangles, Id id) const {
+    auto it = std::back_inserter(out);
+    for (const Triangle& t : triangles) {
+      const std::uint64_t a = std::uint64_t{id(t[0])} + 1;
+      const std::uint64_t b = std::uint64_t{id(t[1])} + 1;
+      const std::uint64_t c = std::uint64_t{id(t[2])} + 1;
+      if (has_normals()) {
+        fmt::format_to(it, FMT_COMPILE("f {}//{} {}//{} {}//{}\n"), a, a, b, b, c, c);
+      } else {
+        fmt::format_to(it, FMT_COMPILE("f {} {} {}\n"), a, b, c);
+      }
+    }
+  }
+};
+
+}  // namespace
+
+std::unique_ptr<SurfaceEncoder> make_obj_encoder(bool normals) { return std::make_unique<ObjEncoder>(normals); }
+
+void write_obj(const std::filesystem::path& path, const SurfaceMesh& mesh) {
+  write_encoded(path, mesh, ObjEncoder(!mesh.normals.empty()));
 }
 
 }  // namespace snapmc::formats::detail

@@ -169,19 +169,42 @@ SurfaceMesh read_off(const std::filesystem::path& path) {
   return mesh;
 }
 
+namespace {
+
+/// Plain `OFF`: the counts, one vertex per line, one `3 a b c` face per line; no normals.
+class OffEncoder final : public SurfaceEncoder {
+ public:
+  explicit OffEncoder(bool normals) : SurfaceEncoder(normals) {}
+
+  void header(std::string& out, std::uint64_t vertices, std::uint64_t triangles) const override {
+    if (vertices > 0xffffffffu) throw FormatError(fmt::format("{} vertices; at most 2^32-1 can be indexed", vertices));
+    fmt::format_to(std::back_inserter(out), "OFF\n{} {} 0\n", vertices, triangles);
+  }
+
+ protected:
+  void encode_vertices(std::string& out, std::span<const Point3> points, std::span<const Normal> /*normals*/) const override {
+    auto it = std::back_inserter(out);
+    for (const Point3& p : points) fmt::format_to(it, FMT_COMPILE("{} {} {}\n"), p[0], p[1], p[2]);
+  }
+
+  void encode_triangles(std::string& out, std::span<const Triangle> triangles, std::span<const Point3> /*points*/,
+                        std::span<const std::uint32_t> ids) const override {
+    auto it = std::back_inserter(out);
+    if (ids.empty()) {
+      for (const Triangle& t : triangles) fmt::format_to(it, FMT_COMPILE("3 {} {} {}\n"), t[0], t[1], t[2]);
+    } else {
+      for (const Triangle& t : triangles)
+        fmt::format_to(it, FMT_COMPILE("3 {} {} {}\n"), ids[t[0]], ids[t[1]], ids[t[2]]);
+    }
+  }
+};
+
+}  // namespace
+
+std::unique_ptr<SurfaceEncoder> make_off_encoder(bool normals) { return std::make_unique<OffEncoder>(normals); }
+
 void write_off(const std::filesystem::path& path, const SurfaceMesh& mesh) {
-  ChunkedOutput out(path);
-  auto& buf = out.buffer();
-  fmt::format_to(fmt::appender(buf), "OFF\n{} {} 0\n", mesh.points.size(), mesh.triangles.size());
-  for (const Point3& p : mesh.points) {
-    fmt::format_to(fmt::appender(buf), FMT_COMPILE("{} {} {}\n"), p[0], p[1], p[2]);
-    out.maybe_flush();
-  }
-  for (const auto& t : mesh.triangles) {
-    fmt::format_to(fmt::appender(buf), FMT_COMPILE("3 {} {} {}\n"), t[0], t[1], t[2]);
-    out.maybe_flush();
-  }
-  out.commit();
+  write_encoded(path, mesh, OffEncoder(!mesh.normals.empty()));
 }
 
 }  // namespace snapmc::formats::detail

@@ -524,61 +524,88 @@ SurfaceMesh read_ply(const std::filesystem::path& path) {
 
 // ---- writer -----------------------------------------------------------------------------------
 
-void write_ply(const std::filesystem::path& path, const SurfaceMesh& mesh, bool ascii) {
-  const bool normals = !mesh.normals.empty();
-  ChunkedOutput out(path);
-  auto& buf = out.buffer();
-  fmt::format_to(fmt::appender(buf), "ply\nformat {} 1.0\ncomment written by snapmc\nelement vertex {}\n",
-                 ascii ? "ascii" : "binary_little_endian", mesh.points.size());
-  fmt::format_to(fmt::appender(buf), "property double x\nproperty double y\nproperty double z\n");
-  if (normals) fmt::format_to(fmt::appender(buf), "property float nx\nproperty float ny\nproperty float nz\n");
-  // 'int' indices are what every reader expects; only meshes beyond 2^31 points need 'uint'.
-  const bool wide = mesh.points.size() > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max());
-  fmt::format_to(fmt::appender(buf), "element face {}\nproperty list uchar {} vertex_indices\nend_header\n",
-                 mesh.triangles.size(), wide ? "uint" : "int");
+namespace {
 
-  if (ascii) {
-    for (std::size_t i = 0; i < mesh.points.size(); ++i) {
-      const Point3& p = mesh.points[i];
-      if (normals) {
-        const auto& n = mesh.normals[i];
-        fmt::format_to(fmt::appender(buf), FMT_COMPILE("{} {} {} {} {} {}\n"), p[0], p[1], p[2], n[0], n[1], n[2]);
-      } else {
-        fmt::format_to(fmt::appender(buf), FMT_COMPILE("{} {} {}\n"), p[0], p[1], p[2]);
+/// x y z as double, optional nx ny nz as float, faces as `list uchar int vertex_indices`.
+class PlyEncoder final : public SurfaceEncoder {
+ public:
+  PlyEncoder(bool ascii, bool normals) : SurfaceEncoder(normals), ascii_(ascii) {}
+
+  void header(std::string& out, std::uint64_t vertices, std::uint64_t triangles) const override {
+    if (vertices > 0xffffffffu) throw FormatError(fmt::format("{} vertices; at most 2^32-1 can be indexed", vertices));
+    auto it = std::back_inserter(out);
+    fmt::format_to(it, "ply\nformat {} 1.0\ncomment written by snapmc\nelement vertex {}\n",
+                   ascii_ ? "ascii" : "binary_little_endian", vertices);
+    fmt::format_to(it, "property double x\nproperty double y\nproperty double z\n");
+    if (has_normals()) fmt::format_to(it, "property float nx\nproperty float ny\nproperty float nz\n");
+    // 'int' indices are what every reader expects; only meshes beyond 2^31 points need 'uint'.
+    const bool wide = vertices > static_cast<std::uint64_t>(std::numeric_limits<std::int32_t>::max());
+    fmt::format_to(it, "element face {}\nproperty list uchar {} vertex_indices\nend_header\n", triangles,
+                   wide ? "uint" : "int");
+  }
+
+ protected:
+  void encode_vertices(std::string& out, std::span<const Point3> points, std::span<const Normal> normals) const override {
+    if (ascii_) {
+      auto it = std::back_inserter(out);
+      for (std::size_t i = 0; i < points.size(); ++i) {
+        const Point3& p = points[i];
+        if (!normals.empty()) {
+          const Normal& n = normals[i];
+          fmt::format_to(it, FMT_COMPILE("{} {} {} {} {} {}\n"), p[0], p[1], p[2], n[0], n[1], n[2]);
+        } else {
+          fmt::format_to(it, FMT_COMPILE("{} {} {}\n"), p[0], p[1], p[2]);
+        }
       }
-      out.maybe_flush();
+      return;
     }
-    for (const auto& t : mesh.triangles) {
-      fmt::format_to(fmt::appender(buf), FMT_COMPILE("3 {} {} {}\n"), t[0], t[1], t[2]);
-      out.maybe_flush();
-    }
-  } else {
-    const std::size_t vrec = normals ? 36 : 24;
-    for (std::size_t i = 0; i < mesh.points.size(); ++i) {
-      char* d = out.grow(vrec);
-      const Point3& p = mesh.points[i];
-      put_le(d, p[0]);
-      put_le(d + 8, p[1]);
-      put_le(d + 16, p[2]);
-      if (normals) {
-        const auto& n = mesh.normals[i];
-        put_le(d + 24, n[0]);
-        put_le(d + 28, n[1]);
-        put_le(d + 32, n[2]);
+    const std::size_t rec = normals.empty() ? 24 : 36;
+    char* d = grow(out, rec * points.size());
+    for (std::size_t i = 0; i < points.size(); ++i, d += rec) {
+      for (std::size_t k = 0; k < 3; ++k) put_le(d + 8 * k, points[i][k]);
+      if (!normals.empty()) {
+        for (std::size_t k = 0; k < 3; ++k) put_le(d + 24 + 4 * k, normals[i][k]);
       }
-      out.maybe_flush();
-    }
-    for (const auto& t : mesh.triangles) {
-      char* d = out.grow(13);
-      d[0] = 3;
-      // Same bytes for 'int' and 'uint' (indices below 2^31 when 'int' is declared).
-      put_le(d + 1, t[0]);
-      put_le(d + 5, t[1]);
-      put_le(d + 9, t[2]);
-      out.maybe_flush();
     }
   }
-  out.commit();
+
+  void encode_triangles(std::string& out, std::span<const Triangle> triangles, std::span<const Point3> /*points*/,
+                        std::span<const std::uint32_t> ids) const override {
+    if (ids.empty()) {
+      put_triangles(out, triangles, [](std::uint32_t v) { return v; });
+    } else {
+      put_triangles(out, triangles, [ids](std::uint32_t v) { return ids[v]; });
+    }
+  }
+
+ private:
+  template <class Id>
+  void put_triangles(std::string& out, std::span<const Triangle> triangles, Id id) const {
+    if (ascii_) {
+      auto it = std::back_inserter(out);
+      for (const Triangle& t : triangles) fmt::format_to(it, FMT_COMPILE("3 {} {} {}\n"), id(t[0]), id(t[1]), id(t[2]));
+      return;
+    }
+    char* d = grow(out, 13 * triangles.size());
+    for (const Triangle& t : triangles) {
+      d[0] = 3;
+      // Same bytes for 'int' and 'uint' (indices below 2^31 when 'int' is declared).
+      for (std::size_t k = 0; k < 3; ++k) put_le(d + 1 + 4 * k, id(t[k]));
+      d += 13;
+    }
+  }
+
+  bool ascii_;
+};
+
+}  // namespace
+
+std::unique_ptr<SurfaceEncoder> make_ply_encoder(bool ascii, bool normals) {
+  return std::make_unique<PlyEncoder>(ascii, normals);
+}
+
+void write_ply(const std::filesystem::path& path, const SurfaceMesh& mesh, bool ascii) {
+  write_encoded(path, mesh, PlyEncoder(ascii, !mesh.normals.empty()));
 }
 
 }  // namespace snapmc::formats::detail

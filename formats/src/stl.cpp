@@ -156,49 +156,86 @@ SurfaceMesh read_stl(const std::filesystem::path& path) {
   return read_ascii(path, bytes);
 }
 
-void write_stl(const std::filesystem::path& path, const SurfaceMesh& mesh, bool ascii) {
-  if (!ascii && mesh.triangles.size() > 0xffffffffu)
-    throw FormatError(fmt::format("{}: {} triangles; binary STL holds at most 2^32-1", path.string(),
-                                  mesh.triangles.size()));
-  ChunkedOutput out(path);
-  auto& buf = out.buffer();
-  if (ascii) {
-    fmt::format_to(fmt::appender(buf), "solid snapmc\n");
-    for (const auto& t : mesh.triangles) {
-      const Point3& a = mesh.points[t[0]];
-      const Point3& b = mesh.points[t[1]];
-      const Point3& c = mesh.points[t[2]];
-      const auto n = facet_normal(a, b, c);
-      fmt::format_to(fmt::appender(buf), FMT_COMPILE("facet normal {} {} {}\n outer loop\n"), static_cast<float>(n[0]),
-                     static_cast<float>(n[1]), static_cast<float>(n[2]));
-      for (const Point3* v : {&a, &b, &c})
-        fmt::format_to(fmt::appender(buf), FMT_COMPILE("  vertex {} {} {}\n"), (*v)[0], (*v)[1], (*v)[2]);
-      fmt::format_to(fmt::appender(buf), FMT_COMPILE(" endloop\nendfacet\n"));
-      out.maybe_flush();
+namespace {
+
+/// Binary: 80-byte title, triangle count, per facet its normal, three float corners and a zero
+/// attribute word. ASCII: `solid snapmc`, facets with full-precision corners, `endsolid snapmc`.
+/// Positions are per facet, so vertex runs add nothing.
+class StlEncoder final : public SurfaceEncoder {
+ public:
+  StlEncoder(bool ascii, bool normals) : SurfaceEncoder(normals), ascii_(ascii) {}
+
+  void header(std::string& out, std::uint64_t vertices, std::uint64_t triangles) const override {
+    if (vertices > 0xffffffffu) throw FormatError(fmt::format("{} vertices; at most 2^32-1 can be indexed", vertices));
+    if (ascii_) {
+      out += "solid snapmc\n";
+      return;
     }
-    fmt::format_to(fmt::appender(buf), "endsolid snapmc\n");
-  } else {
-    char* h = out.grow(84);
+    if (triangles > 0xffffffffu)
+      throw FormatError(fmt::format("{} triangles; binary STL holds at most 2^32-1", triangles));
+    char* h = grow(out, 84);
     std::memset(h, ' ', 80);
     static constexpr std::string_view title = "binary STL written by snapmc";
     std::memcpy(h, title.data(), title.size());
-    put_le(h + 80, static_cast<std::uint32_t>(mesh.triangles.size()));
-    for (const auto& t : mesh.triangles) {
-      const Point3& a = mesh.points[t[0]];
-      const Point3& b = mesh.points[t[1]];
-      const Point3& c = mesh.points[t[2]];
+    put_le(h + 80, static_cast<std::uint32_t>(triangles));
+  }
+  void footer(std::string& out) const override {
+    if (ascii_) out += "endsolid snapmc\n";
+  }
+  [[nodiscard]] bool stores_vertices() const override { return false; }
+
+ protected:
+  void encode_vertices(std::string&, std::span<const Point3>, std::span<const Normal>) const override {}
+
+  // The corners are piece-local (or output ids with `points` the whole output): either way
+  // they index `points`, so the ids are not needed.
+  void encode_triangles(std::string& out, std::span<const Triangle> triangles, std::span<const Point3> points,
+                        std::span<const std::uint32_t> /*ids*/) const override {
+    if (ascii_) {
+      auto it = std::back_inserter(out);
+      for (const Triangle& t : triangles) {
+        const Point3& a = points[t[0]];
+        const Point3& b = points[t[1]];
+        const Point3& c = points[t[2]];
+        const auto n = facet_normal(a, b, c);
+        fmt::format_to(it, FMT_COMPILE("facet normal {} {} {}\n outer loop\n"), static_cast<float>(n[0]),
+                       static_cast<float>(n[1]), static_cast<float>(n[2]));
+        for (const Point3* v : {&a, &b, &c}) fmt::format_to(it, FMT_COMPILE("  vertex {} {} {}\n"), (*v)[0], (*v)[1], (*v)[2]);
+        out += " endloop\nendfacet\n";
+      }
+      return;
+    }
+    char* d = grow(out, 50 * triangles.size());
+    for (const Triangle& t : triangles) {
+      const Point3& a = points[t[0]];
+      const Point3& b = points[t[1]];
+      const Point3& c = points[t[2]];
       const auto n = facet_normal(a, b, c);
-      char* d = out.grow(50);
       for (std::size_t k = 0; k < 3; ++k) put_le(d + 4 * k, static_cast<float>(n[k]));
       std::size_t at = 12;
       for (const Point3* v : {&a, &b, &c}) {
         for (std::size_t k = 0; k < 3; ++k, at += 4) put_le(d + at, static_cast<float>((*v)[k]));
       }
       put_le(d + 48, std::uint16_t{0});
-      out.maybe_flush();
+      d += 50;
     }
   }
-  out.commit();
+
+ private:
+  bool ascii_;
+};
+
+}  // namespace
+
+std::unique_ptr<SurfaceEncoder> make_stl_encoder(bool ascii, bool normals) {
+  return std::make_unique<StlEncoder>(ascii, normals);
+}
+
+void write_stl(const std::filesystem::path& path, const SurfaceMesh& mesh, bool ascii) {
+  if (!ascii && mesh.triangles.size() > 0xffffffffu)
+    throw FormatError(fmt::format("{}: {} triangles; binary STL holds at most 2^32-1", path.string(),
+                                  mesh.triangles.size()));
+  write_encoded(path, mesh, StlEncoder(ascii, !mesh.normals.empty()));
 }
 
 }  // namespace snapmc::formats::detail

@@ -7,7 +7,6 @@
 #include <charconv>
 #include <cstdio>
 #include <memory>
-#include <fstream>
 #include <system_error>
 
 #include <fmt/format.h>
@@ -100,19 +99,6 @@ bool parse_int64(std::string_view token, std::int64_t& value) {
   if (token.empty()) return false;
   const auto [ptr, ec] = std::from_chars(token.data(), token.data() + token.size(), value);
   return ec == std::errc() && ptr == token.data() + token.size();
-}
-
-void ChunkedOutput::flush() {
-  if (buf_.size() == 0) return;
-  std::ofstream& out = file_.stream();
-  out.write(buf_.data(), static_cast<std::streamsize>(buf_.size()));
-  if (!out) throw FormatError(fmt::format("{}: write failed (disk full?)", path_.string()));
-  buf_.clear();
-}
-
-void ChunkedOutput::commit() {
-  flush();
-  file_.commit();
 }
 
 // ---- PointMerger ----------------------------------------------------------------------------

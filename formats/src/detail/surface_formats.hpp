@@ -17,11 +17,30 @@
 #include <fmt/format.h>
 
 #include <snapmc/formats/error.hpp>
+#include <snapmc/formats/surface_stream.hpp>
 #include <snapmc/core/surface_mesh.hpp>
 
-#include "atomic_file.hpp"
 
 namespace snapmc::formats::detail {
+
+// Each writer is its format's SurfaceEncoder over the whole mesh (write_encoded), so streamed
+// and distributed output is the same bytes by construction.
+[[nodiscard]] std::unique_ptr<SurfaceEncoder> make_ply_encoder(bool ascii, bool normals);
+[[nodiscard]] std::unique_ptr<SurfaceEncoder> make_off_encoder(bool normals);
+[[nodiscard]] std::unique_ptr<SurfaceEncoder> make_obj_encoder(bool normals);
+[[nodiscard]] std::unique_ptr<SurfaceEncoder> make_stl_encoder(bool ascii, bool normals);
+
+/// Writes `mesh` (already checked by check_mesh_for_writing) through `encoder`: header, the
+/// vertices, the normal section, the triangles and the footer, in runs, into a temporary file
+/// renamed onto `path`.
+void write_encoded(const std::filesystem::path& path, const SurfaceMesh& mesh, const SurfaceEncoder& encoder);
+
+/// Appends `n` bytes to `out` and returns where they start (binary records are stored in place).
+inline char* grow(std::string& out, std::size_t n) {
+  const std::size_t old = out.size();
+  out.resize(old + n);
+  return out.data() + old;
+}
 
 void write_ply(const std::filesystem::path& path, const SurfaceMesh& mesh, bool ascii);
 [[nodiscard]] SurfaceMesh read_ply(const std::filesystem::path& path);
@@ -53,33 +72,6 @@ struct FileBytes {
 /// Strict number parsing of one whole token (no trailing characters); a leading '+' is allowed.
 [[nodiscard]] bool parse_double(std::string_view token, double& value);
 [[nodiscard]] bool parse_int64(std::string_view token, std::int64_t& value);
-
-/// Output through an AtomicFile in big chunks: callers append to buffer() and call
-/// maybe_flush() now and then; commit() writes the rest and renames the file into place.
-class ChunkedOutput {
- public:
-  static constexpr std::size_t kChunk = std::size_t{1} << 22;
-
-  explicit ChunkedOutput(const std::filesystem::path& path) : path_(path), file_(path) {}
-
-  fmt::memory_buffer& buffer() { return buf_; }
-  void maybe_flush() {
-    if (buf_.size() >= kChunk) flush();
-  }
-  /// Reserves `n` bytes at the end of the buffer and returns where they start.
-  char* grow(std::size_t n) {
-    const std::size_t old = buf_.size();
-    buf_.resize(old + n);
-    return buf_.data() + old;
-  }
-  void flush();
-  void commit();
-
- private:
-  std::filesystem::path path_;
-  AtomicFile file_;
-  fmt::memory_buffer buf_;
-};
 
 /// Stores `v` little-endian at `dst` (files are little-endian whatever the host).
 template <class T>
