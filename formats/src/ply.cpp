@@ -537,7 +537,9 @@ class PlyEncoder final : public SurfaceEncoder {
     fmt::format_to(it, "ply\nformat {} 1.0\ncomment written by snapmc\nelement vertex {}\n",
                    ascii_ ? "ascii" : "binary_little_endian", vertices);
     fmt::format_to(it, "property double x\nproperty double y\nproperty double z\n");
-    if (has_normals()) fmt::format_to(it, "property float nx\nproperty float ny\nproperty float nz\n");
+    // A surface without vertices has no normals (a SurfaceMesh cannot hold them), so
+    // write_surface of an empty mesh and a stream of nothing agree.
+    if (has_normals() && vertices > 0) fmt::format_to(it, "property float nx\nproperty float ny\nproperty float nz\n");
     // 'int' indices are what every reader expects; only meshes beyond 2^31 points need 'uint'.
     const bool wide = vertices > static_cast<std::uint64_t>(std::numeric_limits<std::int32_t>::max());
     fmt::format_to(it, "element face {}\nproperty list uchar {} vertex_indices\nend_header\n", triangles,

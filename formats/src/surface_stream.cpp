@@ -130,3 +130,163 @@ void write_encoded(const std::filesystem::path& path, const SurfaceMesh& mesh, c
 }
 
 }  // namespace snapmc::formats::detail
+
+namespace snapmc::formats {
+
+namespace {
+
+/// One section's bytes on their way to a temporary file.
+class Spill {
+ public:
+  Spill(const std::filesystem::path& target, std::string_view tag) : file_(target, tag) { buf_.reserve(2 * kFlush); }
+  std::string& buffer() { return buf_; }
+  void maybe_flush() {
+    if (buf_.size() >= kFlush) flush();
+  }
+  void flush() {
+    file_.write(buf_);
+    buf_.clear();
+  }
+  [[nodiscard]] const detail::TempFile& file() const { return file_; }
+
+ private:
+  detail::TempFile file_;
+  std::string buf_;
+};
+
+}  // namespace
+
+struct StreamedSurfaceWriter::State {
+  std::filesystem::path path;
+  std::unique_ptr<SurfaceEncoder> encoder;
+  bool binary_stl = false;  // the one format with a triangle limit below the 2^32-1 vertex ids
+  bool normals = false;
+  // Sections in file order; absent when the format has no bytes there.
+  std::optional<Spill> vertices, normal_lines, triangles;
+  std::uint64_t num_vertices = 0;
+  std::uint64_t num_triangles = 0;
+  bool finished = false;
+  bool broken = false;  // a write failed: the spills are incomplete
+
+  [[noreturn]] void fail(std::string_view what) const {
+    throw FormatError(fmt::format("{}: {}", path.string(), what));
+  }
+  void check_usable(const char* call) const {
+    if (finished) throw std::logic_error(fmt::format("StreamedSurfaceWriter::{} after finish() ({})", call, path.string()));
+    if (broken) fail("an earlier write failed; the file cannot be completed");
+  }
+  /// Runs `f`, marking the writer broken if it throws (a spill may hold part of a run).
+  template <class F>
+  void guarded(F&& f) {
+    try {
+      f();
+    } catch (...) {
+      broken = true;
+      throw;
+    }
+  }
+};
+
+StreamedSurfaceWriter::StreamedSurfaceWriter(std::filesystem::path path, const WriteOptions& options, bool normals)
+    : state_(std::make_unique<State>()) {
+  State& s = *state_;
+  s.path = std::move(path);
+  s.normals = normals;
+  const SurfaceFormat format = surface_format_from_path(s.path);
+  s.binary_stl = format == SurfaceFormat::Stl && !options.ascii;
+  if (format == SurfaceFormat::Vtp)
+    s.fail("VTP surfaces cannot be streamed (every array is one base64 run); write .ply, .stl, .off or .obj");
+  s.encoder = SurfaceEncoder::make(format, options, normals);
+  // Created now, so an unwritable directory fails before any meshing.
+  if (s.encoder->stores_vertices()) s.vertices.emplace(s.path, "vertices-tmp");
+  if (s.encoder->separate_normals()) s.normal_lines.emplace(s.path, "normals-tmp");
+  s.triangles.emplace(s.path, "triangles-tmp");
+}
+
+StreamedSurfaceWriter::~StreamedSurfaceWriter() = default;  // the spills remove themselves
+
+std::uint64_t StreamedSurfaceWriter::num_vertices() const { return state_->num_vertices; }
+std::uint64_t StreamedSurfaceWriter::num_triangles() const { return state_->num_triangles; }
+
+void StreamedSurfaceWriter::vertices(std::span<const Point3> points, std::span<const std::array<float, 3>> normals) {
+  State& s = *state_;
+  s.check_usable("vertices");
+  if (normals.size() != (s.normals ? points.size() : 0))
+    s.fail(fmt::format("{} normals for {} vertices (the surface was opened {} normals)", normals.size(), points.size(),
+                       s.normals ? "with" : "without"));
+  if (points.size() > 0xffffffffu - s.num_vertices)
+    s.fail(fmt::format("more than 2^32-1 vertices ({} + {})", s.num_vertices, points.size()));
+  s.guarded([&] {
+    for_runs(points.size(), [&](std::size_t i, std::size_t n) {
+      if (s.vertices) {
+        s.encoder->vertices(s.vertices->buffer(), points.subspan(i, n), run_of(normals, i, n));
+        s.vertices->maybe_flush();
+      }
+      if (s.normal_lines) {
+        s.encoder->normals(s.normal_lines->buffer(), normals.subspan(i, n));
+        s.normal_lines->maybe_flush();
+      }
+    });
+  });
+  s.num_vertices += points.size();
+}
+
+void StreamedSurfaceWriter::triangles(const SurfaceMesh& piece, std::span<const std::uint32_t> ids) {
+  State& s = *state_;
+  s.check_usable("triangles");
+  if (ids.size() != piece.points.size())
+    s.fail(fmt::format("a piece of {} points comes with {} output ids", piece.points.size(), ids.size()));
+  for (std::size_t t = 0; t < piece.triangles.size(); ++t) {
+    for (const std::uint32_t v : piece.triangles[t]) {
+      if (v >= ids.size())
+        s.fail(fmt::format("piece triangle {} uses piece point {} of {}", t, v, ids.size()));
+      if (ids[v] >= s.num_vertices)
+        s.fail(fmt::format("piece triangle {} uses vertex id {}, but only {} vertices have arrived", t, ids[v],
+                           s.num_vertices));
+    }
+  }
+  if (s.binary_stl && piece.triangles.size() > 0xffffffffu - s.num_triangles)
+    s.fail(fmt::format("more than 2^32-1 triangles ({} + {}); binary STL holds at most 2^32-1", s.num_triangles,
+                       piece.triangles.size()));
+  const std::span<const SurfaceEncoder::Triangle> tris(piece.triangles);
+  s.guarded([&] {
+    for_runs(tris.size(), [&](std::size_t i, std::size_t n) {
+      s.encoder->triangles(s.triangles->buffer(), tris.subspan(i, n), piece.points, ids);
+      s.triangles->maybe_flush();
+    });
+  });
+  s.num_triangles += piece.triangles.size();
+}
+
+void StreamedSurfaceWriter::finish() {
+  State& s = *state_;
+  s.check_usable("finish");
+  s.finished = true;
+  try {
+    std::string edge;
+    try {
+      s.encoder->header(edge, s.num_vertices, s.num_triangles);
+    } catch (const FormatError& e) {
+      s.fail(e.what());
+    }
+    detail::TempFile out(s.path, "tmp");
+    out.write(edge);
+    for (std::optional<Spill>* spill : {&s.vertices, &s.normal_lines, &s.triangles}) {
+      if (!*spill) continue;
+      (*spill)->flush();
+      out.append((*spill)->file());
+      spill->reset();  // frees the disk space as early as possible
+    }
+    edge.clear();
+    s.encoder->footer(edge);
+    out.write(edge);
+    out.commit();
+  } catch (...) {
+    s.vertices.reset();
+    s.normal_lines.reset();
+    s.triangles.reset();
+    throw;
+  }
+}
+
+}  // namespace snapmc::formats
