@@ -10,6 +10,9 @@
 #include <random>
 #include <stdexcept>
 
+#include <csignal>
+#include <sys/resource.h>
+
 #include <snapmc/formats/surface_stream.hpp>
 
 #include "surface_test_util.hpp"
@@ -378,6 +381,61 @@ TEST_F(StreamedWriter, BadIdsAndNormalsAreRejectedNamingTheFileAndChangeNothing)
   EXPECT_EQ(file_bytes(path), file_bytes(file("ref.ply")));
   EXPECT_THROW(w.vertices(points, normals), std::logic_error);
   EXPECT_THROW(w.triangles(m, ids), std::logic_error);
+}
+
+/// Limits the size of files this process writes (EFBIG instead of SIGXFSZ): a full disk.
+class FileSizeLimit {
+ public:
+  explicit FileSizeLimit(rlim_t bytes) {
+    old_handler_ = std::signal(SIGXFSZ, SIG_IGN);
+    ::getrlimit(RLIMIT_FSIZE, &old_);
+    rlimit lim = old_;
+    lim.rlim_cur = bytes;
+    ::setrlimit(RLIMIT_FSIZE, &lim);
+  }
+  ~FileSizeLimit() {
+    ::setrlimit(RLIMIT_FSIZE, &old_);
+    std::signal(SIGXFSZ, old_handler_);
+  }
+  FileSizeLimit(const FileSizeLimit&) = delete;
+  FileSizeLimit& operator=(const FileSizeLimit&) = delete;
+
+ private:
+  rlimit old_{};
+  void (*old_handler_)(int) = SIG_DFL;
+};
+
+TEST_F(StreamedWriter, DiskFullThrowsNamingTheFileAndKeepsTheOldTarget) {
+  const auto path = write_text("mesh.ply", "previous content\n");
+  const SurfaceMesh m = grid_mesh(520, true);  // about 10 MB of vertices
+  std::vector<std::uint32_t> ids(m.points.size());
+  std::iota(ids.begin(), ids.end(), 0u);
+  {
+    const FileSizeLimit limit(1 << 20);
+    StreamedSurfaceWriter w(path, WriteOptions{}, true);
+    EXPECT_TRUE(throws_format_error([&] { w.vertices(m.points, m.normals); }, {path.string(), "write failed"}));
+    EXPECT_TRUE(throws_format_error([&] { w.triangles(m, ids); }, {path.string(), "earlier write failed"}));
+    EXPECT_TRUE(throws_format_error([&] { w.finish(); }, {path.string()}));
+  }
+  EXPECT_EQ(file_bytes(path), "previous content\n");
+  EXPECT_EQ(entries(), std::vector<std::string>{"mesh.ply"});
+}
+
+// Each spill fits under the limit, the assembled file does not: finish() fails while copying.
+TEST_F(StreamedWriter, DiskFullInFinishKeepsTheOldTargetAndRemovesTemporaries) {
+  const auto path = write_text("mesh.ply", "previous content\n");
+  const SurfaceMesh m = grid_mesh(400, true);  // vertices 5.8 MB, triangles 4.1 MB
+  std::vector<std::uint32_t> ids(m.points.size());
+  std::iota(ids.begin(), ids.end(), 0u);
+  {
+    const FileSizeLimit limit(6 << 20);
+    StreamedSurfaceWriter w(path, WriteOptions{}, true);
+    w.vertices(m.points, m.normals);
+    w.triangles(m, ids);
+    EXPECT_TRUE(throws_format_error([&] { w.finish(); }, {path.string(), "write failed"}));
+    EXPECT_EQ(entries(), std::vector<std::string>{"mesh.ply"});
+  }
+  EXPECT_EQ(file_bytes(path), "previous content\n");
 }
 
 TEST_F(StreamedWriter, CannotCreateOrStreamVtpNamesTheFile) {
