@@ -116,12 +116,16 @@ class ObjEncoder final : public SurfaceEncoder {
 
  protected:
   void encode_vertices(std::string& out, std::span<const Point3> points, std::span<const Normal> /*normals*/) const override {
-    auto it = std::back_inserter(out);
-    for (const Point3& p : points) fmt::format_to(it, FMT_COMPILE("v {} {} {}\n"), p[0], p[1], p[2]);
+    append_lines(out, points.size(), 3 * kMaxDoubleText + 5, [&](char* at, std::size_t i) {
+      const Point3& p = points[i];
+      return fmt::format_to(at, FMT_COMPILE("v {} {} {}\n"), p[0], p[1], p[2]);
+    });
   }
   void encode_normals(std::string& out, std::span<const Normal> normals) const override {
-    auto it = std::back_inserter(out);
-    for (const Normal& n : normals) fmt::format_to(it, FMT_COMPILE("vn {} {} {}\n"), n[0], n[1], n[2]);
+    append_lines(out, normals.size(), 3 * kMaxFloatText + 6, [&](char* at, std::size_t i) {
+      const Normal& n = normals[i];
+      return fmt::format_to(at, FMT_COMPILE("vn {} {} {}\n"), n[0], n[1], n[2]);
+    });
   }
   void encode_triangles(std::string& out, std::span<const Triangle> triangles, std::span<const Point3> /*points*/,
                         std::span<const std::uint32_t> ids) const override {
@@ -135,17 +139,14 @@ class ObjEncoder final : public SurfaceEncoder {
  private:
   template <class Id>
   void put_faces(std::string& out, std::span<const Triangle> triangles, Id id) const {
-    auto it = std::back_inserter(out);
-    for (const Triangle& t : triangles) {
+    append_lines(out, triangles.size(), 6 * kMaxIntText + 14, [&](char* at, std::size_t i) {
+      const Triangle& t = triangles[i];
       const std::uint64_t a = std::uint64_t{id(t[0])} + 1;
       const std::uint64_t b = std::uint64_t{id(t[1])} + 1;
       const std::uint64_t c = std::uint64_t{id(t[2])} + 1;
-      if (has_normals()) {
-        fmt::format_to(it, FMT_COMPILE("f {}//{} {}//{} {}//{}\n"), a, a, b, b, c, c);
-      } else {
-        fmt::format_to(it, FMT_COMPILE("f {} {} {}\n"), a, b, c);
-      }
-    }
+      if (has_normals()) return fmt::format_to(at, FMT_COMPILE("f {}//{} {}//{} {}//{}\n"), a, a, b, b, c, c);
+      return fmt::format_to(at, FMT_COMPILE("f {} {} {}\n"), a, b, c);
+    });
   }
 };
 

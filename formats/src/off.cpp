@@ -183,19 +183,28 @@ class OffEncoder final : public SurfaceEncoder {
 
  protected:
   void encode_vertices(std::string& out, std::span<const Point3> points, std::span<const Normal> /*normals*/) const override {
-    auto it = std::back_inserter(out);
-    for (const Point3& p : points) fmt::format_to(it, FMT_COMPILE("{} {} {}\n"), p[0], p[1], p[2]);
+    append_lines(out, points.size(), 3 * kMaxDoubleText + 3, [&](char* at, std::size_t i) {
+      const Point3& p = points[i];
+      return fmt::format_to(at, FMT_COMPILE("{} {} {}\n"), p[0], p[1], p[2]);
+    });
   }
 
   void encode_triangles(std::string& out, std::span<const Triangle> triangles, std::span<const Point3> /*points*/,
                         std::span<const std::uint32_t> ids) const override {
-    auto it = std::back_inserter(out);
     if (ids.empty()) {
-      for (const Triangle& t : triangles) fmt::format_to(it, FMT_COMPILE("3 {} {} {}\n"), t[0], t[1], t[2]);
+      put_faces(out, triangles, [](std::uint32_t v) { return v; });
     } else {
-      for (const Triangle& t : triangles)
-        fmt::format_to(it, FMT_COMPILE("3 {} {} {}\n"), ids[t[0]], ids[t[1]], ids[t[2]]);
+      put_faces(out, triangles, [ids](std::uint32_t v) { return ids[v]; });
     }
+  }
+
+ private:
+  template <class Id>
+  static void put_faces(std::string& out, std::span<const Triangle> triangles, Id id) {
+    append_lines(out, triangles.size(), 3 * kMaxIntText + 5, [&](char* at, std::size_t i) {
+      const Triangle& t = triangles[i];
+      return fmt::format_to(at, FMT_COMPILE("3 {} {} {}\n"), id(t[0]), id(t[1]), id(t[2]));
+    });
   }
 };
 

@@ -548,17 +548,19 @@ class PlyEncoder final : public SurfaceEncoder {
 
  protected:
   void encode_vertices(std::string& out, std::span<const Point3> points, std::span<const Normal> normals) const override {
-    if (ascii_) {
-      auto it = std::back_inserter(out);
-      for (std::size_t i = 0; i < points.size(); ++i) {
+    if (ascii_ && normals.empty()) {
+      append_lines(out, points.size(), 3 * kMaxDoubleText + 3, [&](char* at, std::size_t i) {
         const Point3& p = points[i];
-        if (!normals.empty()) {
-          const Normal& n = normals[i];
-          fmt::format_to(it, FMT_COMPILE("{} {} {} {} {} {}\n"), p[0], p[1], p[2], n[0], n[1], n[2]);
-        } else {
-          fmt::format_to(it, FMT_COMPILE("{} {} {}\n"), p[0], p[1], p[2]);
-        }
-      }
+        return fmt::format_to(at, FMT_COMPILE("{} {} {}\n"), p[0], p[1], p[2]);
+      });
+      return;
+    }
+    if (ascii_) {
+      append_lines(out, points.size(), 3 * kMaxDoubleText + 3 * kMaxFloatText + 6, [&](char* at, std::size_t i) {
+        const Point3& p = points[i];
+        const Normal& n = normals[i];
+        return fmt::format_to(at, FMT_COMPILE("{} {} {} {} {} {}\n"), p[0], p[1], p[2], n[0], n[1], n[2]);
+      });
       return;
     }
     const std::size_t rec = normals.empty() ? 24 : 36;
@@ -584,8 +586,10 @@ class PlyEncoder final : public SurfaceEncoder {
   template <class Id>
   void put_triangles(std::string& out, std::span<const Triangle> triangles, Id id) const {
     if (ascii_) {
-      auto it = std::back_inserter(out);
-      for (const Triangle& t : triangles) fmt::format_to(it, FMT_COMPILE("3 {} {} {}\n"), id(t[0]), id(t[1]), id(t[2]));
+      append_lines(out, triangles.size(), 3 * kMaxIntText + 5, [&](char* at, std::size_t i) {
+        const Triangle& t = triangles[i];
+        return fmt::format_to(at, FMT_COMPILE("3 {} {} {}\n"), id(t[0]), id(t[1]), id(t[2]));
+      });
       return;
     }
     char* d = grow(out, 13 * triangles.size());

@@ -192,17 +192,18 @@ class StlEncoder final : public SurfaceEncoder {
   void encode_triangles(std::string& out, std::span<const Triangle> triangles, std::span<const Point3> points,
                         std::span<const std::uint32_t> /*ids*/) const override {
     if (ascii_) {
-      auto it = std::back_inserter(out);
-      for (const Triangle& t : triangles) {
+      constexpr std::size_t kFacet = 3 * kMaxFloatText + 9 * kMaxDoubleText + 128;  // + the keywords
+      append_lines(out, triangles.size(), kFacet, [&](char* at, std::size_t i) {
+        const Triangle& t = triangles[i];
         const Point3& a = points[t[0]];
         const Point3& b = points[t[1]];
         const Point3& c = points[t[2]];
         const auto n = facet_normal(a, b, c);
-        fmt::format_to(it, FMT_COMPILE("facet normal {} {} {}\n outer loop\n"), static_cast<float>(n[0]),
-                       static_cast<float>(n[1]), static_cast<float>(n[2]));
-        for (const Point3* v : {&a, &b, &c}) fmt::format_to(it, FMT_COMPILE("  vertex {} {} {}\n"), (*v)[0], (*v)[1], (*v)[2]);
-        out += " endloop\nendfacet\n";
-      }
+        at = fmt::format_to(at, FMT_COMPILE("facet normal {} {} {}\n outer loop\n"), static_cast<float>(n[0]),
+                            static_cast<float>(n[1]), static_cast<float>(n[2]));
+        for (const Point3* v : {&a, &b, &c}) at = fmt::format_to(at, FMT_COMPILE("  vertex {} {} {}\n"), (*v)[0], (*v)[1], (*v)[2]);
+        return fmt::format_to(at, FMT_COMPILE(" endloop\nendfacet\n"));
+      });
       return;
     }
     char* d = grow(out, 50 * triangles.size());

@@ -2,6 +2,7 @@
 // Internal: the per-format surface writers and readers behind formats::write_surface and
 // formats::read_surface, and the small helpers they share (defined in surface_io.cpp).
 
+#include <algorithm>
 #include <array>
 #include <bit>
 #include <cstdint>
@@ -40,6 +41,28 @@ inline char* grow(std::string& out, std::size_t n) {
   const std::size_t old = out.size();
   out.resize(old + n);
   return out.data() + old;
+}
+
+/// Generous bounds on fmt's shortest round-trip text of a double, a float and a 64-bit integer
+/// (the longest are 24, 15 and 20 characters), for append_lines.
+inline constexpr std::size_t kMaxDoubleText = 32;
+inline constexpr std::size_t kMaxFloatText = 24;
+inline constexpr std::size_t kMaxIntText = 24;
+
+/// Appends the text of elements 0..n-1, each at most `max_bytes` long, written by
+/// `line(char* at, std::size_t i) -> char* end`. Formatting into raw memory is fmt's fastest
+/// path; `out` grows a block of elements at a time and is trimmed to what was written.
+template <class Line>
+void append_lines(std::string& out, std::size_t n, std::size_t max_bytes, Line&& line) {
+  constexpr std::size_t kBlock = 256;
+  for (std::size_t i = 0; i < n; i += kBlock) {
+    const std::size_t count = std::min(kBlock, n - i);
+    const std::size_t old = out.size();
+    out.resize(old + count * max_bytes);
+    char* at = out.data() + old;
+    for (std::size_t k = 0; k < count; ++k) at = line(at, i + k);
+    out.resize(static_cast<std::size_t>(at - out.data()));
+  }
 }
 
 void write_ply(const std::filesystem::path& path, const SurfaceMesh& mesh, bool ascii);

@@ -11,6 +11,9 @@
 ///  - `StreamedSurfaceWriter`: a `SurfaceSink` that encodes pieces as they arrive, spills them to
 ///    temporary files beside the target and assembles the file on `finish()`.
 ///
+/// `write_surface` itself is these encoders over runs of the whole mesh (PLY, STL, OFF, OBJ), so
+/// the identity holds by construction; the tests check it for random splits.
+///
 /// PLY (binary / ASCII), STL (binary / ASCII), OFF and OBJ can be streamed. VTP cannot: its
 /// binary arrays are single base64 runs behind a byte-count header and its ASCII arrays break
 /// lines by position in the whole array, so no piece has bytes of its own; `make` throws.
@@ -46,7 +49,8 @@ class SurfaceEncoder {
                                                             bool normals = false);
 
   /// Appends the header of a surface of `vertices` vertices and `triangles` triangles; it
-  /// decides the layout (PLY: `int` indices, `uint` beyond 2^31-1 vertices). Throws FormatError
+  /// decides the layout (PLY: `int` indices, `uint` beyond 2^31-1 vertices; no normal properties
+  /// without vertices, as for an empty SurfaceMesh, which cannot hold normals). Throws FormatError
   /// if the format cannot hold the counts (more than 2^32-1 vertices; binary STL with more than
   /// 2^32-1 triangles).
   virtual void header(std::string& out, std::uint64_t vertices, std::uint64_t triangles) const = 0;
