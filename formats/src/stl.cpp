@@ -192,20 +192,30 @@ class StlEncoder final : public SurfaceEncoder {
   void encode_triangles(std::string& out, std::span<const Triangle> triangles, std::span<const Point3> points,
                         std::span<const std::uint32_t> /*ids*/) const override {
     if (ascii_) {
-      constexpr std::size_t kFacet = 3 * kMaxFloatText + 9 * kMaxDoubleText + 128;  // + the keywords
-      append_lines(out, triangles.size(), kFacet, [&](char* at, std::size_t i) {
-        const Triangle& t = triangles[i];
-        const Point3& a = points[t[0]];
-        const Point3& b = points[t[1]];
-        const Point3& c = points[t[2]];
-        const auto n = facet_normal(a, b, c);
-        at = fmt::format_to(at, FMT_COMPILE("facet normal {} {} {}\n outer loop\n"), static_cast<float>(n[0]),
-                            static_cast<float>(n[1]), static_cast<float>(n[2]));
-        for (const Point3* v : {&a, &b, &c}) at = fmt::format_to(at, FMT_COMPILE("  vertex {} {} {}\n"), (*v)[0], (*v)[1], (*v)[2]);
-        return fmt::format_to(at, FMT_COMPILE(" endloop\nendfacet\n"));
-      });
-      return;
+      put_text_facets(out, triangles, points);
+    } else {
+      put_binary_facets(out, triangles, points);
     }
+  }
+
+ private:
+  static void put_text_facets(std::string& out, std::span<const Triangle> triangles, std::span<const Point3> points) {
+    constexpr std::size_t kFacet = 3 * kMaxFloatText + 9 * kMaxDoubleText + 128;  // + the keywords
+    append_lines(out, triangles.size(), kFacet, [&](char* at, std::size_t i) {
+      const Triangle& t = triangles[i];
+      const Point3& a = points[t[0]];
+      const Point3& b = points[t[1]];
+      const Point3& c = points[t[2]];
+      const auto n = facet_normal(a, b, c);
+      at = fmt::format_to(at, FMT_COMPILE("facet normal {} {} {}\n outer loop\n"), static_cast<float>(n[0]),
+                          static_cast<float>(n[1]), static_cast<float>(n[2]));
+      for (const Point3* v : {&a, &b, &c})
+        at = fmt::format_to(at, FMT_COMPILE("  vertex {} {} {}\n"), (*v)[0], (*v)[1], (*v)[2]);
+      return fmt::format_to(at, FMT_COMPILE(" endloop\nendfacet\n"));
+    });
+  }
+
+  static void put_binary_facets(std::string& out, std::span<const Triangle> triangles, std::span<const Point3> points) {
     char* d = grow(out, 50 * triangles.size());
     for (const Triangle& t : triangles) {
       const Point3& a = points[t[0]];
