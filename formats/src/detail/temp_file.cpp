@@ -21,9 +21,14 @@ constexpr std::size_t kCopyChunk = std::size_t{1} << 22;
 }  // namespace
 
 TempFile::TempFile(const std::filesystem::path& target, std::string_view tag) : target_(target) {
-  tmp_ = target_;
-  tmp_ += fmt::format(".{}-{}-{}", tag, static_cast<long>(::getpid()), g_counter++);
-  fd_ = ::open(tmp_.c_str(), O_RDWR | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+  // Exclusive creation never clobbers another writer's file; a name left behind by a crashed
+  // process with the same pid only moves us to the next counter.
+  for (int attempt = 0; attempt < 1000 && fd_ < 0; ++attempt) {
+    tmp_ = target_;
+    tmp_ += fmt::format(".{}-{}-{}", tag, static_cast<long>(::getpid()), g_counter++);
+    fd_ = ::open(tmp_.c_str(), O_RDWR | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+    if (fd_ < 0 && errno != EEXIST) break;
+  }
   if (fd_ < 0)
     throw FormatError(fmt::format("{}: cannot open for writing (directory missing or not writable?): {}",
                                   target_.string(), std::strerror(errno)));
