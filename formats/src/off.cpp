@@ -169,19 +169,51 @@ SurfaceMesh read_off(const std::filesystem::path& path) {
   return mesh;
 }
 
+namespace {
+
+/// Plain `OFF`: the counts, one vertex per line, one `3 a b c` face per line; no normals.
+class OffEncoder final : public SurfaceEncoder {
+ public:
+  explicit OffEncoder(bool normals) : SurfaceEncoder(normals) {}
+
+  void header(std::string& out, std::uint64_t vertices, std::uint64_t triangles) const override {
+    if (vertices > 0xffffffffu) throw FormatError(fmt::format("{} vertices; at most 2^32-1 can be indexed", vertices));
+    fmt::format_to(std::back_inserter(out), "OFF\n{} {} 0\n", vertices, triangles);
+  }
+
+ protected:
+  void encode_vertices(std::string& out, std::span<const Point3> points, std::span<const Normal> /*normals*/) const override {
+    append_lines(out, points.size(), 3 * kMaxDoubleText + 3, [&](char* at, std::size_t i) {
+      const Point3& p = points[i];
+      return fmt::format_to(at, FMT_COMPILE("{} {} {}\n"), p[0], p[1], p[2]);
+    });
+  }
+
+  void encode_triangles(std::string& out, std::span<const Triangle> triangles, std::span<const Point3> /*points*/,
+                        std::span<const std::uint32_t> ids) const override {
+    if (ids.empty()) {
+      put_faces(out, triangles, [](std::uint32_t v) { return v; });
+    } else {
+      put_faces(out, triangles, [ids](std::uint32_t v) { return ids[v]; });
+    }
+  }
+
+ private:
+  template <class Id>
+  static void put_faces(std::string& out, std::span<const Triangle> triangles, Id id) {
+    append_lines(out, triangles.size(), 3 * kMaxIntText + 5, [&](char* at, std::size_t i) {
+      const Triangle& t = triangles[i];
+      return fmt::format_to(at, FMT_COMPILE("3 {} {} {}\n"), id(t[0]), id(t[1]), id(t[2]));
+    });
+  }
+};
+
+}  // namespace
+
+std::unique_ptr<SurfaceEncoder> make_off_encoder(bool normals) { return std::make_unique<OffEncoder>(normals); }
+
 void write_off(const std::filesystem::path& path, const SurfaceMesh& mesh) {
-  ChunkedOutput out(path);
-  auto& buf = out.buffer();
-  fmt::format_to(fmt::appender(buf), "OFF\n{} {} 0\n", mesh.points.size(), mesh.triangles.size());
-  for (const Point3& p : mesh.points) {
-    fmt::format_to(fmt::appender(buf), FMT_COMPILE("{} {} {}\n"), p[0], p[1], p[2]);
-    out.maybe_flush();
-  }
-  for (const auto& t : mesh.triangles) {
-    fmt::format_to(fmt::appender(buf), FMT_COMPILE("3 {} {} {}\n"), t[0], t[1], t[2]);
-    out.maybe_flush();
-  }
-  out.commit();
+  write_encoded(path, mesh, OffEncoder(!mesh.normals.empty()));
 }
 
 }  // namespace snapmc::formats::detail

@@ -2,6 +2,7 @@
 // Internal: the per-format surface writers and readers behind formats::write_surface and
 // formats::read_surface, and the small helpers they share (defined in surface_io.cpp).
 
+#include <algorithm>
 #include <array>
 #include <bit>
 #include <cstdint>
@@ -17,11 +18,52 @@
 #include <fmt/format.h>
 
 #include <snapmc/formats/error.hpp>
+#include <snapmc/formats/surface_stream.hpp>
 #include <snapmc/core/surface_mesh.hpp>
 
-#include "atomic_file.hpp"
 
 namespace snapmc::formats::detail {
+
+// Each writer is its format's SurfaceEncoder over the whole mesh (write_encoded), so streamed
+// and distributed output is the same bytes by construction.
+[[nodiscard]] std::unique_ptr<SurfaceEncoder> make_ply_encoder(bool ascii, bool normals);
+[[nodiscard]] std::unique_ptr<SurfaceEncoder> make_off_encoder(bool normals);
+[[nodiscard]] std::unique_ptr<SurfaceEncoder> make_obj_encoder(bool normals);
+[[nodiscard]] std::unique_ptr<SurfaceEncoder> make_stl_encoder(bool ascii, bool normals);
+
+/// Writes `mesh` (already checked by check_mesh_for_writing) through `encoder`: header, the
+/// vertices, the normal section, the triangles and the footer, in runs, into a temporary file
+/// renamed onto `path`.
+void write_encoded(const std::filesystem::path& path, const SurfaceMesh& mesh, const SurfaceEncoder& encoder);
+
+/// Appends `n` bytes to `out` and returns where they start (binary records are stored in place).
+inline char* grow(std::string& out, std::size_t n) {
+  const std::size_t old = out.size();
+  out.resize(old + n);
+  return out.data() + old;
+}
+
+/// Generous bounds on fmt's shortest round-trip text of a double, a float and a 64-bit integer
+/// (the longest are 24, 15 and 20 characters), for append_lines.
+inline constexpr std::size_t kMaxDoubleText = 32;
+inline constexpr std::size_t kMaxFloatText = 24;
+inline constexpr std::size_t kMaxIntText = 24;
+
+/// Appends the text of elements 0..n-1, each at most `max_bytes` long, written by
+/// `line(char* at, std::size_t i) -> char* end`. Formatting into raw memory is fmt's fastest
+/// path; `out` grows a block of elements at a time and is trimmed to what was written.
+template <class Line>
+void append_lines(std::string& out, std::size_t n, std::size_t max_bytes, Line&& line) {
+  constexpr std::size_t kBlock = 256;
+  for (std::size_t i = 0; i < n; i += kBlock) {
+    const std::size_t count = std::min(kBlock, n - i);
+    const std::size_t old = out.size();
+    out.resize(old + count * max_bytes);
+    char* at = out.data() + old;
+    for (std::size_t k = 0; k < count; ++k) at = line(at, i + k);
+    out.resize(static_cast<std::size_t>(at - out.data()));
+  }
+}
 
 void write_ply(const std::filesystem::path& path, const SurfaceMesh& mesh, bool ascii);
 [[nodiscard]] SurfaceMesh read_ply(const std::filesystem::path& path);
@@ -53,33 +95,6 @@ struct FileBytes {
 /// Strict number parsing of one whole token (no trailing characters); a leading '+' is allowed.
 [[nodiscard]] bool parse_double(std::string_view token, double& value);
 [[nodiscard]] bool parse_int64(std::string_view token, std::int64_t& value);
-
-/// Output through an AtomicFile in big chunks: callers append to buffer() and call
-/// maybe_flush() now and then; commit() writes the rest and renames the file into place.
-class ChunkedOutput {
- public:
-  static constexpr std::size_t kChunk = std::size_t{1} << 22;
-
-  explicit ChunkedOutput(const std::filesystem::path& path) : path_(path), file_(path) {}
-
-  fmt::memory_buffer& buffer() { return buf_; }
-  void maybe_flush() {
-    if (buf_.size() >= kChunk) flush();
-  }
-  /// Reserves `n` bytes at the end of the buffer and returns where they start.
-  char* grow(std::size_t n) {
-    const std::size_t old = buf_.size();
-    buf_.resize(old + n);
-    return buf_.data() + old;
-  }
-  void flush();
-  void commit();
-
- private:
-  std::filesystem::path path_;
-  AtomicFile file_;
-  fmt::memory_buffer buf_;
-};
 
 /// Stores `v` little-endian at `dst` (files are little-endian whatever the host).
 template <class T>
