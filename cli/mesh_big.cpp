@@ -3,6 +3,7 @@
 // give the in-memory path's output byte for byte; they only wire the libraries
 // (mesher/streaming.hpp, mpi/mesh_mpi.hpp, formats/volume_stream.hpp, formats/surface_stream.hpp).
 #include "json.hpp"
+#include "input_kind.hpp"
 #include "mesh_args.hpp"
 #include "mpi_session.hpp"
 

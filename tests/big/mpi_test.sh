@@ -79,10 +79,10 @@ check_error() {  # P expected-message args...
   [ "$(cat "$tmp/keep.ply")" = "keep me" ] || fail "$*: the existing output changed"
   [ -z "$(find "$tmp" -maxdepth 1 -name 'keep.ply?*')" ] || fail "$*: a temporary was left"
 }
-# a file cut short in its last slab: only the last ranks' reads fail
+# a file cut short: found when the header is read, on every rank
 head -c 200000 "$data/volumes/fuel_64x64x64_uint8.raw" > "$tmp/v/short.raw"
 sed 's/fuel_64x64x64_uint8.raw/short.raw/' "$fuel" > "$tmp/v/short.nhdr"
-check_error 3 "short.raw" mesh "$tmp/v/short.nhdr" --iso 80 --snap 0.3
+check_error 3 "short.nhdr.*truncated" mesh "$tmp/v/short.nhdr" --iso 80 --snap 0.3
 # a gzip stream cut in the middle: ranks past the cut fail while decoding
 head -c 3000 "$tmp/v/fuel.raw.gz" > "$tmp/v/cut.raw.gz"
 sed 's/fuel.raw.gz/cut.raw.gz/' "$tmp/v/fuel_gzip.nhdr" > "$tmp/v/cut.nhdr"

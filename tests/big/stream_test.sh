@@ -75,7 +75,7 @@ check_error "expected a size" mesh "$fuel" --iso 80 --memory-limit 12Q
 check_error "--slab must be" mesh "$fuel" --iso 80 --slab -2
 head -c 100000 "$data/volumes/fuel_64x64x64_uint8.raw" > "$tmp/v/short.raw"
 sed 's/fuel_64x64x64_uint8.raw/short.raw/' "$fuel" > "$tmp/v/short.nhdr"
-check_error "short.raw" mesh "$tmp/v/short.nhdr" --iso 80 --slab 4
+check_error "short.nhdr.*truncated" mesh "$tmp/v/short.nhdr" --iso 80 --slab 4
 head -c 3000 "$tmp/v/fuel.raw.gz" > "$tmp/v/cut.raw.gz"
 sed 's/fuel.raw.gz/cut.raw.gz/' "$tmp/v/fuel_gzip.nhdr" > "$tmp/v/cut.nhdr"
 check_error "cut.raw.gz" mesh "$tmp/v/cut.nhdr" --iso 80 --slab 4
