@@ -132,21 +132,28 @@ void write_pieces(MPI_Comm comm, const RankMesh& part, const std::filesystem::pa
   const Ranks rk = ranks(comm);
   const std::filesystem::path idx = broadcast_string(comm, index.string());
   const std::filesystem::path piece = formats::pvtp_piece_path(idx, rk.rank);
+  // Ranks without a vertex write no piece: ParaView wants every piece to carry the arrays the
+  // index declares, and an empty .vtp has none.
+  const int has = part.slab.mesh.points.empty() ? 0 : 1;
+  std::vector<int> have(static_cast<std::size_t>(rk.size));
+  MPI_Allgather(&has, 1, MPI_INT, have.data(), 1, MPI_INT, comm);
   agree(comm, [&] {
     if (rk.rank == 0) std::filesystem::create_directories(piece.parent_path());
   });
   try {
-    agree(comm, [&] { formats::write_surface(piece, part.slab.mesh, options); });
+    agree(comm, [&] {
+      if (has) formats::write_surface(piece, part.slab.mesh, options);
+    });
     agree(comm, [&] {
       if (rk.rank != 0) return;
       std::vector<std::string> names;
       for (int r = 0; r < rk.size; ++r)
-        names.push_back(formats::pvtp_piece_name(idx, r));
-      formats::write_pvtp_index(index_tmp, names, part.normals);
+        if (have[static_cast<std::size_t>(r)]) names.push_back(formats::pvtp_piece_name(idx, r));
+      formats::write_pvtp_index(index_tmp, names, part.normals && !names.empty());
     });
   } catch (...) {
     std::error_code ec;
-    std::filesystem::remove(piece, ec);
+    if (has) std::filesystem::remove(piece, ec);
     throw;
   }
 }

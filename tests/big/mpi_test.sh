@@ -56,18 +56,28 @@ assert b["processes"] == 3
 PY
 ok "--stats-json counts reduced over ranks"
 
-# .pvtp: one .vtp piece per rank and the index; the pieces hold every triangle
-run 3 mesh "$fuel" --iso 80 --snap 0.3 -o "$tmp/out.pvtp" >/dev/null 2>"$tmp/err" || fail ".pvtp: $(cat "$tmp/err")"
-[ -f "$tmp/out.pvtp" ] && [ -f "$tmp/out/out_0.vtp" ] && [ -f "$tmp/out/out_2.vtp" ] || fail ".pvtp pieces missing"
-grep -q 'Source="out/out_2.vtp"' "$tmp/out.pvtp" || fail ".pvtp index does not list piece 2"
-total=0
-for r in 0 1 2; do
-  t=$("$snapmc" quality "$tmp/out/out_$r.vtp" --json 2>/dev/null | python3 -c 'import json,sys; print(json.load(sys.stdin)["meshes"][0]["quality"]["triangles"])') || fail "piece $r unreadable"
-  total=$((total + t))
+# .pvtp: one .vtp piece per rank that has a vertex, and the index; the pieces hold every triangle
+ml="$tmp/v/wave.vti"  # its surface crosses every slab (Marschner-Lobb's lies in the middle third)
+"$snapmc" mesh "$ml" --iso 0.3 --snap 0.3 --stats-json "$tmp/ml.json" -o "$tmp/ml.ply" >/dev/null || fail "ML one process"
+run 3 mesh "$ml" --iso 0.3 --snap 0.3 --normals -o "$tmp/out.pvtp" >/dev/null 2>"$tmp/err" || fail ".pvtp: $(cat "$tmp/err")"
+[ -f "$tmp/out.pvtp" ] || fail ".pvtp index missing"
+total=0; pieces=0
+for src in $(grep -o 'Source="[^"]*"' "$tmp/out.pvtp" | sed 's/Source="//; s/"$//'); do
+  t=$("$snapmc" quality "$tmp/$src" --json 2>/dev/null | python3 -c 'import json,sys; print(json.load(sys.stdin)["meshes"][0]["quality"]["triangles"])') || fail "piece $src unreadable"
+  total=$((total + t)); pieces=$((pieces + 1))
 done
-want=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["triangles"])' "$tmp/one.json")
-[ "$total" -eq "$want" ] || fail ".pvtp pieces hold $total triangles, the surface $want"
-ok ".pvtp: 3 pieces + index, $total triangles"
+want=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["triangles"])' "$tmp/ml.json")
+[ "$pieces" -eq 3 ] && [ "$total" -eq "$want" ] || fail ".pvtp: $pieces pieces hold $total triangles, the surface $want"
+if command -v pvpython >/dev/null && timeout 120 pvpython --version >/dev/null 2>&1; then
+  (cd "$tmp" && timeout 300 pvpython --force-offscreen-rendering -c "
+from paraview.simple import OpenDataFile, servermanager
+r = OpenDataFile('out.pvtp'); r.UpdatePipeline(); d = servermanager.Fetch(r)
+assert d.GetNumberOfCells() == $want and d.GetPointData().GetNormals() is not None, d.GetNumberOfCells()
+print('paraview reads', d.GetNumberOfCells())") >"$tmp/pv.out" 2>&1 || fail "ParaView cannot read the .pvtp: $(cat "$tmp/pv.out")"
+  grep -q "ERR|" "$tmp/pv.out" && fail "ParaView reports errors reading the .pvtp: $(cat "$tmp/pv.out")"
+  ok ".pvtp read by ParaView: $want triangles with normals"
+fi
+ok ".pvtp: $pieces pieces + index, $total triangles"
 
 # errors on any rank: one message, non-zero exit, no output, an existing output untouched
 echo "keep me" > "$tmp/keep.ply"
