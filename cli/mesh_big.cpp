@@ -114,7 +114,7 @@ void run_streamed(const MeshArgs& a, RunFiles& files, PlaneSource& source, std::
 }
 
 #ifdef SNAPMC_HAVE_MPI
-void run_mpi(const MeshArgs& a, RunFiles& files) {
+void run_mpi(const MeshArgs& a, RunFiles& files, std::int64_t limit) {
   MPI_Comm comm = MPI_COMM_WORLD;
   const bool root = mpi_rank() == 0;
   check_streamable(a, "under mpirun every process meshes its own slab",
@@ -129,28 +129,34 @@ void run_mpi(const MeshArgs& a, RunFiles& files) {
   mesher::GridMeshOptions o = grid_mesh_options(a, table);
   if (o.threads == 0)  // the machine's cores shared among the processes on it
     o.threads = std::max(1, static_cast<int>(std::thread::hardware_concurrency()) / mpi_local_processes());
-  const mpi::RankMesh part = mpi::mesh_grid_mpi(comm, *source, o);
-  formats::WriteOptions wo;
-  wo.ascii = a.ascii;
-  const bool pieces = lower_extension(a.output) == ".pvtp";
-  const auto write = [&](const std::filesystem::path& tmp) {
-    if (pieces) mpi::write_pieces(comm, part, a.output, tmp, wo);
-    else mpi::write_surface_collective(comm, part, tmp, a.output, wo);
-  };
-  if (root) files.write("-o", write);
-  else write({});
-  const mesher::GridMeshStats st = mpi::reduce_stats(comm, part.slab.stats);
-  double t[3] = {part.read_s, part.mesh_s, part.exchange_s};
-  MPI_Allreduce(MPI_IN_PLACE, t, 3, MPI_DOUBLE, MPI_MAX, comm);
+  mesher::StreamOptions so;  // each process streams its share within its part of the budget
+  so.slab_cells = a.slab;
+  so.memory_limit = limit / 2 / mpi_local_processes();
+  Progress progress;
+  so.progress = progress.callback(root && (a.progress || isatty(STDERR_FILENO)));
+  mpi::MpiOutput out;
+  out.target = a.output;
+  out.options.ascii = a.ascii;
+  mpi::MpiMeshStats st;
+  if (root) {
+    files.write("-o", [&](const std::filesystem::path& tmp) {
+      out.path = tmp;
+      st = mpi::mesh_grid_mpi(comm, *source, o, so, out);
+    });
+  } else {
+    st = mpi::mesh_grid_mpi(comm, *source, o, so, out);
+  }
+  if (progress.printed) fmt::print(stderr, "\n");
   mpi::agree(comm, [&] {
     if (!root) return;
-    warn_if_empty(a, st.triangles);
+    warn_if_empty(a, st.mesh.triangles);
     Report r;
-    report_grid_stats(a, st, r);
-    r.counts.emplace_back("processes", static_cast<std::uint64_t>(mpi_processes()));
-    r.phases.emplace_back("read", t[0]);
-    r.phases.emplace_back("slab_mesh", t[1]);
-    r.phases.emplace_back("exchange", t[2]);
+    report_grid_stats(a, st.mesh, r);
+    r.counts.emplace_back("processes", static_cast<std::uint64_t>(st.processes));
+    r.counts.emplace_back("slab_cell_planes", static_cast<std::uint64_t>(st.slab_cells));
+    r.phases.emplace_back("read", st.read_s);
+    r.phases.emplace_back("exchange", st.exchange_s);
+    r.phases.emplace_back("output", st.write_s);
     finish_report(a, r, files);
   });
 }
@@ -178,13 +184,13 @@ std::int64_t parse_size(const std::string& text, const char* flag) {
 }
 
 bool run_mesh_big(const MeshArgs& a, RunFiles& files) {
+  const std::int64_t limit = a.memory_limit.empty() ? default_memory_limit() : parse_size(a.memory_limit, "--memory-limit");
 #ifdef SNAPMC_HAVE_MPI
   if (mpi_processes() > 0) {  // even one process under mpirun: P = 1 is one of the identities
-    run_mpi(a, files);
+    run_mpi(a, files, limit);
     return true;
   }
 #endif
-  const std::int64_t limit = a.memory_limit.empty() ? default_memory_limit() : parse_size(a.memory_limit, "--memory-limit");
   std::unique_ptr<PlaneSource> source;
   try {
     source = formats::open_volume_stream(a.input, raw_options(a), a.field);

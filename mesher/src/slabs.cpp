@@ -51,11 +51,12 @@ auto seam_order(std::uint64_t key, const std::array<i64, 3>& gd) {
 
 }  // namespace
 
-std::vector<SlabRange> plan_slabs(i64 nz, i64 cells) {
+std::vector<SlabRange> plan_slabs(i64 nz, i64 cells) { return plan_slabs(nz, cells, 0, std::max<i64>(nz - 1, 0)); }
+
+std::vector<SlabRange> plan_slabs(i64 nz, i64 cells, i64 first, i64 end) {
   if (cells < 1) throw std::invalid_argument("plan_slabs: a slab needs at least one cell plane, got " + std::to_string(cells));
   std::vector<SlabRange> out;
-  const i64 n = std::max<i64>(nz - 1, 0);
-  for (i64 c0 = 0; c0 < n || out.empty(); c0 += cells) out.push_back(with_planes(nz, c0, std::min(n, c0 + cells)));
+  for (i64 c0 = first; c0 < end || out.empty(); c0 += cells) out.push_back(with_planes(nz, c0, std::min(end, c0 + cells)));
   return out;
 }
 
@@ -107,7 +108,8 @@ SeamVertices seam_above(const SlabMesh& slab) {
   return s;
 }
 
-std::vector<std::uint32_t> join_seam(const SeamVertices& below, SlabMesh& slab, const std::array<i64, 3>& gd) {
+std::vector<std::uint32_t> join_seam(const SeamVertices& below, SlabMesh& slab, const std::array<i64, 3>& gd,
+                                     std::vector<std::uint32_t>* slab_seam_moved_to) {
   const std::size_t nb = slab.seam_below, n = slab.keys.size();
   const bool normals = !slab.mesh.normals.empty() || (n == 0 && !below.normals.empty());
   std::vector<std::uint64_t> keys;
@@ -147,6 +149,7 @@ std::vector<std::uint32_t> join_seam(const SeamVertices& below, SlabMesh& slab, 
   slab.keys = std::move(keys);
   slab.mesh.points = std::move(points);
   slab.mesh.normals = std::move(nrm);
+  if (slab_seam_moved_to) *slab_seam_moved_to = std::move(from_slab);
   return from_below;
 }
 

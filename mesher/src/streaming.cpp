@@ -94,7 +94,12 @@ GridMeshStats mesh_grid_streamed(PlaneSource& source, const GridMeshOptions& opt
   check_options(options);
   const VolumeInfo& info = source.info();
   const i64 cells = stream.slab_cells > 0 ? stream.slab_cells : slab_cells_for(info, stream.memory_limit);
-  const std::vector<SlabRange> slabs = plan_slabs(info.dims[2], cells);
+  const i64 last = std::max<i64>(0, info.dims[2] - 1);
+  const i64 first = stream.first_cell_plane, end = stream.end_cell_plane < 0 ? last : stream.end_cell_plane;
+  if (first < 0 || first > end || end > last)
+    throw std::invalid_argument("mesh_grid_streamed: cell planes [" + std::to_string(first) + ", " + std::to_string(end) +
+                                ") outside the grid's [0, " + std::to_string(last) + ")");
+  const std::vector<SlabRange> slabs = plan_slabs(info.dims[2], cells, first, end);
   StreamStats ss;
   ss.slabs = static_cast<i64>(slabs.size());
   ss.slab_cells = cells;
@@ -103,6 +108,10 @@ GridMeshStats mesh_grid_streamed(PlaneSource& source, const GridMeshOptions& opt
   o.progress = {};
   GridMeshStats total;
   PlaneWindow window(source, std::min(info.dims[2], cells + 1 + 2 * kSlabGhost));
+  if (slabs.front().c1 <= slabs.front().c0) {  // an empty range (more processes than cell planes)
+    if (stats) *stats = ss;
+    return {};
+  }
   SlabMesh prev;
   SeamVertices seam;
   std::uint64_t prev_base = 0, base = 0;
@@ -115,6 +124,7 @@ GridMeshStats mesh_grid_streamed(PlaneSource& source, const GridMeshOptions& opt
       throw std::length_error("mesh_grid_streamed: more than 2^32-1 vertices");
     const auto t_write = Clock::now();
     const auto owned = static_cast<std::ptrdiff_t>(cur.seam_above);
+    if (stream.vertex_keys) stream.vertex_keys({cur.keys.data(), cur.seam_above});
     sink.vertices({cur.mesh.points.data(), cur.seam_above},
                   cur.mesh.normals.empty() ? std::span<const std::array<float, 3>>{}
                                            : std::span<const std::array<float, 3>>(cur.mesh.normals.data(), cur.seam_above));
@@ -125,7 +135,7 @@ GridMeshStats mesh_grid_streamed(PlaneSource& source, const GridMeshOptions& opt
     prev = std::move(cur);
     prev_base = base;
     base += static_cast<std::uint64_t>(owned);
-    if (stream.progress) stream.progress(static_cast<double>(r.c1) / static_cast<double>(std::max<i64>(1, info.dims[2] - 1)));
+    if (stream.progress) stream.progress(static_cast<double>(r.c1 - first) / static_cast<double>(std::max<i64>(1, end - first)));
   }
   const auto t_write = Clock::now();
   sink.triangles(prev.mesh, output_ids(prev, prev_base, base, {}));

@@ -1,10 +1,21 @@
 #pragma once
-// Small MPI helpers the mpi module's files share (private).
+// What the mpi module's files share (private): MPI helpers, spill files, and one rank's part of
+// the surface between meshing and writing.
 
+#include <array>
 #include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <span>
+#include <string>
+#include <string_view>
 #include <vector>
 
 #include <mpi.h>
+
+#include <snapmc/core/streams.hpp>
+#include <snapmc/formats/surface_stream.hpp>
+#include <snapmc/mesher/slabs.hpp>
 
 namespace snapmc::mpi {
 
@@ -19,5 +30,80 @@ struct Ranks {
 [[nodiscard]] std::uint64_t exclusive_sum(MPI_Comm comm, std::uint64_t mine);
 /// The sum of `mine` over all ranks.
 [[nodiscard]] std::uint64_t total(MPI_Comm comm, std::uint64_t mine);
+/// Rank 0's `s` on every rank.
+[[nodiscard]] std::string broadcast_string(MPI_Comm comm, std::string s);
+
+/// A temporary file beside `near` (its name + `tag` + rank + a counter), appended to through a
+/// buffer and read back at offsets; removed when destroyed.
+class Spill {
+ public:
+  Spill(const std::filesystem::path& near, std::string_view tag, int rank);
+  Spill(const Spill&) = delete;
+  Spill& operator=(const Spill&) = delete;
+  ~Spill();
+  /// Appends `bytes` (buffered); std::runtime_error naming the file when a write fails.
+  void append(std::string_view bytes);
+  /// Everything appended so far, in bytes.
+  [[nodiscard]] std::uint64_t size() const { return size_; }
+  /// Reads `n` bytes at `offset` into `dst` (everything appended is readable).
+  void read(std::uint64_t offset, std::size_t n, char* dst);
+
+ private:
+  void flush();
+  std::filesystem::path path_;
+  int fd_ = -1;
+  std::string buf_;
+  std::uint64_t size_ = 0, written_ = 0;
+};
+
+/// One rank's part of the surface, from its streamed range to the bytes of its file sections.
+/// Vertex ids in the rank's own numbering: [0, bottom) its first plane's (shared with the rank
+/// below), then its middle vertices, then [n - top, n) its last plane's (owned by the rank above).
+class RankPart final : public SurfaceSink {
+ public:
+  RankPart(const formats::SurfaceEncoder& enc, const std::filesystem::path& near, int rank, std::int64_t first_plane,
+           std::int64_t last_plane, const std::array<std::int64_t, 3>& dims);
+  /// The keys of the next vertices call (StreamOptions::vertex_keys).
+  void keys(std::span<const std::uint64_t> k);
+  void vertices(std::span<const Point3> points, std::span<const std::array<float, 3>> normals) override;
+  void triangles(const SurfaceMesh& piece, std::span<const std::uint32_t> ids) override;
+  /// After the last call: sets aside the last plane's vertices.
+  void finish_meshing();
+  /// Steps 3-4 (collective): joins the seams with the neighbours and numbers every vertex.
+  void number(MPI_Comm comm);
+  /// Step 5 (collective): encodes the triangles with their output ids and writes every rank's
+  /// sections into `path` at their offsets; `shown` names the file in errors.
+  void write(MPI_Comm comm, const std::filesystem::path& path, const std::filesystem::path& shown);
+  /// The vertices this rank owns (after number()).
+  [[nodiscard]] std::uint64_t owned() const { return owned_; }
+
+ private:
+  void encode_vertices(std::span<const Point3> p, std::span<const std::array<float, 3>> n);
+  void hold(std::span<const Point3> p, std::span<const std::array<float, 3>> n);
+  void release_held(bool last);
+  std::uint32_t output_id(std::uint32_t local) const;
+
+  const formats::SurfaceEncoder& enc_;
+  int rank_;
+  std::int64_t first_plane_, last_plane_;  ///< cell planes [first, last) of the rank
+  std::array<std::int64_t, 3> dims_;
+  Spill vbytes_, nbytes_, tris_;  ///< encoded vertices and normals (OBJ's vn), triangles (local ids; STL: encoded)
+  mesher::SeamVertices held_;     ///< the latest vertices call, until the next shows it was not the last
+  bool have_held_ = false, first_call_ = true;
+  std::vector<std::uint64_t> next_keys_;
+  mesher::SlabMesh bottom_;       ///< the first plane's vertices (merged with the rank below's in number())
+  mesher::SeamVertices top_;      ///< the last plane's vertices (sent to the rank above)
+  std::uint64_t local_ = 0;       ///< vertices received
+  std::uint64_t nbottom_ = 0;     ///< of them on the first plane
+  std::uint64_t ntriangles_ = 0;
+  std::vector<std::uint32_t> bottom_moved_to_, top_ids_;
+  std::uint64_t first_id_ = 0, owned_ = 0, total_vertices_ = 0, total_triangles_ = 0;
+  std::string scratch_;
+};
+
+/// .pvtp output (collective): this rank's piece beside `index` if it has a vertex, then rank 0
+/// writes the index to `index_tmp`; a failed run removes the pieces.
+void write_pieces(MPI_Comm comm, const SurfaceMesh& mesh, const std::filesystem::path& index,
+                  const std::filesystem::path& index_tmp, const formats::WriteOptions& options, bool normals);
 
 }  // namespace snapmc::mpi

@@ -1,12 +1,12 @@
-// MPI meshing, steps 1-4 of mesh_mpi.hpp: each rank's slab, the seam exchange with its
-// neighbours, the exclusive scans that number the vertices; plus `agree` and the stats reduction.
+// MPI meshing (mesh_mpi.hpp): the driver, `agree`, the statistics reduction and the small MPI
+// helpers the other files share.
 
 #include <snapmc/mpi/mesh_mpi.hpp>
 
 #include <chrono>
 #include <climits>
 #include <cstring>
-#include <limits>
+#include <memory>
 
 #include <fmt/format.h>
 
@@ -19,87 +19,35 @@ using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-/// A seam's vertices as one byte message: count, normals flag, keys, points, normals.
-std::vector<char> pack(const mesher::SeamVertices& s) {
-  const std::uint64_t head[2] = {s.keys.size(), s.normals.empty() ? 0u : 1u};
-  std::vector<char> b(sizeof head + s.keys.size() * 8 + s.points.size() * sizeof(Point3) +
-                      s.normals.size() * sizeof(s.normals[0]));
-  char* p = b.data();
-  const auto put = [&](const void* src, std::size_t n) {
-    if (n) std::memcpy(p, src, n);
-    p += n;
-  };
-  put(head, sizeof head);
-  put(s.keys.data(), s.keys.size() * 8);
-  put(s.points.data(), s.points.size() * sizeof(Point3));
-  put(s.normals.data(), s.normals.size() * sizeof(s.normals[0]));
-  return b;
-}
-
-mesher::SeamVertices unpack(const std::vector<char>& b) {
-  mesher::SeamVertices s;
-  if (b.empty()) return s;
-  std::uint64_t head[2];
-  std::memcpy(head, b.data(), sizeof head);
-  const char* p = b.data() + sizeof head;
-  s.keys.resize(head[0]);
-  s.points.resize(head[0]);
-  if (head[1]) s.normals.resize(head[0]);
-  const auto get = [&](void* dst, std::size_t n) {
-    if (n) std::memcpy(dst, p, n);
-    p += n;
-  };
-  get(s.keys.data(), s.keys.size() * 8);
-  get(s.points.data(), s.points.size() * sizeof(Point3));
-  get(s.normals.data(), s.normals.size() * sizeof(s.normals[0]));
-  return s;
-}
-
-/// Reads this rank's planes and meshes its slab.
-void mesh_own_slab(PlaneSource& source, const mesher::GridMeshOptions& options, RankMesh& out) {
-  if (options.keep_components) throw std::invalid_argument("keep_components needs the whole grid on one process");
-  if (options.cell_mask) throw std::invalid_argument("a cell mask needs the whole grid on one process");
-  const VolumeInfo& info = source.info();
-  std::vector<std::byte> planes;
-  if (out.range.c1 > out.range.c0) {
-    planes.resize(static_cast<std::size_t>((out.range.p1 - out.range.p0) * info.plane_bytes()));
-    const auto t0 = Clock::now();
-    source.read_planes(out.range.p0, out.range.p1, planes);
-    out.read_s = seconds_since(t0);
+/// A .pvtp piece: the rank's surface in its own numbering, whole in memory (VTP cannot be
+/// written in pieces; the volume is still streamed).
+class PieceSink final : public SurfaceSink {
+ public:
+  void vertices(std::span<const Point3> p, std::span<const std::array<float, 3>> n) override {
+    mesh.points.insert(mesh.points.end(), p.begin(), p.end());
+    mesh.normals.insert(mesh.normals.end(), n.begin(), n.end());
   }
-  const auto t0 = Clock::now();
-  mesher::GridMeshOptions o = options;
-  o.progress = {};
-  out.slab = mesher::mesh_slab(info, out.range, planes, o);
-  out.mesh_s = seconds_since(t0);
-}
+  void triangles(const SurfaceMesh& piece, std::span<const std::uint32_t> ids) override {
+    for (const auto& t : piece.triangles) mesh.triangles.push_back({ids[t[0]], ids[t[1]], ids[t[2]]});
+  }
+  SurfaceMesh mesh;
+};
 
-/// Step 3-4: seams up, scans, ids back down.
-void number_vertices(MPI_Comm comm, const VolumeInfo& info, RankMesh& out) {
-  const Ranks rk = ranks(comm);
-  const int up = rk.rank + 1 < rk.size ? rk.rank + 1 : MPI_PROC_NULL;
-  const int down = rk.rank > 0 ? rk.rank - 1 : MPI_PROC_NULL;
-  const std::vector<char> mine = pack(mesher::seam_above(out.slab));
-  const mesher::SeamVertices below = unpack(exchange(comm, mine, up, down));
-  const std::vector<std::uint32_t> in_mine = mesher::join_seam(below, out.slab, info.dims);
-  out.owned = out.slab.seam_above;
-  out.slab.stats.vertices = out.owned;
-  out.first_vertex = exclusive_sum(comm, out.owned);
-  out.total_vertices = total(comm, out.owned);
-  out.total_triangles = total(comm, out.slab.mesh.triangles.size());
-  if (out.total_vertices > std::numeric_limits<std::uint32_t>::max())
-    throw std::length_error(fmt::format("the mesh has {} vertices, more than 2^32-1", out.total_vertices));
-  // the ids of the seam vertices the rank below sent, in its order
-  std::vector<std::uint32_t> ids_below(in_mine.size());
-  for (std::size_t i = 0; i < in_mine.size(); ++i) ids_below[i] = static_cast<std::uint32_t>(out.first_vertex + in_mine[i]);
-  std::vector<char> back(ids_below.size() * 4);
-  if (!back.empty()) std::memcpy(back.data(), ids_below.data(), back.size());
-  const std::vector<char> mine_back = exchange(comm, back, down, up);
-  const std::size_t n = out.slab.keys.size();
-  if (mine_back.size() != (n - out.owned) * 4) throw std::logic_error("seam ids: the rank above sent a wrong count");
-  out.ids.resize(n);
-  for (std::size_t i = 0; i < out.owned; ++i) out.ids[i] = static_cast<std::uint32_t>(out.first_vertex + i);
-  if (n > out.owned) std::memcpy(out.ids.data() + out.owned, mine_back.data(), mine_back.size());
+mesher::GridMeshStats reduce(MPI_Comm comm, const mesher::GridMeshStats& s) {
+  std::uint64_t c[10] = {s.triangles,          s.vertices,           s.snapped_vertices,     s.skipped_nonfinite_cells,
+                         s.duplicate_pairs,    s.boundary_triangles, s.protected_components, s.reconnected_components,
+                         s.protected_vertices, s.lifted_vertices};
+  double t[8] = {s.label_s, s.snap_s, s.count_s, s.prefix_s, s.write_s, s.position_s, s.normals_s, s.mesh_s};
+  MPI_Allreduce(MPI_IN_PLACE, c, 10, MPI_UINT64_T, MPI_SUM, comm);
+  MPI_Allreduce(MPI_IN_PLACE, t, 8, MPI_DOUBLE, MPI_MAX, comm);
+  mesher::GridMeshStats r;
+  std::uint64_t* counts[10] = {&r.triangles,          &r.vertices,           &r.snapped_vertices,     &r.skipped_nonfinite_cells,
+                               &r.duplicate_pairs,    &r.boundary_triangles, &r.protected_components, &r.reconnected_components,
+                               &r.protected_vertices, &r.lifted_vertices};
+  double* times[8] = {&r.label_s, &r.snap_s, &r.count_s, &r.prefix_s, &r.write_s, &r.position_s, &r.normals_s, &r.mesh_s};
+  for (int i = 0; i < 10; ++i) *counts[i] = c[i];
+  for (int i = 0; i < 8; ++i) *times[i] = t[i];
+  return r;
 }
 
 }  // namespace
@@ -133,6 +81,14 @@ std::uint64_t total(MPI_Comm comm, std::uint64_t mine) {
   return all;
 }
 
+std::string broadcast_string(MPI_Comm comm, std::string s) {
+  int len = static_cast<int>(s.size());
+  MPI_Bcast(&len, 1, MPI_INT, 0, comm);
+  s.resize(static_cast<std::size_t>(len));
+  MPI_Bcast(s.data(), len, MPI_CHAR, 0, comm);
+  return s;
+}
+
 void agree(MPI_Comm comm, const std::function<void()>& step) {
   std::string msg;
   bool failed = false;
@@ -156,47 +112,59 @@ void agree(MPI_Comm comm, const std::function<void()>& step) {
   throw Failure(first, rk.size > 1 ? fmt::format("rank {}: {}", first, msg) : msg);
 }
 
-RankMesh mesh_grid_mpi(MPI_Comm comm, PlaneSource& source, const mesher::GridMeshOptions& options) {
+MpiMeshStats mesh_grid_mpi(MPI_Comm comm, PlaneSource& source, const mesher::GridMeshOptions& options,
+                           const mesher::StreamOptions& stream, const MpiOutput& output) {
   const Ranks rk = ranks(comm);
-  RankMesh out;
-  out.normals = options.normals;
-  agree(comm, [&] {
-    out.range = mesher::split_slabs(source.info().dims[2], rk.size)[static_cast<std::size_t>(rk.rank)];
-    mesh_own_slab(source, options, out);
-  });
-  const auto t0 = Clock::now();
-  agree(comm, [&] { number_vertices(comm, source.info(), out); });
-  out.exchange_s = seconds_since(t0);
+  const std::filesystem::path file = broadcast_string(comm, output.path.string());
+  const std::filesystem::path& target = output.target;
+  const VolumeInfo& info = source.info();
+  const mesher::SlabRange range = mesher::split_slabs(info.dims[2], rk.size)[static_cast<std::size_t>(rk.rank)];
+  mesher::StreamOptions so = stream;
+  so.first_cell_plane = range.c0;
+  so.end_cell_plane = range.c1;
+  if (rk.rank != 0) so.progress = {};
+  mesher::GridMeshStats st;
+  mesher::StreamStats ss;
+  const auto t_start = Clock::now();
+  double t_exchange = 0, t_write = 0;
+  std::string ext = target.extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (ext == ".pvtp") {
+    PieceSink sink;
+    agree(comm, [&] { st = mesher::mesh_grid_streamed(source, options, so, sink, &ss); });
+    const auto t0 = Clock::now();
+    write_pieces(comm, sink.mesh, target, file, output.options, options.normals);
+    t_write = seconds_since(t0);
+    st.vertices = sink.mesh.points.size();  // pieces share their seam vertices
+  } else {
+    std::unique_ptr<formats::SurfaceEncoder> enc;
+    std::unique_ptr<RankPart> part;
+    agree(comm, [&] {
+      enc = formats::SurfaceEncoder::make(formats::surface_format_from_path(target), output.options, options.normals);
+      part = std::make_unique<RankPart>(*enc, target, rk.rank, range.c0, range.c1, info.dims);
+      so.vertex_keys = [&](std::span<const std::uint64_t> k) { part->keys(k); };
+      st = mesher::mesh_grid_streamed(source, options, so, *part, &ss);
+      part->finish_meshing();
+    });
+    auto t0 = Clock::now();
+    agree(comm, [&] { part->number(comm); });
+    t_exchange = seconds_since(t0);
+    st.vertices = part->owned();
+    t0 = Clock::now();
+    part->write(comm, file, target);
+    t_write = seconds_since(t0);
+  }
+  st.mesh_s = seconds_since(t_start);
+  MpiMeshStats out;
+  out.mesh = reduce(comm, st);
+  out.processes = rk.size;
+  out.slab_cells = ss.slab_cells;
+  double t[3] = {ss.read_s, t_exchange, t_write};
+  MPI_Allreduce(MPI_IN_PLACE, t, 3, MPI_DOUBLE, MPI_MAX, comm);
+  out.read_s = t[0];
+  out.exchange_s = t[1];
+  out.write_s = t[2];
   return out;
-}
-
-mesher::GridMeshStats reduce_stats(MPI_Comm comm, const mesher::GridMeshStats& s) {
-  std::uint64_t c[10] = {s.triangles,          s.vertices,           s.snapped_vertices,     s.skipped_nonfinite_cells,
-                         s.duplicate_pairs,    s.boundary_triangles, s.protected_components, s.reconnected_components,
-                         s.protected_vertices, s.lifted_vertices};
-  double t[8] = {s.label_s, s.snap_s, s.count_s, s.prefix_s, s.write_s, s.position_s, s.normals_s, s.mesh_s};
-  MPI_Allreduce(MPI_IN_PLACE, c, 10, MPI_UINT64_T, MPI_SUM, comm);
-  MPI_Allreduce(MPI_IN_PLACE, t, 8, MPI_DOUBLE, MPI_MAX, comm);
-  mesher::GridMeshStats r;
-  r.triangles = c[0];
-  r.vertices = c[1];
-  r.snapped_vertices = c[2];
-  r.skipped_nonfinite_cells = c[3];
-  r.duplicate_pairs = c[4];
-  r.boundary_triangles = c[5];
-  r.protected_components = c[6];
-  r.reconnected_components = c[7];
-  r.protected_vertices = c[8];
-  r.lifted_vertices = c[9];
-  r.label_s = t[0];
-  r.snap_s = t[1];
-  r.count_s = t[2];
-  r.prefix_s = t[3];
-  r.write_s = t[4];
-  r.position_s = t[5];
-  r.normals_s = t[6];
-  r.mesh_s = t[7];
-  return r;
 }
 
 }  // namespace snapmc::mpi

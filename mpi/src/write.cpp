@@ -1,67 +1,43 @@
 // MPI meshing, step 5 of mesh_mpi.hpp: one file written collectively at offsets from exclusive
-// scans of every rank's byte counts, or one .vtp piece per rank and a .pvtp index.
-
-#include <snapmc/mpi/mesh_mpi.hpp>
+// scans of every rank's section byte counts; or one .vtp piece per rank and a .pvtp index.
 
 #include <algorithm>
 #include <array>
 #include <climits>
+#include <cstring>
 #include <string>
 #include <utility>
 
 #include <fmt/format.h>
 
 #include <snapmc/formats/pvtp.hpp>
-#include <snapmc/formats/surface_stream.hpp>
+#include <snapmc/mpi/mesh_mpi.hpp>
 
 #include "internal.hpp"
 
 namespace snapmc::mpi {
 namespace {
 
-/// The bytes of one rank's file sections, in file order: header, vertices, normals (OBJ's `vn`),
-/// triangles, footer. Only rank 0 has a header, only the last rank a footer.
-using Sections = std::array<std::string, 5>;
-
-Sections encode(const formats::SurfaceEncoder& enc, const RankMesh& part, const Ranks& rk) {
-  Sections s;
-  const auto& m = part.slab.mesh;
-  const std::span<const Point3> points(m.points.data(), part.owned);
-  const std::span<const std::array<float, 3>> normals =
-      m.normals.empty() ? std::span<const std::array<float, 3>>{} : std::span(m.normals.data(), part.owned);
-  if (rk.rank == 0) enc.header(s[0], part.total_vertices, part.total_triangles);
-  enc.vertices(s[1], points, normals);
-  enc.normals(s[2], normals);
-  enc.triangles(s[3], m, part.ids);
-  if (rk.rank == rk.size - 1) enc.footer(s[4]);
-  return s;
-}
-
-/// Where each section of this rank goes: section i starts after every rank's sections < i and
-/// the lower ranks' section i.
-std::array<std::uint64_t, 5> offsets(MPI_Comm comm, const Sections& s) {
-  std::array<std::uint64_t, 5> at{};
-  std::uint64_t before_section = 0;
-  for (std::size_t i = 0; i < s.size(); ++i) {
-    at[i] = before_section + exclusive_sum(comm, s[i].size());
-    before_section += total(comm, s[i].size());
-  }
-  return at;
-}
+/// Bytes of one file section of one rank: a string, then (optionally) a spill's whole content.
+struct Section {
+  std::string head;
+  Spill* tail = nullptr;
+  [[nodiscard]] std::uint64_t size() const { return head.size() + (tail ? tail->size() : 0); }
+};
 
 /// An open MPI file, closed (collectively) however the scope is left.
 class File {
  public:
-  File(MPI_Comm comm, const std::string& path) {
+  File(MPI_Comm comm, const std::string& path, const std::string& shown) {
     const int rc = MPI_File_open(comm, path.c_str(), MPI_MODE_WRONLY | MPI_MODE_CREATE, MPI_INFO_NULL, &fh_);
-    if (rc != MPI_SUCCESS) throw std::runtime_error(fmt::format("{}: cannot open for writing: {}", path, message(rc)));
+    if (rc != MPI_SUCCESS) throw std::runtime_error(fmt::format("{}: cannot open for writing: {}", shown, message(rc)));
   }
   ~File() {
     if (fh_ != MPI_FILE_NULL) MPI_File_close(&fh_);
   }
   File(const File&) = delete;
   File& operator=(const File&) = delete;
-  MPI_File get() const { return fh_; }
+  [[nodiscard]] MPI_File get() const { return fh_; }
   static std::string message(int rc) {
     char text[MPI_MAX_ERROR_STRING];
     int len = 0;
@@ -73,68 +49,112 @@ class File {
   MPI_File fh_ = MPI_FILE_NULL;
 };
 
-/// Every rank's regions written with MPI_File_write_at_all, in pieces below 1 GiB (MPI counts are
-/// ints); ranks with fewer pieces join the later calls with nothing to write.
-void write_regions(MPI_Comm comm, MPI_File fh, const std::vector<std::pair<std::uint64_t, std::string_view>>& regions,
-                   const std::string& path) {
-  constexpr std::size_t kPiece = std::size_t{1} << 30;
-  std::vector<std::pair<std::uint64_t, std::string_view>> pieces;
-  for (const auto& [at, bytes] : regions)
-    for (std::size_t o = 0; o < bytes.size(); o += kPiece) pieces.emplace_back(at + o, bytes.substr(o, kPiece));
-  std::uint64_t calls = pieces.size();
-  MPI_Allreduce(MPI_IN_PLACE, &calls, 1, MPI_UINT64_T, MPI_MAX, comm);
-  int failed = 0;
-  for (std::uint64_t c = 0; c < calls; ++c) {
-    const auto [at, bytes] = c < pieces.size() ? pieces[c] : std::pair<std::uint64_t, std::string_view>{0, {}};
-    const int rc = MPI_File_write_at_all(fh, static_cast<MPI_Offset>(at), bytes.data(), static_cast<int>(bytes.size()),
-                                         MPI_BYTE, MPI_STATUS_IGNORE);
-    if (rc != MPI_SUCCESS && !failed) failed = rc;
+/// One MPI_File_write_at_all's worth: `len` bytes at file offset `at`, from a section's string
+/// (spill == nullptr) or from a spill at `from`.
+struct Piece {
+  std::uint64_t at = 0;
+  const std::string* text = nullptr;
+  Spill* spill = nullptr;
+  std::uint64_t from = 0;
+  std::size_t len = 0;
+};
+
+constexpr std::size_t kPiece = std::size_t{64} << 20;  // bounded memory, and MPI counts are ints
+
+std::vector<Piece> pieces_of(const std::array<Section, 5>& s, const std::array<std::uint64_t, 5>& at) {
+  std::vector<Piece> out;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    for (std::uint64_t o = 0; o < s[i].head.size(); o += kPiece)
+      out.push_back({at[i] + o, &s[i].head, nullptr, o, std::min<std::size_t>(kPiece, s[i].head.size() - o)});
+    if (!s[i].tail) continue;
+    const std::uint64_t base = at[i] + s[i].head.size();
+    for (std::uint64_t o = 0; o < s[i].tail->size(); o += kPiece)
+      out.push_back({base + o, nullptr, s[i].tail, o, static_cast<std::size_t>(std::min<std::uint64_t>(kPiece, s[i].tail->size() - o))});
   }
-  if (failed) throw std::runtime_error(fmt::format("{}: write failed (disk full?): {}", path, File::message(failed)));
+  return out;
 }
 
-std::string broadcast_string(MPI_Comm comm, std::string s) {
-  int len = static_cast<int>(s.size());
-  MPI_Bcast(&len, 1, MPI_INT, 0, comm);
-  s.resize(static_cast<std::size_t>(len));
-  MPI_Bcast(s.data(), len, MPI_CHAR, 0, comm);
-  return s;
+/// Every rank's pieces written with MPI_File_write_at_all; ranks with fewer pieces join the later
+/// calls with nothing. A failed call is remembered and thrown after the last collective call.
+void write_all(MPI_Comm comm, MPI_File fh, const std::vector<Piece>& pieces, const std::string& shown) {
+  std::uint64_t calls = pieces.size();
+  MPI_Allreduce(MPI_IN_PLACE, &calls, 1, MPI_UINT64_T, MPI_MAX, comm);
+  std::vector<char> buf;
+  std::string failure;
+  for (std::uint64_t c = 0; c < calls; ++c) {
+    const Piece p = c < pieces.size() ? pieces[c] : Piece{};
+    const char* data = nullptr;
+    try {
+      if (p.spill) {
+        buf.resize(p.len);
+        p.spill->read(p.from, p.len, buf.data());
+        data = buf.data();
+      } else if (p.text) {
+        data = p.text->data() + p.from;
+      }
+    } catch (const std::exception& e) {
+      if (failure.empty()) failure = e.what();
+    }
+    const int n = data ? static_cast<int>(p.len) : 0;
+    const int rc = MPI_File_write_at_all(fh, static_cast<MPI_Offset>(p.at), data, n, MPI_BYTE, MPI_STATUS_IGNORE);
+    if (rc != MPI_SUCCESS && failure.empty()) failure = fmt::format("{}: write failed (disk full?): {}", shown, File::message(rc));
+  }
+  if (!failure.empty()) throw std::runtime_error(failure);
 }
 
 }  // namespace
 
-void write_surface_collective(MPI_Comm comm, const RankMesh& part, const std::filesystem::path& path,
-                              const std::filesystem::path& format_path, const formats::WriteOptions& options) {
+void RankPart::write(MPI_Comm comm, const std::filesystem::path& path, const std::filesystem::path& shown) {
   const Ranks rk = ranks(comm);
-  const std::string file = broadcast_string(comm, path.string());
-  const std::string shown = broadcast_string(comm, format_path.string());
-  Sections s;
+  std::array<Section, 5> s;  // header, vertices, normals (OBJ's vn), triangles, footer
+  std::unique_ptr<Spill> tbytes;
   agree(comm, [&] {
-    const auto enc = formats::SurfaceEncoder::make(formats::surface_format_from_path(format_path), options, part.normals);
-    s = encode(*enc, part, rk);
+    if (rk.rank == 0) enc_.header(s[0].head, total_vertices_, total_triangles_);
+    enc_.vertices(s[1].head, bottom_.mesh.points, bottom_.mesh.normals);
+    s[1].tail = &vbytes_;
+    enc_.normals(s[2].head, bottom_.mesh.normals);
+    s[2].tail = &nbytes_;
+    if (enc_.stores_vertices()) {  // local ids -> output ids, encoded
+      tbytes = std::make_unique<Spill>(shown, "faces", rank_);
+      std::vector<std::array<std::uint32_t, 3>> tri;
+      constexpr std::uint64_t kChunk = 1u << 20;
+      for (std::uint64_t t = 0; t < ntriangles_; t += kChunk) {
+        tri.resize(std::min(kChunk, ntriangles_ - t));
+        tris_.read(12 * t, 12 * tri.size(), reinterpret_cast<char*>(tri.data()));
+        for (auto& x : tri)
+          for (auto& v : x) v = output_id(v);
+        scratch_.clear();
+        enc_.triangles(scratch_, tri, {}, {});
+        tbytes->append(scratch_);
+      }
+      s[3].tail = tbytes.get();
+    } else {
+      s[3].tail = &tris_;  // STL: encoded as it came
+    }
+    if (rk.rank == rk.size - 1) enc_.footer(s[4].head);
   });
-  const std::array<std::uint64_t, 5> at = offsets(comm, s);
-  std::uint64_t size = at[4] + s[4].size();
-  MPI_Bcast(&size, 1, MPI_UINT64_T, rk.size - 1, comm);
+  std::array<std::uint64_t, 5> at{};
+  std::uint64_t before = 0;
+  for (std::size_t i = 0; i < s.size(); ++i) {  // section i follows all of section i-1
+    at[i] = before + exclusive_sum(comm, s[i].size());
+    before += total(comm, s[i].size());
+  }
+  const std::string file = broadcast_string(comm, path.string());
   agree(comm, [&] {
-    File f(comm, file);
-    const int rc = MPI_File_set_size(f.get(), static_cast<MPI_Offset>(size));  // an old temporary's tail goes
-    if (rc != MPI_SUCCESS) throw std::runtime_error(fmt::format("{}: cannot size the file: {}", shown, File::message(rc)));
-    std::vector<std::pair<std::uint64_t, std::string_view>> regions;
-    for (std::size_t i = 0; i < s.size(); ++i)
-      if (!s[i].empty()) regions.emplace_back(at[i], s[i]);
-    write_regions(comm, f.get(), regions, shown);
+    File f(comm, file, shown.string());
+    const int rc = MPI_File_set_size(f.get(), static_cast<MPI_Offset>(before));  // an old file's tail goes
+    if (rc != MPI_SUCCESS) throw std::runtime_error(fmt::format("{}: cannot size the file: {}", shown.string(), File::message(rc)));
+    write_all(comm, f.get(), pieces_of(s, at), shown.string());
   });
 }
 
-void write_pieces(MPI_Comm comm, const RankMesh& part, const std::filesystem::path& index,
-                  const std::filesystem::path& index_tmp, const formats::WriteOptions& options) {
+void write_pieces(MPI_Comm comm, const SurfaceMesh& mesh, const std::filesystem::path& index,
+                  const std::filesystem::path& index_tmp, const formats::WriteOptions& options, bool normals) {
   const Ranks rk = ranks(comm);
-  const std::filesystem::path idx = broadcast_string(comm, index.string());
-  const std::filesystem::path piece = formats::pvtp_piece_path(idx, rk.rank);
+  const std::filesystem::path piece = formats::pvtp_piece_path(index, rk.rank);
   // Ranks without a vertex write no piece: ParaView wants every piece to carry the arrays the
   // index declares, and an empty .vtp has none.
-  const int has = part.slab.mesh.points.empty() ? 0 : 1;
+  const int has = mesh.points.empty() ? 0 : 1;
   std::vector<int> have(static_cast<std::size_t>(rk.size));
   MPI_Allgather(&has, 1, MPI_INT, have.data(), 1, MPI_INT, comm);
   agree(comm, [&] {
@@ -142,14 +162,14 @@ void write_pieces(MPI_Comm comm, const RankMesh& part, const std::filesystem::pa
   });
   try {
     agree(comm, [&] {
-      if (has) formats::write_surface(piece, part.slab.mesh, options);
+      if (has) formats::write_surface(piece, mesh, options);
     });
     agree(comm, [&] {
       if (rk.rank != 0) return;
       std::vector<std::string> names;
       for (int r = 0; r < rk.size; ++r)
-        if (have[static_cast<std::size_t>(r)]) names.push_back(formats::pvtp_piece_name(idx, r));
-      formats::write_pvtp_index(index_tmp, names, part.normals && !names.empty());
+        if (have[static_cast<std::size_t>(r)]) names.push_back(formats::pvtp_piece_name(index, r));
+      formats::write_pvtp_index(index_tmp, names, normals && !names.empty());
     });
   } catch (...) {
     std::error_code ec;

@@ -25,15 +25,18 @@ for pair in "${inputs[@]}"; do
       # shellcheck disable=SC2086
       "$snapmc" mesh "$in" --iso "$iso" $opts -o "$tmp/ref.$fmt" 2>/dev/null || fail "one process: $in $opts"
       for p in 1 2 3 4 7; do
+        # every process streams its share in sub-slabs of 3 cell planes when --snap is given
+        sub=""; [ -n "$opts" ] && sub="--slab 3"
         # shellcheck disable=SC2086
-        run "$p" mesh "$in" --iso "$iso" $opts -o "$tmp/p.$fmt" >/dev/null 2>"$tmp/err" || fail "-n $p: $in $opts: $(cat "$tmp/err")"
+        run "$p" mesh "$in" --iso "$iso" $opts $sub -o "$tmp/p.$fmt" >/dev/null 2>"$tmp/err" || fail "-n $p: $in $opts $sub: $(cat "$tmp/err")"
         cmp -s "$tmp/ref.$fmt" "$tmp/p.$fmt" || fail "-n $p differs: $in $opts .$fmt"
         n=$((n + 1))
       done
     done
   done
 done
-ok "$n MPI outputs byte-identical to one process (5 inputs x 3 option sets x ply/stl x P = 1 2 3 4 7)"
+[ -z "$(find "$tmp" -name '*.ply.*-*' -o -name '*.stl.*-*')" ] || fail "spill files left: $(find "$tmp" -name '*-*-*')"
+ok "$n MPI outputs byte-identical to one process (5 inputs x 3 option sets x ply/stl x P = 1 2 3 4 7, sub-slabs of 3 planes)"
 
 fuel="$data/volumes/fuel_64x64x64_uint8.nhdr"
 "$snapmc" mesh "$fuel" --iso 80 --snap 0.3 --normals --ascii -o "$tmp/ref.ply" || fail "ascii one process"

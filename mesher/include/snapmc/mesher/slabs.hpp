@@ -40,8 +40,11 @@ struct SlabRange {
 };
 
 /// The slabs of a grid with `nz` vertex planes (nz - 1 cell planes), `cells` cell planes each
-/// (the last one shorter when `cells` does not divide nz - 1). One empty-free slab when nz < 2.
+/// (the last one shorter when `cells` does not divide nz - 1). One empty slab when nz < 2.
 [[nodiscard]] std::vector<SlabRange> plan_slabs(std::int64_t nz, std::int64_t cells);
+/// The same over cell planes [first, end) only (one empty slab when first == end).
+[[nodiscard]] std::vector<SlabRange> plan_slabs(std::int64_t nz, std::int64_t cells, std::int64_t first,
+                                                std::int64_t end);
 /// The grid's cell planes split into `parts` slabs as even as possible (the first ones one plane
 /// longer); slabs may be empty (c0 == c1) when there are fewer cell planes than parts.
 [[nodiscard]] std::vector<SlabRange> split_slabs(std::int64_t nz, int parts);
@@ -73,7 +76,9 @@ struct SeamVertices {
 /// vertex of `below` its index in `slab`. `global_dims` decode the keys. Throws std::logic_error if
 /// a vertex both slabs have differs (a broken ghost layer: never in a correct build).
 std::vector<std::uint32_t> join_seam(const SeamVertices& below, SlabMesh& slab,
-                                     const std::array<std::int64_t, 3>& global_dims);
+                                     const std::array<std::int64_t, 3>& global_dims,
+                                     std::vector<std::uint32_t>* slab_seam_moved_to = nullptr);
+/// (`slab_seam_moved_to`, optional: for each of slab's first `seam_below` vertices, its new index.)
 
 /// Adds the counts of `part` to `total` (the times too).
 void add_stats(GridMeshStats& total, const GridMeshStats& part);

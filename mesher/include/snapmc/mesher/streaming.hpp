@@ -13,6 +13,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <span>
 
 #include <snapmc/core/streams.hpp>
 #include <snapmc/mesher/grid_mesher.hpp>
@@ -26,6 +27,15 @@ struct StreamOptions {
   std::int64_t memory_limit = std::int64_t{1} << 30;
   /// Called from the calling thread after every slab with the fraction of cell planes done.
   std::function<void(double)> progress;
+  /// Optional: mesh only the cell planes [first_cell_plane, end_cell_plane) (-1: to the last), a
+  /// process's share of the grid (mpi/). The range's first and last planes are not joined with
+  /// anything beyond it: the vertices of those planes that the range's cells use are handed to
+  /// the sink as the range's own (first and last), and the caller joins them with its
+  /// neighbours' (slabs.hpp, join_seam).
+  std::int64_t first_cell_plane = 0, end_cell_plane = -1;
+  /// Optional: called with the global keys of the vertices just before each sink.vertices call
+  /// (same count, same order).
+  std::function<void(std::span<const std::uint64_t>)> vertex_keys;
 };
 
 struct StreamStats {

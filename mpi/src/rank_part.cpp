@@ -1,0 +1,166 @@
+// RankPart (internal.hpp): one rank's streamed surface, spilled as it comes (steps 1-2 of
+// mesh_mpi.hpp), its seams joined with the neighbours' and its vertices numbered (steps 3-4).
+
+#include <cstring>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "internal.hpp"
+
+namespace snapmc::mpi {
+namespace {
+
+std::int64_t key_z(std::uint64_t key, const std::array<std::int64_t, 3>& d) {
+  return static_cast<std::int64_t>(mesher::key_vertex(key)) / (d[0] * d[1]);
+}
+
+/// A seam's vertices as one byte message: count, normals flag, keys, points, normals.
+std::vector<char> pack(const mesher::SeamVertices& s) {
+  const std::uint64_t head[2] = {s.keys.size(), s.normals.empty() ? 0u : 1u};
+  std::vector<char> b(sizeof head + s.keys.size() * 8 + s.points.size() * sizeof(Point3) +
+                      s.normals.size() * sizeof(s.normals[0]));
+  char* p = b.data();
+  const auto put = [&](const void* src, std::size_t n) {
+    if (n) std::memcpy(p, src, n);
+    p += n;
+  };
+  put(head, sizeof head);
+  put(s.keys.data(), s.keys.size() * 8);
+  put(s.points.data(), s.points.size() * sizeof(Point3));
+  put(s.normals.data(), s.normals.size() * sizeof(s.normals[0]));
+  return b;
+}
+
+mesher::SeamVertices unpack(const std::vector<char>& b) {
+  mesher::SeamVertices s;
+  if (b.empty()) return s;
+  std::uint64_t head[2];
+  std::memcpy(head, b.data(), sizeof head);
+  const char* p = b.data() + sizeof head;
+  s.keys.resize(head[0]);
+  s.points.resize(head[0]);
+  if (head[1]) s.normals.resize(head[0]);
+  const auto get = [&](void* dst, std::size_t n) {
+    if (n) std::memcpy(dst, p, n);
+    p += n;
+  };
+  get(s.keys.data(), s.keys.size() * 8);
+  get(s.points.data(), s.points.size() * sizeof(Point3));
+  get(s.normals.data(), s.normals.size() * sizeof(s.normals[0]));
+  return s;
+}
+
+template <class T>
+std::span<const T> sub(const std::vector<T>& v, std::size_t b, std::size_t e) {
+  return v.empty() ? std::span<const T>{} : std::span<const T>(v.data() + b, e - b);
+}
+
+}  // namespace
+
+RankPart::RankPart(const formats::SurfaceEncoder& enc, const std::filesystem::path& near, int rank,
+                   std::int64_t first_plane, std::int64_t last_plane, const std::array<std::int64_t, 3>& dims)
+    : enc_(enc), rank_(rank), first_plane_(first_plane), last_plane_(last_plane), dims_(dims),
+      vbytes_(near, "vertices", rank), nbytes_(near, "normals", rank), tris_(near, "triangles", rank) {}
+
+void RankPart::keys(std::span<const std::uint64_t> k) { next_keys_.assign(k.begin(), k.end()); }
+
+void RankPart::vertices(std::span<const Point3> points, std::span<const std::array<float, 3>> normals) {
+  if (next_keys_.size() != points.size()) throw std::logic_error("RankPart: vertices without their keys");
+  if (have_held_) release_held(false);
+  held_.keys = std::move(next_keys_);
+  next_keys_.clear();
+  held_.points.assign(points.begin(), points.end());
+  held_.normals.assign(normals.begin(), normals.end());
+  have_held_ = true;
+  local_ += points.size();
+}
+
+/// Encodes the held call's vertices, setting aside the first plane's (first call) and the last
+/// plane's (last call): those are the seams.
+void RankPart::release_held(bool last) {
+  const auto& k = held_.keys;
+  std::size_t b = 0, e = k.size();
+  if (first_call_) {
+    first_call_ = false;
+    if (first_plane_ > 0)
+      while (b < e && key_z(k[b], dims_) == first_plane_) ++b;
+    bottom_.keys.assign(k.begin(), k.begin() + static_cast<std::ptrdiff_t>(b));
+    bottom_.mesh.points.assign(held_.points.begin(), held_.points.begin() + static_cast<std::ptrdiff_t>(b));
+    if (!held_.normals.empty())
+      bottom_.mesh.normals.assign(held_.normals.begin(), held_.normals.begin() + static_cast<std::ptrdiff_t>(b));
+    bottom_.seam_below = bottom_.seam_above = b;
+    nbottom_ = b;
+  }
+  if (last && last_plane_ < dims_[2] - 1) {
+    while (e > b && key_z(k[e - 1], dims_) == last_plane_) --e;
+    top_.keys.assign(k.begin() + static_cast<std::ptrdiff_t>(e), k.end());
+    top_.points.assign(held_.points.begin() + static_cast<std::ptrdiff_t>(e), held_.points.end());
+    if (!held_.normals.empty()) top_.normals.assign(held_.normals.begin() + static_cast<std::ptrdiff_t>(e), held_.normals.end());
+  }
+  encode_vertices(sub(held_.points, b, e), sub(held_.normals, b, e));
+  have_held_ = false;
+}
+
+void RankPart::encode_vertices(std::span<const Point3> p, std::span<const std::array<float, 3>> n) {
+  scratch_.clear();
+  enc_.vertices(scratch_, p, n);
+  vbytes_.append(scratch_);
+  scratch_.clear();
+  enc_.normals(scratch_, n);
+  nbytes_.append(scratch_);
+}
+
+void RankPart::triangles(const SurfaceMesh& piece, std::span<const std::uint32_t> ids) {
+  ntriangles_ += piece.triangles.size();
+  scratch_.clear();
+  if (!enc_.stores_vertices()) {  // STL: positions per triangle, no ids: final bytes now
+    enc_.triangles(scratch_, piece, ids);
+  } else {  // rank-local ids; their output ids are known after number()
+    scratch_.resize(piece.triangles.size() * 12);
+    char* d = scratch_.data();
+    for (const auto& t : piece.triangles)
+      for (const auto v : t) {
+        const std::uint32_t id = ids[v];
+        std::memcpy(d, &id, 4);
+        d += 4;
+      }
+  }
+  tris_.append(scratch_);
+}
+
+void RankPart::finish_meshing() {
+  if (have_held_) release_held(true);
+}
+
+void RankPart::number(MPI_Comm comm) {
+  const Ranks rk = ranks(comm);
+  const int up = rk.rank + 1 < rk.size ? rk.rank + 1 : MPI_PROC_NULL;
+  const int down = rk.rank > 0 ? rk.rank - 1 : MPI_PROC_NULL;
+  const mesher::SeamVertices below = unpack(exchange(comm, pack(top_), up, down));
+  const std::vector<std::uint32_t> from_below = mesher::join_seam(below, bottom_, dims_, &bottom_moved_to_);
+  owned_ = bottom_.keys.size() + (local_ - nbottom_ - top_.keys.size());
+  first_id_ = exclusive_sum(comm, owned_);
+  total_vertices_ = total(comm, owned_);
+  total_triangles_ = total(comm, ntriangles_);
+  if (total_vertices_ > 0xffffffffu)
+    throw std::length_error(fmt::format("the mesh has {} vertices, more than 2^32-1", total_vertices_));
+  std::vector<char> back(from_below.size() * 4);
+  for (std::size_t i = 0; i < from_below.size(); ++i) {
+    const auto id = static_cast<std::uint32_t>(first_id_ + from_below[i]);
+    std::memcpy(back.data() + 4 * i, &id, 4);
+  }
+  const std::vector<char> mine = exchange(comm, back, down, up);
+  if (mine.size() != top_.keys.size() * 4) throw std::logic_error("seam ids: the rank above sent a wrong count");
+  top_ids_.resize(top_.keys.size());
+  if (!mine.empty()) std::memcpy(top_ids_.data(), mine.data(), mine.size());
+}
+
+std::uint32_t RankPart::output_id(std::uint32_t local) const {
+  const std::uint64_t middle_end = local_ - top_.keys.size();
+  if (local < nbottom_) return static_cast<std::uint32_t>(first_id_ + bottom_moved_to_[local]);
+  if (local < middle_end) return static_cast<std::uint32_t>(first_id_ + bottom_.keys.size() + (local - nbottom_));
+  return top_ids_[local - middle_end];
+}
+
+}  // namespace snapmc::mpi
