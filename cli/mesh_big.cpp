@@ -127,8 +127,7 @@ void run_mpi(const MeshArgs& a, RunFiles& files, std::int64_t limit) {
     source = formats::open_volume_stream(a.input, raw_options(a), a.field);
   });
   mesher::GridMeshOptions o = grid_mesh_options(a, table);
-  if (o.threads == 0)  // the machine's cores shared among the processes on it
-    o.threads = std::max(1, static_cast<int>(std::thread::hardware_concurrency()) / mpi_local_processes());
+  if (o.threads == 0) o.threads = mpi_threads_per_process();
   mesher::StreamOptions so;  // each process streams its share within its part of the budget
   so.slab_cells = a.slab;
   so.memory_limit = limit / 2 / mpi_local_processes();

@@ -2,7 +2,11 @@
 // by a launcher, nothing otherwise.
 #include "mpi_session.hpp"
 
+#include <sched.h>
+
+#include <algorithm>
 #include <cstdlib>
+#include <thread>
 #include <string>
 
 #include "mesh_args.hpp"
@@ -46,6 +50,15 @@ MpiSession::~MpiSession() {
 
 int mpi_processes() { return g_size; }
 int mpi_rank() { return g_rank; }
+
+int mpi_threads_per_process() {
+  const int hw = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  int share = std::max(1, hw / mpi_local_processes());
+  // mpirun binds each process to a core by default: more threads than its cores only slow it
+  cpu_set_t set;
+  if (sched_getaffinity(0, sizeof set, &set) == 0) share = std::min(share, std::max(1, CPU_COUNT(&set)));
+  return share;
+}
 
 int mpi_local_processes() {
   if (g_size == 0) return 1;

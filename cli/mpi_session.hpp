@@ -16,5 +16,8 @@ class MpiSession {
 int mpi_rank();
 /// The processes on this machine (1 without MPI): each takes its share of the cores.
 int mpi_local_processes();
+/// A process's default thread count under mpirun: its share of the machine's cores, and no more
+/// than the cores it is bound to (OpenMPI binds each process to one core unless --bind-to none).
+int mpi_threads_per_process();
 
 }  // namespace snapmc::cli

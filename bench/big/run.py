@@ -76,10 +76,13 @@ size = os.path.getsize(out("big_stream.ply"))
 rows.append(("big streamed --memory-limit " + args.memory_limit, args.big, t, 1e9 * t / n_big, rss,
              "output %.2f GB" % (size / 1e9)))
 if not args.no_mpi and shutil.which("mpirun"):
-    mpirun = ["mpirun", "--oversubscribe"] + (["--allow-run-as-root"] if os.getuid() == 0 else [])
+    # --bind-to none: OpenMPI binds each process to one core by default, and snapmc then uses one
+    # thread per process; unbound, each takes its share of the cores (2 / P here)
+    mpirun = ["mpirun", "--oversubscribe", "--bind-to", "none"] + (["--allow-run-as-root"] if os.getuid() == 0 else [])
     times = {}
     for p in (1, 2):
-        t, rss = run(mpirun + ["-n", str(p)] + mesh + [big, "-o", out("big_mpi%d.ply" % p)])
+        t, rss = run(mpirun + ["-n", str(p)] + mesh + [big, "--memory-limit", args.memory_limit, "--stats-json", out("mpi%d.json" % p),
+                                                       "-o", out("big_mpi%d.ply" % p)])
         times[p] = t
         same = filecmp.cmp(out("big_stream.ply"), out("big_mpi%d.ply" % p), shallow=False)
         rows.append(("big mpirun -n %d" % p, args.big, t, 1e9 * t / n_big, rss,

@@ -67,8 +67,6 @@ class RankPart final : public SurfaceSink {
   void keys(std::span<const std::uint64_t> k);
   void vertices(std::span<const Point3> points, std::span<const std::array<float, 3>> normals) override;
   void triangles(const SurfaceMesh& piece, std::span<const std::uint32_t> ids) override;
-  /// After the last call: sets aside the last plane's vertices.
-  void finish_meshing();
   /// Steps 3-4 (collective): joins the seams with the neighbours and numbers every vertex.
   void number(MPI_Comm comm);
   /// Step 5 (collective): encodes the triangles with their output ids and writes every rank's
@@ -79,8 +77,6 @@ class RankPart final : public SurfaceSink {
 
  private:
   void encode_vertices(std::span<const Point3> p, std::span<const std::array<float, 3>> n);
-  void hold(std::span<const Point3> p, std::span<const std::array<float, 3>> n);
-  void release_held(bool last);
   std::uint32_t output_id(std::uint32_t local) const;
 
   const formats::SurfaceEncoder& enc_;
@@ -88,9 +84,7 @@ class RankPart final : public SurfaceSink {
   std::int64_t first_plane_, last_plane_;  ///< cell planes [first, last) of the rank
   std::array<std::int64_t, 3> dims_;
   Spill vbytes_, nbytes_, tris_;  ///< encoded vertices and normals (OBJ's vn), triangles (local ids; STL: encoded)
-  mesher::SeamVertices held_;     ///< the latest vertices call, until the next shows it was not the last
-  bool have_held_ = false, first_call_ = true;
-  std::vector<std::uint64_t> next_keys_;
+  std::vector<std::uint64_t> next_keys_;  ///< the keys of the next vertices call
   mesher::SlabMesh bottom_;       ///< the first plane's vertices (merged with the rank below's in number())
   mesher::SeamVertices top_;      ///< the last plane's vertices (sent to the rank above)
   std::uint64_t local_ = 0;       ///< vertices received

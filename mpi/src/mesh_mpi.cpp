@@ -144,7 +144,6 @@ MpiMeshStats mesh_grid_mpi(MPI_Comm comm, PlaneSource& source, const mesher::Gri
       part = std::make_unique<RankPart>(*enc, target, rk.rank, range.c0, range.c1, info.dims);
       so.vertex_keys = [&](std::span<const std::uint64_t> k) { part->keys(k); };
       st = mesher::mesh_grid_streamed(source, options, so, *part, &ss);
-      part->finish_meshing();
     });
     auto t0 = Clock::now();
     agree(comm, [&] { part->number(comm); });

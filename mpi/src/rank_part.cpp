@@ -1,6 +1,7 @@
 // RankPart (internal.hpp): one rank's streamed surface, spilled as it comes (steps 1-2 of
 // mesh_mpi.hpp), its seams joined with the neighbours' and its vertices numbered (steps 3-4).
 
+#include <algorithm>
 #include <cstring>
 #include <stdexcept>
 
@@ -51,11 +52,6 @@ mesher::SeamVertices unpack(const std::vector<char>& b) {
   return s;
 }
 
-template <class T>
-std::span<const T> sub(const std::vector<T>& v, std::size_t b, std::size_t e) {
-  return v.empty() ? std::span<const T>{} : std::span<const T>(v.data() + b, e - b);
-}
-
 }  // namespace
 
 RankPart::RankPart(const formats::SurfaceEncoder& enc, const std::filesystem::path& near, int rank,
@@ -65,72 +61,68 @@ RankPart::RankPart(const formats::SurfaceEncoder& enc, const std::filesystem::pa
 
 void RankPart::keys(std::span<const std::uint64_t> k) { next_keys_.assign(k.begin(), k.end()); }
 
+/// The range's first plane's vertices can only open the first call, its last plane's only close
+/// the last one (the other slabs own neither): those are set aside as the seams, the rest encoded.
 void RankPart::vertices(std::span<const Point3> points, std::span<const std::array<float, 3>> normals) {
-  if (next_keys_.size() != points.size()) throw std::logic_error("RankPart: vertices without their keys");
-  if (have_held_) release_held(false);
-  held_.keys = std::move(next_keys_);
-  next_keys_.clear();
-  held_.points.assign(points.begin(), points.end());
-  held_.normals.assign(normals.begin(), normals.end());
-  have_held_ = true;
-  local_ += points.size();
-}
-
-/// Encodes the held call's vertices, setting aside the first plane's (first call) and the last
-/// plane's (last call): those are the seams.
-void RankPart::release_held(bool last) {
-  const auto& k = held_.keys;
+  const std::vector<std::uint64_t>& k = next_keys_;
+  if (k.size() != points.size()) throw std::logic_error("RankPart: vertices without their keys");
   std::size_t b = 0, e = k.size();
-  if (first_call_) {
-    first_call_ = false;
-    if (first_plane_ > 0)
-      while (b < e && key_z(k[b], dims_) == first_plane_) ++b;
+  if (local_ == 0 && first_plane_ > 0)
+    while (b < e && key_z(k[b], dims_) == first_plane_) ++b;
+  if (last_plane_ < dims_[2] - 1)
+    while (e > b && key_z(k[e - 1], dims_) == last_plane_) --e;
+  if (b > 0) {
     bottom_.keys.assign(k.begin(), k.begin() + static_cast<std::ptrdiff_t>(b));
-    bottom_.mesh.points.assign(held_.points.begin(), held_.points.begin() + static_cast<std::ptrdiff_t>(b));
-    if (!held_.normals.empty())
-      bottom_.mesh.normals.assign(held_.normals.begin(), held_.normals.begin() + static_cast<std::ptrdiff_t>(b));
+    bottom_.mesh.points.assign(points.begin(), points.begin() + static_cast<std::ptrdiff_t>(b));
+    if (!normals.empty()) bottom_.mesh.normals.assign(normals.begin(), normals.begin() + static_cast<std::ptrdiff_t>(b));
     bottom_.seam_below = bottom_.seam_above = b;
     nbottom_ = b;
   }
-  if (last && last_plane_ < dims_[2] - 1) {
-    while (e > b && key_z(k[e - 1], dims_) == last_plane_) --e;
+  if (e < k.size()) {
     top_.keys.assign(k.begin() + static_cast<std::ptrdiff_t>(e), k.end());
-    top_.points.assign(held_.points.begin() + static_cast<std::ptrdiff_t>(e), held_.points.end());
-    if (!held_.normals.empty()) top_.normals.assign(held_.normals.begin() + static_cast<std::ptrdiff_t>(e), held_.normals.end());
+    top_.points.assign(points.begin() + static_cast<std::ptrdiff_t>(e), points.end());
+    if (!normals.empty()) top_.normals.assign(normals.begin() + static_cast<std::ptrdiff_t>(e), normals.end());
   }
-  encode_vertices(sub(held_.points, b, e), sub(held_.normals, b, e));
-  have_held_ = false;
+  encode_vertices(points.subspan(b, e - b), normals.empty() ? normals : normals.subspan(b, e - b));
+  local_ += points.size();
 }
 
+/// Runs of this many elements keep the scratch buffer small (a first touch of a page is dear).
+constexpr std::size_t kRun = std::size_t{1} << 16;
+
 void RankPart::encode_vertices(std::span<const Point3> p, std::span<const std::array<float, 3>> n) {
-  scratch_.clear();
-  enc_.vertices(scratch_, p, n);
-  vbytes_.append(scratch_);
-  scratch_.clear();
-  enc_.normals(scratch_, n);
-  nbytes_.append(scratch_);
+  for (std::size_t b = 0; b < p.size(); b += kRun) {
+    const std::size_t m = std::min(kRun, p.size() - b);
+    const auto nn = n.empty() ? n : n.subspan(b, m);
+    scratch_.clear();
+    enc_.vertices(scratch_, p.subspan(b, m), nn);
+    vbytes_.append(scratch_);
+    scratch_.clear();
+    enc_.normals(scratch_, nn);
+    nbytes_.append(scratch_);
+  }
 }
 
 void RankPart::triangles(const SurfaceMesh& piece, std::span<const std::uint32_t> ids) {
   ntriangles_ += piece.triangles.size();
-  scratch_.clear();
-  if (!enc_.stores_vertices()) {  // STL: positions per triangle, no ids: final bytes now
-    enc_.triangles(scratch_, piece, ids);
-  } else {  // rank-local ids; their output ids are known after number()
-    scratch_.resize(piece.triangles.size() * 12);
-    char* d = scratch_.data();
-    for (const auto& t : piece.triangles)
-      for (const auto v : t) {
-        const std::uint32_t id = ids[v];
-        std::memcpy(d, &id, 4);
-        d += 4;
-      }
+  const std::span<const std::array<std::uint32_t, 3>> all(piece.triangles);
+  for (std::size_t b = 0; b < all.size(); b += kRun) {
+    const auto run = all.subspan(b, std::min(kRun, all.size() - b));
+    scratch_.clear();
+    if (!enc_.stores_vertices()) {  // STL: positions per triangle, no ids: final bytes now
+      enc_.triangles(scratch_, run, piece.points, ids);
+    } else {  // rank-local ids; their output ids are known after number()
+      scratch_.resize(run.size() * 12);
+      char* d = scratch_.data();
+      for (const auto& t : run)
+        for (const auto v : t) {
+          const std::uint32_t id = ids[v];
+          std::memcpy(d, &id, 4);
+          d += 4;
+        }
+    }
+    tris_.append(scratch_);
   }
-  tris_.append(scratch_);
-}
-
-void RankPart::finish_meshing() {
-  if (have_held_) release_held(true);
 }
 
 void RankPart::number(MPI_Comm comm) {

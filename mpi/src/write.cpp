@@ -59,7 +59,7 @@ struct Piece {
   std::size_t len = 0;
 };
 
-constexpr std::size_t kPiece = std::size_t{64} << 20;  // bounded memory, and MPI counts are ints
+constexpr std::size_t kPiece = std::size_t{8} << 20;  // bounded memory (a first touch of a page is dear here), and MPI counts are ints
 
 std::vector<Piece> pieces_of(const std::array<Section, 5>& s, const std::array<std::uint64_t, 5>& at) {
   std::vector<Piece> out;
