@@ -129,11 +129,7 @@ class ObjEncoder final : public SurfaceEncoder {
   }
   void encode_triangles(std::string& out, std::span<const Triangle> triangles, std::span<const Point3> /*points*/,
                         std::span<const std::uint32_t> ids) const override {
-    if (ids.empty()) {
-      put_faces(out, triangles, [](std::uint32_t v) { return v; });
-    } else {
-      put_faces(out, triangles, [ids](std::uint32_t v) { return ids[v]; });
-    }
+    with_output_ids(ids, [&](auto id) { put_faces(out, triangles, id); });
   }
 
  private:

@@ -575,11 +575,7 @@ class PlyEncoder final : public SurfaceEncoder {
 
   void encode_triangles(std::string& out, std::span<const Triangle> triangles, std::span<const Point3> /*points*/,
                         std::span<const std::uint32_t> ids) const override {
-    if (ids.empty()) {
-      put_triangles(out, triangles, [](std::uint32_t v) { return v; });
-    } else {
-      put_triangles(out, triangles, [ids](std::uint32_t v) { return ids[v]; });
-    }
+    with_output_ids(ids, [&](auto id) { put_triangles(out, triangles, id); });
   }
 
  private:

@@ -9,6 +9,7 @@
 #include <cstring>
 #include <filesystem>
 #include <memory>
+#include <span>
 #include <string>
 #include <string_view>
 #include <type_traits>
@@ -97,6 +98,18 @@ struct FileBytes {
 [[nodiscard]] bool parse_int64(std::string_view token, std::int64_t& value);
 
 /// Stores `v` little-endian at `dst` (files are little-endian whatever the host).
+/// Calls fn(id) with the encoders' one id rule: a triangle corner v is output vertex ids[v], or v
+/// itself when `ids` is empty (the triangles already hold output ids). Two lambdas, so each
+/// encoder's loop is compiled for each case without a branch per corner.
+template <class Fn>
+inline void with_output_ids(std::span<const std::uint32_t> ids, Fn&& fn) {
+  if (ids.empty()) {
+    fn([](std::uint32_t v) { return v; });
+  } else {
+    fn([ids](std::uint32_t v) { return ids[v]; });
+  }
+}
+
 template <class T>
 inline void put_le(char* dst, T v) {
   static_assert(std::is_trivially_copyable_v<T>);
