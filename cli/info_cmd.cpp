@@ -6,7 +6,9 @@
 #include <snapmc/formats/surface_io.hpp>
 #include <snapmc/formats/unstructured_io.hpp>
 #include <snapmc/formats/volume_io.hpp>
+#include <snapmc/formats/volume_stream.hpp>
 #include <snapmc/formats/xit.hpp>
+#include <snapmc/mesher/value_range.hpp>
 
 #include <fmt/format.h>
 
@@ -14,8 +16,10 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <type_traits>
 #include <memory>
 #include <variant>
+#include <vector>
 
 namespace snapmc::cli {
 
@@ -44,29 +48,58 @@ const char* vtk_type_name(int t) {
   }
 }
 
-void info_volume(const Volume& v) {
+/// The finite range (mesher::finite_value_range, in the values' own type) and the count of
+/// NaN/Inf values, accumulated a run of planes at a time.
+struct ValueRange {
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  std::size_t nonfinite = 0;
+  void add(const VolumeView& run) {
+    if (const auto r = mesher::finite_value_range(run)) {
+      lo = std::min(lo, r->first);
+      hi = std::max(hi, r->second);
+    }
+    std::visit(
+        [&](const auto& vals) {
+          using T = typename std::decay_t<decltype(vals)>::value_type;
+          if constexpr (std::is_floating_point_v<T>)
+            nonfinite += static_cast<std::size_t>(std::count_if(vals.begin(), vals.end(), [](T x) { return !std::isfinite(x); }));
+        },
+        run.values);
+  }
+};
+
+void info_volume(const VolumeInfo& v, const ValueRange& r) {
   fmt::print("kind:       regular volume\n");
   fmt::print("dims:       {} x {} x {} ({} points)\n", v.dims[0], v.dims[1], v.dims[2], v.num_points());
-  fmt::print("type:       {}\n", scalar_type_name(v.type()));
+  fmt::print("type:       {}\n", scalar_type_name(v.type));
   fmt::print("spacing:    {} {} {}\n", v.spacing[0], v.spacing[1], v.spacing[2]);
   fmt::print("origin:     {} {} {}\n", v.origin[0], v.origin[1], v.origin[2]);
-  std::visit(
-      [](const auto& vals) {
-        double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-        std::size_t nonfinite = 0;
-        for (auto x : vals) {
-          const double d = static_cast<double>(x);
-          if (!std::isfinite(d)) {
-            ++nonfinite;
-            continue;
-          }
-          lo = std::min(lo, d);
-          hi = std::max(hi, d);
-        }
-        fmt::print("range:      [{}, {}]{}\n", lo, hi, nonfinite ? fmt::format(" ({} non-finite values)", nonfinite) : "");
-      },
-      v.values);
+  fmt::print("range:      [{}, {}]{}\n", r.lo, r.hi, r.nonfinite ? fmt::format(" ({} non-finite values)", r.nonfinite) : "");
   if (!v.field_name.empty()) fmt::print("field:      {}\n", v.field_name);
+}
+
+/// A volume of any size: read plane by plane where the encoding allows (64 MiB at a time), else whole.
+void info_volume(const std::filesystem::path& p) {
+  ValueRange r;
+  std::unique_ptr<PlaneSource> src;
+  try {
+    src = formats::open_volume_stream(p);
+  } catch (const formats::NotStreamable&) {
+    const Volume v = formats::read_volume(p);
+    r.add(view(v));
+    info_volume(VolumeInfo{v.dims, v.spacing, v.origin, v.type(), v.field_name}, r);
+    return;
+  }
+  const VolumeInfo& info = src->info();
+  const std::int64_t step = std::max<std::int64_t>(1, (std::int64_t{64} << 20) / std::max<std::int64_t>(1, info.plane_bytes()));
+  std::vector<std::byte> buf;
+  for (std::int64_t k = 0; k < info.dims[2]; k += step) {
+    const std::int64_t k1 = std::min(info.dims[2], k + step);
+    buf.resize(static_cast<std::size_t>((k1 - k) * info.plane_bytes()));
+    src->read_planes(k, k1, buf);
+    r.add(VolumeView{{info.dims[0], info.dims[1], k1 - k}, info.spacing, info.origin, scalar_span(info.type, buf)});
+  }
+  info_volume(info, r);
 }
 
 void info_unstructured(const UnstructuredGrid& g) {
@@ -108,7 +141,7 @@ void add_info_command(CLI::App& app) {
       const auto m = formats::read_surface(p);
       fmt::print("kind:       surface mesh\npoints:     {}\ntriangles:  {}\n", m.num_points(), m.num_triangles());
     } else {
-      info_volume(formats::read_volume(p));
+      info_volume(p);
     }
   });
 }

@@ -18,6 +18,7 @@
 #include <snapmc/repair/manifold.hpp>
 #include <snapmc/repair/pillows.hpp>
 #include <snapmc/mesher/unstructured_mesher.hpp>
+#include <snapmc/mesher/value_range.hpp>
 #include <snapmc/tablecache/generating_provider.hpp>
 #include <snapmc/quality/analyze.hpp>
 #include <snapmc/quality/distance.hpp>
@@ -43,35 +44,6 @@ namespace snapmc::cli {
 
 namespace {
 
-/// Finite min and max of the volume (NaN/Inf ignored); nullopt when no value is finite.
-std::optional<std::pair<double, double>> data_range(const Volume& v) {
-  return std::visit(
-      [](const auto& a) -> std::optional<std::pair<double, double>> {
-        using T = typename std::decay_t<decltype(a)>::value_type;
-        if (a.empty()) return std::nullopt;
-        if constexpr (std::is_integral_v<T>) {  // in the native type: a loop the compiler vectorises
-          T lo = a[0], hi = a[0];
-          for (const T x : a) {
-            lo = x < lo ? x : lo;
-            hi = x > hi ? x : hi;
-          }
-          return std::pair{static_cast<double>(lo), static_cast<double>(hi)};
-        } else {
-          double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-          for (const auto x : a) {
-            const auto d = static_cast<double>(x);
-            if (!std::isfinite(d)) continue;
-            lo = std::min(lo, d);
-            hi = std::max(hi, d);
-          }
-          if (lo > hi) return std::nullopt;
-          return std::pair{lo, hi};
-        }
-      },
-      v.values);
-}
-
-
 mesher::GridMeshOptions::Duplicates parse_duplicates(const std::string& d) {
   return d == "keep-one"    ? mesher::GridMeshOptions::Duplicates::KeepOne
          : d == "drop-both" ? mesher::GridMeshOptions::Duplicates::DropBoth
@@ -94,7 +66,7 @@ SurfaceMesh mesh_volume(const MeshArgs& a, Report& r, Progress& progress, Volume
   vol = formats::read_volume(a.input, raw_options(a), a.field);
   mesher::GridMeshOptions o = grid_mesh_options(a, table);
   o.progress = progress.callback(a.progress || isatty(STDERR_FILENO));
-  warn_if_outside(a.iso, data_range(vol), "volume");
+  warn_if_outside(a.iso, mesher::finite_value_range(view(vol), a.threads), "volume");
   mesher::GridMeshStats st;
   SurfaceMesh mesh = mesher::mesh_grid(vol, o, &st);
   if (a.distances) {  // the reference: the same extraction with the extended table, unsnapped

@@ -17,27 +17,6 @@ SlabRange with_planes(i64 nz, i64 c0, i64 c1) {
   return {c0, c1, std::max<i64>(0, c0 - kSlabGhost), std::min<i64>(nz, c1 + 1 + kSlabGhost)};
 }
 
-/// The values of planes [p0, p1) as the view's typed span.
-ScalarSpan typed_span(ScalarType type, std::span<const std::byte> bytes) {
-  ScalarSpan out;
-  const auto make = [&]<class T>(T*) {
-    out = std::span<const T>(reinterpret_cast<const T*>(bytes.data()), bytes.size() / sizeof(T));
-  };
-  switch (type) {
-    case ScalarType::Int8: make(static_cast<std::int8_t*>(nullptr)); break;
-    case ScalarType::UInt8: make(static_cast<std::uint8_t*>(nullptr)); break;
-    case ScalarType::Int16: make(static_cast<std::int16_t*>(nullptr)); break;
-    case ScalarType::UInt16: make(static_cast<std::uint16_t*>(nullptr)); break;
-    case ScalarType::Int32: make(static_cast<std::int32_t*>(nullptr)); break;
-    case ScalarType::UInt32: make(static_cast<std::uint32_t*>(nullptr)); break;
-    case ScalarType::Int64: make(static_cast<std::int64_t*>(nullptr)); break;
-    case ScalarType::UInt64: make(static_cast<std::uint64_t*>(nullptr)); break;
-    case ScalarType::Float32: make(static_cast<float*>(nullptr)); break;
-    case ScalarType::Float64: make(static_cast<double*>(nullptr)); break;
-  }
-  return out;
-}
-
 /// Global z of a key's row (its grid vertex, the lower end for an edge).
 i64 key_z(std::uint64_t key, const std::array<i64, 3>& gd) {
   return static_cast<i64>(key_vertex(key)) / (gd[0] * gd[1]);
@@ -81,7 +60,7 @@ SlabMesh mesh_slab(const VolumeInfo& info, const SlabRange& r, std::span<const s
   if (static_cast<i64>(planes.size()) != nplanes * info.plane_bytes())
     throw std::invalid_argument("mesh_slab: " + std::to_string(planes.size()) + " bytes for " +
                                 std::to_string(nplanes) + " planes");
-  const VolumeView view{{info.dims[0], info.dims[1], nplanes}, info.spacing, info.origin, typed_span(info.type, planes)};
+  const VolumeView view{{info.dims[0], info.dims[1], nplanes}, info.spacing, info.origin, scalar_span(info.type, planes)};
   GridMeshOptions o = options;
   o.block.offset = {0, 0, r.p0};
   o.block.global_dims = info.dims;

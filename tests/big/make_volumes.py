@@ -58,3 +58,15 @@ with open(os.path.join(out, "wave.vti"), "wb") as f:
 # a raw float32 file whose name gives dims and type
 with open(os.path.join(out, "wave_%dx%dx%d_float32.raw" % (nx, ny, nz)), "wb") as f:
     f.write(payload)
+
+# a flat '=' plane exactly on the seam of two processes (z = 15 of 31 planes: split_slabs puts the
+# boundary of -n 2 there, and slabs of 3 or 5 planes too), and above it crossings that snap
+flat = []
+fx, fy, fz = 20, 19, 31
+for k in range(fz):
+    for j in range(fy):
+        for i in range(fx):
+            flat.append(1.0 if k == 15 else 0.5 if k < 15 else (0.97 if (i + j + k) % 2 else 1.6))
+with open(os.path.join(out, "flat.raw"), "wb") as f:
+    f.write(struct.pack("<%df" % len(flat), *flat))
+nhdr("flat.nhdr", "float", (fx, fy, fz), "raw", "flat.raw")

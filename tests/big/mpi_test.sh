@@ -16,7 +16,7 @@ run() { local p="$1"; shift; mpirun "${as_root[@]}" --oversubscribe -n "$p" "$sn
 python3 "$here/make_volumes.py" "$data" "$tmp/v" || fail "making the test volumes"
 
 inputs=("$data/volumes/fuel_64x64x64_uint8.nhdr 80" "$tmp/v/fuel16.nhdr 20560" "$tmp/v/fuel_gzip.nhdr 80"
-        "$data/volumes/marschner_lobb_41x41x41_float32.nhdr 0.5" "$tmp/v/wave.vti 0.3")
+        "$data/volumes/marschner_lobb_41x41x41_float32.nhdr 0.5" "$tmp/v/wave.vti 0.3" "$tmp/v/flat.nhdr 1")
 n=0
 for pair in "${inputs[@]}"; do
   set -- $pair; in="$1"; iso="$2"
@@ -36,7 +36,7 @@ for pair in "${inputs[@]}"; do
   done
 done
 [ -z "$(find "$tmp" -name '*.ply.*-*' -o -name '*.stl.*-*')" ] || fail "spill files left: $(find "$tmp" -name '*-*-*')"
-ok "$n MPI outputs byte-identical to one process (5 inputs x 3 option sets x ply/stl x P = 1 2 3 4 7, sub-slabs of 3 planes)"
+ok "$n MPI outputs byte-identical to one process (6 inputs x 3 option sets x ply/stl x P = 1 2 3 4 7, sub-slabs of 3 planes)"
 
 fuel="$data/volumes/fuel_64x64x64_uint8.nhdr"
 "$snapmc" mesh "$fuel" --iso 80 --snap 0.3 --normals --ascii -o "$tmp/ref.ply" || fail "ascii one process"

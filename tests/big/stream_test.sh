@@ -14,7 +14,7 @@ python3 "$here/make_volumes.py" "$data" "$tmp/v" || fail "making the test volume
 # NRRD, VTK legacy binary, VTI appended raw, raw named by its dims
 inputs=("$data/volumes/fuel_64x64x64_uint8.nhdr 80" "$tmp/v/fuel_gzip.nhdr 80" "$tmp/v/fuel16.nhdr 20560"
         "$data/volumes/marschner_lobb_41x41x41_float32.nhdr 0.5" "$tmp/v/wave.vtk 0.3" "$tmp/v/wave.vti 0.3"
-        "$tmp/v/wave_23x17x29_float32.raw 0.3" "$data/volumes/silicium_98x34x34_uint8.nhdr 100")
+        "$tmp/v/wave_23x17x29_float32.raw 0.3" "$data/volumes/silicium_98x34x34_uint8.nhdr 100" "$tmp/v/flat.nhdr 1")
 n=0
 for pair in "${inputs[@]}"; do
   set -- $pair; in="$1"; iso="$2"
@@ -31,7 +31,7 @@ for pair in "${inputs[@]}"; do
     done
   done
 done
-ok "$n streamed outputs byte-identical to in-memory (8 inputs x 4 option sets x ply/stl x slabs 1 3 7 1000)"
+ok "$n streamed outputs byte-identical to in-memory (9 inputs x 4 option sets x ply/stl x slabs 1 3 7 1000)"
 
 fuel="$data/volumes/fuel_64x64x64_uint8.nhdr"
 for fmt in "ply --ascii" "stl --ascii" obj off; do

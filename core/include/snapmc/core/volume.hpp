@@ -9,6 +9,7 @@
 /// them into a `Volume`.
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <span>
 #include <string>
@@ -65,6 +66,27 @@ struct VolumeView {
   VolumeView w{v.dims, v.spacing, v.origin, {}};
   std::visit([&](const auto& a) { w.values = std::span(a.data(), a.size()); }, v.values);
   return w;
+}
+
+/// Bytes holding values of type `t` (host byte order, suitably aligned) seen as the typed span.
+[[nodiscard]] inline ScalarSpan scalar_span(ScalarType t, std::span<const std::byte> bytes) {
+  ScalarSpan out;
+  const auto make = [&]<class T>(T*) {
+    out = std::span<const T>(reinterpret_cast<const T*>(bytes.data()), bytes.size() / sizeof(T));
+  };
+  switch (t) {
+    case ScalarType::Int8: make(static_cast<std::int8_t*>(nullptr)); break;
+    case ScalarType::UInt8: make(static_cast<std::uint8_t*>(nullptr)); break;
+    case ScalarType::Int16: make(static_cast<std::int16_t*>(nullptr)); break;
+    case ScalarType::UInt16: make(static_cast<std::uint16_t*>(nullptr)); break;
+    case ScalarType::Int32: make(static_cast<std::int32_t*>(nullptr)); break;
+    case ScalarType::UInt32: make(static_cast<std::uint32_t*>(nullptr)); break;
+    case ScalarType::Int64: make(static_cast<std::int64_t*>(nullptr)); break;
+    case ScalarType::UInt64: make(static_cast<std::uint64_t*>(nullptr)); break;
+    case ScalarType::Float32: make(static_cast<float*>(nullptr)); break;
+    case ScalarType::Float64: make(static_cast<double*>(nullptr)); break;
+  }
+  return out;
 }
 
 inline std::string_view scalar_type_name(ScalarType t) {
