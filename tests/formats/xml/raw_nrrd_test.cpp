@@ -10,6 +10,7 @@
 
 #include <snapmc/formats/volume_io.hpp>
 
+#include "../zlib_test_util.hpp"
 #include "xml_test_util.hpp"
 
 namespace fs = std::filesystem;
@@ -19,22 +20,9 @@ using snapmc::test::bytes_of;
 using snapmc::test::expect_format_error;
 using snapmc::test::scratch_dir;
 using snapmc::test::write_file;
+using snapmc::test::gzip;
 
 namespace {
-
-std::string gzip(const std::string& data) {
-  z_stream zs{};
-  EXPECT_EQ(deflateInit2(&zs, 6, Z_DEFLATED, 15 + 16, 8, Z_DEFAULT_STRATEGY), Z_OK);
-  std::string out(deflateBound(&zs, static_cast<uLong>(data.size())) + 64, '\0');
-  zs.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(data.data()));
-  zs.avail_in = static_cast<uInt>(data.size());
-  zs.next_out = reinterpret_cast<Bytef*>(out.data());
-  zs.avail_out = static_cast<uInt>(out.size());
-  EXPECT_EQ(deflate(&zs, Z_FINISH), Z_STREAM_END);
-  out.resize(zs.total_out);
-  deflateEnd(&zs);
-  return out;
-}
 
 template <class T>
 std::string swapped_bytes(const std::vector<T>& v) {
