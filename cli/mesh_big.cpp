@@ -54,12 +54,23 @@ std::string whole_mesh_flags(const MeshArgs& a) {
   return f;
 }
 
+/// "3.2 GiB", "512 MiB", "100 KiB": sizes in messages.
+std::string human_size(std::int64_t bytes) {
+  const char* units[] = {"bytes", "KiB", "MiB", "GiB", "TiB"};
+  double v = static_cast<double>(bytes);
+  int u = 0;
+  while (v >= 1024 && u < 4) {
+    v /= 1024;
+    ++u;
+  }
+  return u == 0 ? fmt::format("{} bytes", bytes) : fmt::format("{:.3g} {}", v, units[u]);
+}
+
 /// Why this run is streamed (for an error message that says how to avoid it).
 std::string stream_reason(const MeshArgs& a, const VolumeInfo& info, std::int64_t limit) {
   if (a.slab > 0) return "--slab streams the volume";
-  return fmt::format("meshing {} in memory takes about {:.1f} GiB, over --memory-limit {:.1f} GiB, so it is streamed",
-                     a.input, static_cast<double>(whole_volume_bytes(info)) / (1 << 30),
-                     static_cast<double>(limit) / (1 << 30));
+  return fmt::format("meshing {} in memory takes about {}, over --memory-limit {}, so it is streamed", a.input,
+                     human_size(whole_volume_bytes(info)), human_size(limit));
 }
 
 void check_streamable(const MeshArgs& a, const std::string& reason, const char* raise) {
