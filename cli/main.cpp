@@ -57,6 +57,7 @@ int main(int argc, char** argv) {
     // Every library error (bad file, bad argument) arrives here as one line.
     std::fflush(stdout);
     if (printer) fmt::print(stderr, "snapmc: error: {}\n", e.what());
+    snapmc::cli::abort_other_processes(e);
     return 1;
   }
   return 0;

@@ -60,6 +60,9 @@ struct Progress {
   }
 };
 
+/// The warning for an isovalue outside the data's finite range (or data without a finite value):
+/// the mesh is then empty. `what` names the data ("volume").
+void warn_if_outside(double iso, std::optional<std::pair<double, double>> range, const char* what);
 /// The cube table of a run: --table's file (kept in `storage`), else the compiled-in one.
 const tablegen::IsoTable* mesh_table(const MeshArgs& a, tablegen::IsoTable& storage);
 /// The raw-input options of a run (--dims, --type, --endian, --spacing, --origin).

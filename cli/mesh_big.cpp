@@ -83,11 +83,6 @@ void check_streamable(const MeshArgs& a, const std::string& reason, const char* 
                                             reason, a.output, mpi_processes() > 0 ? ", or .pvtp (one piece per process)" : ""));
 }
 
-void warn_if_empty(const MeshArgs& a, std::uint64_t triangles) {
-  if (triangles == 0 && mpi_rank() == 0)
-    fmt::print(stderr, "snapmc: warning: the isovalue {} gives an empty mesh (outside the data range?)\n", a.iso);
-}
-
 /// The report's tail for both big paths: JSON, commit, text.
 void finish_report(const MeshArgs& a, Report& r, RunFiles& files) {
   if (!a.stats_json.empty()) files.write_text("--stats-json", report_json(a, r, nullptr));
@@ -113,7 +108,7 @@ void run_streamed(const MeshArgs& a, RunFiles& files, PlaneSource& source, std::
     out.finish();
   });
   if (progress.printed) fmt::print(stderr, "\n");
-  warn_if_empty(a, st.triangles);
+  warn_if_outside(a.iso, ss.value_range, "volume");
   Report r;
   report_grid_stats(a, st, r);
   r.counts.emplace_back("slabs", ss.slabs);
@@ -159,7 +154,7 @@ void run_mpi(const MeshArgs& a, RunFiles& files, std::int64_t limit) {
   if (progress.printed) fmt::print(stderr, "\n");
   mpi::agree(comm, [&] {
     if (!root) return;
-    warn_if_empty(a, st.mesh.triangles);
+    warn_if_outside(a.iso, st.value_range, "volume");
     Report r;
     report_grid_stats(a, st.mesh, r);
     r.counts.emplace_back("processes", static_cast<std::uint64_t>(st.processes));

@@ -2,6 +2,7 @@
 // (default), the classic binary table (--classic) or a table file (--table), optionally SnapMC.
 #include "commands.hpp"
 #include "mesh_args.hpp"
+#include "mpi_session.hpp"
 #include "json.hpp"
 #include "input_kind.hpp"
 #include "outputs.hpp"
@@ -50,13 +51,6 @@ mesher::GridMeshOptions::Duplicates parse_duplicates(const std::string& d) {
                             : mesher::GridMeshOptions::Duplicates::KeepBoth;
 }
 
-void warn_if_outside(double iso, std::optional<std::pair<double, double>> range, const char* what) {
-  if (!range)
-    fmt::print(stderr, "snapmc: warning: the {} has no finite value; the mesh is empty\n", what);
-  else if (iso < range->first || iso > range->second)
-    fmt::print(stderr, "snapmc: warning: isovalue {} is outside the data range [{}, {}]; the mesh is empty\n", iso,
-               range->first, range->second);
-}
 
 /// `vol` keeps the volume for the quality pass.
 SurfaceMesh mesh_volume(const MeshArgs& a, Report& r, Progress& progress, Volume& vol) {
@@ -208,14 +202,17 @@ void improve_surface(const MeshArgs& a, const mesher::IsoField& field, SurfaceMe
 
 void run_mesh(const MeshArgs& a) {
   // Inputs are checked before any work; errors are thrown and become one line; nothing is written.
-  check_mesh_args(a);
   RunFiles files;
-  files.input("input", a.input);
-  files.input("--table", a.table_file);
-  files.output("-o", a.output);
-  files.output("--stats-json", a.stats_json);
-  files.validate();
-  const bool unstructured = is_unstructured_input(a.input);  // from the name (.vtk: its first lines)
+  bool unstructured = false;
+  run_on_every_process([&] {  // under mpirun: the same verdict on every process
+    check_mesh_args(a);
+    files.input("input", a.input);
+    files.input("--table", a.table_file);
+    files.output("-o", a.output);
+    files.output("--stats-json", a.stats_json);
+    files.validate();
+    unstructured = is_unstructured_input(a.input);  // from the name (.vtk: its first lines)
+  });
   if (unstructured && (a.classic || !a.table_file.empty() || a.normals || a.keep_components))
     throw std::invalid_argument("--classic, --table, --normals and --keep-components apply to regular volumes only");
   std::optional<tbb::global_control> limit;
@@ -284,6 +281,14 @@ void run_mesh(const MeshArgs& a) {
 }
 
 }  // namespace
+
+void warn_if_outside(double iso, std::optional<std::pair<double, double>> range, const char* what) {
+  if (!range)
+    fmt::print(stderr, "snapmc: warning: the {} has no finite value; the mesh is empty\n", what);
+  else if (iso < range->first || iso > range->second)
+    fmt::print(stderr, "snapmc: warning: isovalue {} is outside the data range [{}, {}]; the mesh is empty\n", iso,
+               range->first, range->second);
+}
 
 const tablegen::IsoTable* mesh_table(const MeshArgs& a, tablegen::IsoTable& storage) {
   if (a.table_file.empty()) return &mesher::cube_table(a.classic ? tablegen::Labels::Binary : tablegen::Labels::Ternary);

@@ -13,6 +13,8 @@
 
 #ifdef SNAPMC_HAVE_MPI
 #include <mpi.h>
+
+#include <snapmc/mpi/mesh_mpi.hpp>
 #endif
 
 namespace snapmc::cli {
@@ -20,6 +22,7 @@ namespace {
 
 int g_size = 0;  // 0: no MPI
 int g_rank = 0;
+int g_local = 1;  // processes on this machine
 
 /// Whether a launcher started this process: OpenMPI's mpirun, PMIx (OpenMPI 4+, Slurm) and
 /// MPICH's hydra each set their own variable.
@@ -39,6 +42,10 @@ MpiSession::MpiSession([[maybe_unused]] int& argc, [[maybe_unused]] char**& argv
   MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
   MPI_Comm_size(MPI_COMM_WORLD, &g_size);
   MPI_Comm_rank(MPI_COMM_WORLD, &g_rank);
+  MPI_Comm node;  // the processes sharing this machine's memory, whatever the launcher
+  MPI_Comm_split_type(MPI_COMM_WORLD, MPI_COMM_TYPE_SHARED, g_rank, MPI_INFO_NULL, &node);
+  MPI_Comm_size(node, &g_local);
+  MPI_Comm_free(&node);
 #endif
 }
 
@@ -60,11 +67,24 @@ int mpi_threads_per_process() {
   return share;
 }
 
-int mpi_local_processes() {
-  if (g_size == 0) return 1;
-  const char* local = std::getenv("OMPI_COMM_WORLD_LOCAL_SIZE");
-  const int n = local ? std::atoi(local) : 1;
-  return n > 0 ? n : 1;
+int mpi_local_processes() { return g_local; }
+
+void run_on_every_process(const std::function<void()>& step) {
+#ifdef SNAPMC_HAVE_MPI
+  if (g_size > 1) {
+    mpi::agree(MPI_COMM_WORLD, step);
+    return;
+  }
+#endif
+  step();
+}
+
+void abort_other_processes([[maybe_unused]] const std::exception& e) {
+#ifdef SNAPMC_HAVE_MPI
+  // an agreed Failure: every process has it and returns; anything else may have left the others
+  // waiting in a collective this one will never reach
+  if (g_size > 1 && !dynamic_cast<const mpi::Failure*>(&e)) MPI_Abort(MPI_COMM_WORLD, 1);
+#endif
 }
 
 }  // namespace snapmc::cli

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include <snapmc/mesher/slabs.hpp>
+#include <snapmc/mesher/value_range.hpp>
 
 namespace snapmc::mesher {
 namespace {
@@ -64,6 +65,23 @@ std::vector<std::uint32_t> output_ids(const SlabMesh& s, std::uint64_t base, std
   return ids;
 }
 
+/// The finite range of the planes slab `r` owns: [c0, c1), and c1 too where it is the grid's last.
+std::optional<std::pair<double, double>> owned_planes_range(const VolumeInfo& info, const SlabRange& r,
+                                                            std::span<const std::byte> planes, bool last, int threads) {
+  const i64 k0 = r.c0, k1 = r.c1 + (last ? 1 : 0);
+  const auto pb = static_cast<std::size_t>(info.plane_bytes());
+  const VolumeView v{{info.dims[0], info.dims[1], k1 - k0}, info.spacing, info.origin,
+                     scalar_span(info.type, planes.subspan(static_cast<std::size_t>(k0 - r.p0) * pb,
+                                                           static_cast<std::size_t>(k1 - k0) * pb))};
+  return finite_value_range(v, threads);
+}
+
+void widen(std::optional<std::pair<double, double>>& acc, const std::optional<std::pair<double, double>>& r) {
+  if (!r) return;
+  if (!acc) acc = r;
+  else acc = std::pair{std::min(acc->first, r->first), std::max(acc->second, r->second)};
+}
+
 void check_options(const GridMeshOptions& o) {
   if (o.keep_components)
     throw std::invalid_argument("mesh_grid_streamed: keep_components needs the whole grid in memory");
@@ -93,8 +111,9 @@ GridMeshStats mesh_grid_streamed(PlaneSource& source, const GridMeshOptions& opt
   const auto t_start = Clock::now();
   check_options(options);
   const VolumeInfo& info = source.info();
-  const i64 cells = stream.slab_cells > 0 ? stream.slab_cells : slab_cells_for(info, stream.memory_limit);
   const i64 last = std::max<i64>(0, info.dims[2] - 1);
+  const i64 cells = std::min(std::max<i64>(1, last),  // a huge --slab is the whole grid, and cannot overflow
+                             stream.slab_cells > 0 ? stream.slab_cells : slab_cells_for(info, stream.memory_limit));
   const i64 first = stream.first_cell_plane, end = stream.end_cell_plane < 0 ? last : stream.end_cell_plane;
   if (first < 0 || first > end || end > last)
     throw std::invalid_argument("mesh_grid_streamed: cell planes [" + std::to_string(first) + ", " + std::to_string(end) +
@@ -107,17 +126,19 @@ GridMeshStats mesh_grid_streamed(PlaneSource& source, const GridMeshOptions& opt
   GridMeshOptions o = options;
   o.progress = {};
   GridMeshStats total;
-  PlaneWindow window(source, std::min(info.dims[2], cells + 1 + 2 * kSlabGhost));
   if (slabs.front().c1 <= slabs.front().c0) {  // an empty range (more processes than cell planes)
     if (stats) *stats = ss;
     return {};
   }
+  PlaneWindow window(source, std::min(info.dims[2], cells + 1 + 2 * kSlabGhost));
   SlabMesh prev;
   SeamVertices seam;
   std::uint64_t prev_base = 0, base = 0;
   for (std::size_t s = 0; s < slabs.size(); ++s) {
     const SlabRange& r = slabs[s];
-    SlabMesh cur = mesh_slab(info, r, window.load(r.p0, r.p1, ss.read_s), o);
+    const std::span<const std::byte> planes = window.load(r.p0, r.p1, ss.read_s);
+    widen(ss.value_range, owned_planes_range(info, r, planes, r.c1 == last, o.threads));
+    SlabMesh cur = mesh_slab(info, r, planes, o);
     const std::vector<std::uint32_t> in_cur = join_seam(seam, cur, info.dims);
     if (s + 1 == slabs.size()) cur.seam_above = cur.keys.size();  // the last slab owns its top plane
     if (base + cur.seam_above > std::numeric_limits<std::uint32_t>::max())

@@ -24,7 +24,8 @@ struct Ranks {
 };
 [[nodiscard]] Ranks ranks(MPI_Comm comm);
 
-/// Sends `send` to rank `to` and returns what rank `from` sent (either may be MPI_PROC_NULL).
+/// Sends `send` to rank `to` and returns what rank `from` sent (either may be MPI_PROC_NULL); any
+/// size. Collective between the pair; never throws, so no rank skips it.
 [[nodiscard]] std::vector<char> exchange(MPI_Comm comm, const std::vector<char>& send, int to, int from);
 /// The sum of `mine` over the lower ranks (0 on rank 0).
 [[nodiscard]] std::uint64_t exclusive_sum(MPI_Comm comm, std::uint64_t mine);
@@ -67,7 +68,8 @@ class RankPart final : public SurfaceSink {
   void keys(std::span<const std::uint64_t> k);
   void vertices(std::span<const Point3> points, std::span<const std::array<float, 3>> normals) override;
   void triangles(const SurfaceMesh& piece, std::span<const std::uint32_t> ids) override;
-  /// Steps 3-4 (collective): joins the seams with the neighbours and numbers every vertex.
+  /// Steps 3-4 (collective, with its own agree steps: not inside one): joins the seams with the
+  /// neighbours and numbers every vertex.
   void number(MPI_Comm comm);
   /// Step 5 (collective): encodes the triangles with their output ids and writes every rank's
   /// sections into `path` at their offsets; `shown` names the file in errors.

@@ -4,7 +4,9 @@
 #include <snapmc/mpi/mesh_mpi.hpp>
 
 #include <chrono>
+#include <algorithm>
 #include <climits>
+#include <cmath>
 #include <cstring>
 #include <memory>
 
@@ -60,12 +62,20 @@ Ranks ranks(MPI_Comm comm) {
 }
 
 std::vector<char> exchange(MPI_Comm comm, const std::vector<char>& send, int to, int from) {
-  if (send.size() > static_cast<std::size_t>(INT_MAX)) throw std::length_error("a seam message over 2 GiB");
-  int n_send = static_cast<int>(send.size()), n_recv = 0;
-  MPI_Sendrecv(&n_send, 1, MPI_INT, to, 1, &n_recv, 1, MPI_INT, from, 1, comm, MPI_STATUS_IGNORE);
-  std::vector<char> recv(static_cast<std::size_t>(from == MPI_PROC_NULL ? 0 : n_recv));
-  MPI_Sendrecv(send.data(), n_send, MPI_BYTE, to, 2, recv.data(), static_cast<int>(recv.size()), MPI_BYTE, from, 2, comm,
-               MPI_STATUS_IGNORE);
+  // 64-bit counts, then the message in pieces below 1 GiB (a seam plane of a big label volume can
+  // pass 2 GiB). Each side posts exactly the pieces of its own messages: a receiver knows from the
+  // count how many pieces its sender posts, so every piece is matched.
+  constexpr std::uint64_t kPiece = std::uint64_t{1} << 30;
+  std::uint64_t n_send = send.size(), n_recv = 0;
+  MPI_Sendrecv(&n_send, 1, MPI_UINT64_T, to, 1, &n_recv, 1, MPI_UINT64_T, from, 1, comm, MPI_STATUS_IGNORE);
+  if (from == MPI_PROC_NULL) n_recv = 0;
+  std::vector<char> recv(n_recv);
+  std::vector<MPI_Request> req;
+  for (std::uint64_t at = 0; at < n_recv; at += kPiece)
+    MPI_Irecv(recv.data() + at, static_cast<int>(std::min(kPiece, n_recv - at)), MPI_BYTE, from, 2, comm, &req.emplace_back());
+  for (std::uint64_t at = 0; at < n_send && to != MPI_PROC_NULL; at += kPiece)
+    MPI_Isend(send.data() + at, static_cast<int>(std::min(kPiece, n_send - at)), MPI_BYTE, to, 2, comm, &req.emplace_back());
+  MPI_Waitall(static_cast<int>(req.size()), req.data(), MPI_STATUSES_IGNORE);
   return recv;
 }
 
@@ -102,14 +112,18 @@ void agree(MPI_Comm comm, const std::function<void()>& step) {
     msg = "unknown error";
   }
   const Ranks rk = ranks(comm);
-  int mine = failed ? rk.rank : INT_MAX, first = INT_MAX;
-  MPI_Allreduce(&mine, &first, 1, MPI_INT, MPI_MIN, comm);
-  if (first == INT_MAX) return;
+  int mine[2] = {failed ? -rk.rank : -INT_MAX, failed ? 1 : 0};  // max of -rank: the lowest failing rank
+  MPI_Allreduce(MPI_IN_PLACE, mine, 2, MPI_INT, MPI_MAX, comm);
+  if (mine[1] == 0) return;
+  const int first = -mine[0];
   int len = rk.rank == first ? static_cast<int>(msg.size()) : 0;
   MPI_Bcast(&len, 1, MPI_INT, first, comm);
   msg.resize(static_cast<std::size_t>(len));
   MPI_Bcast(msg.data(), len, MPI_CHAR, first, comm);
-  throw Failure(first, rk.size > 1 ? fmt::format("rank {}: {}", first, msg) : msg);
+  int nfailed = failed ? 1 : 0;
+  MPI_Allreduce(MPI_IN_PLACE, &nfailed, 1, MPI_INT, MPI_SUM, comm);
+  // where every rank failed (a bad argument, a missing file) the rank says nothing
+  throw Failure(first, nfailed < rk.size ? fmt::format("rank {}: {}", first, msg) : msg);
 }
 
 MpiMeshStats mesh_grid_mpi(MPI_Comm comm, PlaneSource& source, const mesher::GridMeshOptions& options,
@@ -146,7 +160,7 @@ MpiMeshStats mesh_grid_mpi(MPI_Comm comm, PlaneSource& source, const mesher::Gri
       st = mesher::mesh_grid_streamed(source, options, so, *part, &ss);
     });
     auto t0 = Clock::now();
-    agree(comm, [&] { part->number(comm); });
+    part->number(comm);
     t_exchange = seconds_since(t0);
     st.vertices = part->owned();
     t0 = Clock::now();
@@ -163,6 +177,9 @@ MpiMeshStats mesh_grid_mpi(MPI_Comm comm, PlaneSource& source, const mesher::Gri
   out.read_s = t[0];
   out.exchange_s = t[1];
   out.write_s = t[2];
+  double vr[2] = {ss.value_range ? -ss.value_range->first : -HUGE_VAL, ss.value_range ? ss.value_range->second : -HUGE_VAL};
+  MPI_Allreduce(MPI_IN_PLACE, vr, 2, MPI_DOUBLE, MPI_MAX, comm);  // max of -lo is -min of lo
+  if (vr[1] != -HUGE_VAL) out.value_range = std::pair{-vr[0], vr[1]};
   return out;
 }
 

@@ -7,6 +7,8 @@
 
 #include <fmt/format.h>
 
+#include <snapmc/mpi/mesh_mpi.hpp>
+
 #include "internal.hpp"
 
 namespace snapmc::mpi {
@@ -125,27 +127,38 @@ void RankPart::triangles(const SurfaceMesh& piece, std::span<const std::uint32_t
   }
 }
 
+/// Collectives only between `agree` steps, so a rank that fails in local work never leaves the
+/// others waiting in a collective it skipped.
 void RankPart::number(MPI_Comm comm) {
   const Ranks rk = ranks(comm);
   const int up = rk.rank + 1 < rk.size ? rk.rank + 1 : MPI_PROC_NULL;
   const int down = rk.rank > 0 ? rk.rank - 1 : MPI_PROC_NULL;
-  const mesher::SeamVertices below = unpack(exchange(comm, pack(top_), up, down));
-  const std::vector<std::uint32_t> from_below = mesher::join_seam(below, bottom_, dims_, &bottom_moved_to_);
-  owned_ = bottom_.keys.size() + (local_ - nbottom_ - top_.keys.size());
+  std::vector<char> msg;
+  agree(comm, [&] { msg = pack(top_); });
+  msg = exchange(comm, msg, up, down);
+  std::vector<std::uint32_t> from_below;
+  agree(comm, [&] {
+    from_below = mesher::join_seam(unpack(msg), bottom_, dims_, &bottom_moved_to_);
+    owned_ = bottom_.keys.size() + (local_ - nbottom_ - top_.keys.size());
+  });
   first_id_ = exclusive_sum(comm, owned_);
   total_vertices_ = total(comm, owned_);
   total_triangles_ = total(comm, ntriangles_);
-  if (total_vertices_ > 0xffffffffu)
-    throw std::length_error(fmt::format("the mesh has {} vertices, more than 2^32-1", total_vertices_));
-  std::vector<char> back(from_below.size() * 4);
-  for (std::size_t i = 0; i < from_below.size(); ++i) {
-    const auto id = static_cast<std::uint32_t>(first_id_ + from_below[i]);
-    std::memcpy(back.data() + 4 * i, &id, 4);
-  }
-  const std::vector<char> mine = exchange(comm, back, down, up);
-  if (mine.size() != top_.keys.size() * 4) throw std::logic_error("seam ids: the rank above sent a wrong count");
-  top_ids_.resize(top_.keys.size());
-  if (!mine.empty()) std::memcpy(top_ids_.data(), mine.data(), mine.size());
+  agree(comm, [&] {  // the same on every rank: all throw together
+    if (total_vertices_ > 0xffffffffu)
+      throw std::length_error(fmt::format("the mesh has {} vertices, more than 2^32-1", total_vertices_));
+    msg.assign(from_below.size() * 4, 0);
+    for (std::size_t i = 0; i < from_below.size(); ++i) {
+      const auto id = static_cast<std::uint32_t>(first_id_ + from_below[i]);
+      std::memcpy(msg.data() + 4 * i, &id, 4);
+    }
+  });
+  msg = exchange(comm, msg, down, up);
+  agree(comm, [&] {
+    if (msg.size() != top_.keys.size() * 4) throw std::logic_error("seam ids: the rank above sent a wrong count");
+    top_ids_.resize(top_.keys.size());
+    if (!msg.empty()) std::memcpy(top_ids_.data(), msg.data(), msg.size());
+  });
 }
 
 std::uint32_t RankPart::output_id(std::uint32_t local) const {

@@ -25,12 +25,13 @@ struct Section {
   [[nodiscard]] std::uint64_t size() const { return head.size() + (tail ? tail->size() : 0); }
 };
 
-/// An open MPI file, closed (collectively) however the scope is left.
+/// An MPI file opened collectively; `rc` says whether this rank has it. Closed (collectively)
+/// however the scope is left. Never throws: a rank that cannot open must still reach the
+/// collectives the others make.
 class File {
  public:
-  File(MPI_Comm comm, const std::string& path, const std::string& shown) {
-    const int rc = MPI_File_open(comm, path.c_str(), MPI_MODE_WRONLY | MPI_MODE_CREATE, MPI_INFO_NULL, &fh_);
-    if (rc != MPI_SUCCESS) throw std::runtime_error(fmt::format("{}: cannot open for writing: {}", shown, message(rc)));
+  File(MPI_Comm comm, const std::string& path) {
+    rc = MPI_File_open(comm, path.c_str(), MPI_MODE_WRONLY | MPI_MODE_CREATE, MPI_INFO_NULL, &fh_);
   }
   ~File() {
     if (fh_ != MPI_FILE_NULL) MPI_File_close(&fh_);
@@ -44,6 +45,7 @@ class File {
     MPI_Error_string(rc, text, &len);
     return {text, static_cast<std::size_t>(len)};
   }
+  int rc = MPI_SUCCESS;
 
  private:
   MPI_File fh_ = MPI_FILE_NULL;
@@ -75,8 +77,8 @@ std::vector<Piece> pieces_of(const std::array<Section, 5>& s, const std::array<s
 }
 
 /// Every rank's pieces written with MPI_File_write_at_all; ranks with fewer pieces join the later
-/// calls with nothing. A failed call is remembered and thrown after the last collective call.
-void write_all(MPI_Comm comm, MPI_File fh, const std::vector<Piece>& pieces, const std::string& shown) {
+/// calls with nothing. Returns the first failure (empty: none), after the last collective call.
+std::string write_all(MPI_Comm comm, MPI_File fh, const std::vector<Piece>& pieces, const std::string& shown) {
   std::uint64_t calls = pieces.size();
   MPI_Allreduce(MPI_IN_PLACE, &calls, 1, MPI_UINT64_T, MPI_MAX, comm);
   std::vector<char> buf;
@@ -99,7 +101,7 @@ void write_all(MPI_Comm comm, MPI_File fh, const std::vector<Piece>& pieces, con
     const int rc = MPI_File_write_at_all(fh, static_cast<MPI_Offset>(p.at), data, n, MPI_BYTE, MPI_STATUS_IGNORE);
     if (rc != MPI_SUCCESS && failure.empty()) failure = fmt::format("{}: write failed (disk full?): {}", shown, File::message(rc));
   }
-  if (!failure.empty()) throw std::runtime_error(failure);
+  return failure;
 }
 
 }  // namespace
@@ -140,11 +142,17 @@ void RankPart::write(MPI_Comm comm, const std::filesystem::path& path, const std
     before += total(comm, s[i].size());
   }
   const std::string file = broadcast_string(comm, path.string());
+  File f(comm, file);
   agree(comm, [&] {
-    File f(comm, file, shown.string());
-    const int rc = MPI_File_set_size(f.get(), static_cast<MPI_Offset>(before));  // an old file's tail goes
+    if (f.rc != MPI_SUCCESS) throw std::runtime_error(fmt::format("{}: cannot open for writing: {}", shown.string(), File::message(f.rc)));
+  });
+  const int rc = MPI_File_set_size(f.get(), static_cast<MPI_Offset>(before));  // an old file's tail goes
+  agree(comm, [&] {
     if (rc != MPI_SUCCESS) throw std::runtime_error(fmt::format("{}: cannot size the file: {}", shown.string(), File::message(rc)));
-    write_all(comm, f.get(), pieces_of(s, at), shown.string());
+  });
+  std::string failure = write_all(comm, f.get(), pieces_of(s, at), shown.string());
+  agree(comm, [&] {
+    if (!failure.empty()) throw std::runtime_error(failure);
   });
 }
 
@@ -152,6 +160,8 @@ void write_pieces(MPI_Comm comm, const SurfaceMesh& mesh, const std::filesystem:
                   const std::filesystem::path& index_tmp, const formats::WriteOptions& options, bool normals) {
   const Ranks rk = ranks(comm);
   const std::filesystem::path piece = formats::pvtp_piece_path(index, rk.rank);
+  std::filesystem::path tmp = piece;
+  tmp += fmt::format(".tmp-{}.vtp", rk.rank);  // ends in .vtp: write_surface picks the format by it
   // Ranks without a vertex write no piece: ParaView wants every piece to carry the arrays the
   // index declares, and an empty .vtp has none.
   const int has = mesh.points.empty() ? 0 : 1;
@@ -161,8 +171,9 @@ void write_pieces(MPI_Comm comm, const SurfaceMesh& mesh, const std::filesystem:
     if (rk.rank == 0) std::filesystem::create_directories(piece.parent_path());
   });
   try {
+    // every piece to a temporary first: an earlier run's pieces stay until this one succeeded
     agree(comm, [&] {
-      if (has) formats::write_surface(piece, mesh, options);
+      if (has) formats::write_surface(tmp, mesh, options);
     });
     agree(comm, [&] {
       if (rk.rank != 0) return;
@@ -171,9 +182,13 @@ void write_pieces(MPI_Comm comm, const SurfaceMesh& mesh, const std::filesystem:
         if (have[static_cast<std::size_t>(r)]) names.push_back(formats::pvtp_piece_name(index, r));
       formats::write_pvtp_index(index_tmp, names, normals && !names.empty());
     });
+    agree(comm, [&] {
+      if (has) std::filesystem::rename(tmp, piece);
+      else std::filesystem::remove(piece);  // an earlier run's piece of this rank
+    });
   } catch (...) {
     std::error_code ec;
-    if (has) std::filesystem::remove(piece, ec);
+    std::filesystem::remove(tmp, ec);
     throw;
   }
 }

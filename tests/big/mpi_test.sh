@@ -21,7 +21,8 @@ n=0
 for pair in "${inputs[@]}"; do
   set -- $pair; in="$1"; iso="$2"
   for opts in "" "--snap 0.3" "--snap 0.3 --normals"; do
-    for fmt in ply stl; do
+    fmts="ply"; [ "$opts" = "--snap 0.3" ] && fmts="ply stl"  # STL once: its bytes come from the same positions
+    for fmt in $fmts; do
       # shellcheck disable=SC2086
       "$snapmc" mesh "$in" --iso "$iso" $opts -o "$tmp/ref.$fmt" 2>/dev/null || fail "one process: $in $opts"
       for p in 1 2 3 4 7; do
@@ -36,7 +37,7 @@ for pair in "${inputs[@]}"; do
   done
 done
 [ -z "$(find "$tmp" -name '*.ply.*-*' -o -name '*.stl.*-*')" ] || fail "spill files left: $(find "$tmp" -name '*-*-*')"
-ok "$n MPI outputs byte-identical to one process (6 inputs x 3 option sets x ply/stl x P = 1 2 3 4 7, sub-slabs of 3 planes)"
+ok "$n MPI outputs byte-identical to one process (6 inputs x 3 option sets x ply, +stl, x P = 1 2 3 4 7, sub-slabs of 3 planes)"
 
 fuel="$data/volumes/fuel_64x64x64_uint8.nhdr"
 "$snapmc" mesh "$fuel" --iso 80 --snap 0.3 --normals --ascii -o "$tmp/ref.ply" || fail "ascii one process"
@@ -46,6 +47,23 @@ cmp -s "$tmp/ref.ply" "$tmp/p.ply" || fail "ASCII PLY under -n 3 differs"
 run 4 mesh "$fuel" --iso 80 --snap 0.3 --normals -o "$tmp/p.obj" >/dev/null || fail "obj -n 4"
 cmp -s "$tmp/ref.obj" "$tmp/p.obj" || fail "OBJ with normals under -n 4 differs"
 ok "ASCII PLY and OBJ with normals byte-identical"
+
+# more processes than cell planes (7 processes, 2 cell planes: 5 processes mesh nothing), and OFF
+python3 - "$tmp/v" <<'PY'
+import os, struct, sys
+vals = [((i * 7 + j * 3 + k * 5) % 4) * 1.0 for k in range(3) for j in range(5) for i in range(5)]
+open(os.path.join(sys.argv[1], "tiny.raw"), "wb").write(struct.pack("<%df" % len(vals), *vals))
+open(os.path.join(sys.argv[1], "tiny.nhdr"), "w").write(
+    "NRRD0004\ntype: float\ndimension: 3\nsizes: 5 5 3\nendian: little\nencoding: raw\ndata file: tiny.raw\n")
+PY
+for opts in "" "--snap 0.3 --normals"; do
+  # shellcheck disable=SC2086
+  "$snapmc" mesh "$tmp/v/tiny.nhdr" --iso 1.5 $opts -o "$tmp/ref.off" || fail "tiny one process"
+  # shellcheck disable=SC2086
+  run 7 mesh "$tmp/v/tiny.nhdr" --iso 1.5 $opts -o "$tmp/p.off" >/dev/null 2>"$tmp/err" || fail "tiny -n 7: $(cat "$tmp/err")"
+  cmp -s "$tmp/ref.off" "$tmp/p.off" || fail "tiny grid under -n 7 (empty ranks) differs: $opts"
+done
+ok "7 processes on 2 cell planes (empty ranks), OFF, byte-identical"
 
 # the counts of --stats-json reduced over ranks equal the one-process counts
 "$snapmc" mesh "$fuel" --iso 80 --snap 0.3 --stats-json "$tmp/one.json" -o "$tmp/one.ply" >/dev/null || fail "stats one"

@@ -194,9 +194,33 @@ TEST(Streaming, SeamThroughAFlatEqualsPlaneAndSnappedVertices) {
     }
 }
 
+/// What the MPI mesher does with the parts' meshes, done here in one process: join each part
+/// with the seam of the one below, number owned vertices by an exclusive scan, map triangles.
+SurfaceMesh join_parts(std::vector<SlabMesh>& m, const std::array<std::int64_t, 3>& dims) {
+  std::vector<std::vector<std::uint32_t>> in_next(m.size());
+  for (std::size_t p = 1; p < m.size(); ++p) in_next[p - 1] = join_seam(seam_above(m[p - 1]), m[p], dims);
+  SurfaceMesh joined;
+  std::vector<std::uint64_t> base(m.size() + 1, 0);
+  for (std::size_t p = 0; p < m.size(); ++p) {
+    const std::size_t owned = p + 1 == m.size() ? m[p].keys.size() : m[p].seam_above;
+    base[p + 1] = base[p] + owned;
+    joined.points.insert(joined.points.end(), m[p].mesh.points.begin(), m[p].mesh.points.begin() + static_cast<std::ptrdiff_t>(owned));
+    joined.normals.insert(joined.normals.end(), m[p].mesh.normals.begin(),
+                          m[p].mesh.normals.begin() + static_cast<std::ptrdiff_t>(m[p].mesh.normals.empty() ? 0 : owned));
+  }
+  for (std::size_t p = 0; p < m.size(); ++p)
+    for (auto t : m[p].mesh.triangles) {
+      for (auto& x : t) {
+        // a vertex past seam_above is the next part's
+        const bool mine = p + 1 == m.size() || x < m[p].seam_above;
+        x = static_cast<std::uint32_t>(mine ? base[p] + x : base[p + 1] + in_next[p][x - m[p].seam_above]);
+      }
+      joined.triangles.push_back(t);
+    }
+  return joined;
+}
+
 TEST(Streaming, SlabsSplitAsMpiSplitsJoinToTheWholeMesh) {
-  // what the MPI mesher does with P processes, done here in one: mesh every slab of split_slabs,
-  // join each with the seam of the one below, number owned vertices by an exclusive scan
   for (std::uint32_t s = 0; s < 8; ++s) {
     std::mt19937 rng(990 + s);
     Volume v = random_level_volume<std::uint8_t>(rng, dims_of(rng, 2, 9), {0, 1, 2});
@@ -213,26 +237,46 @@ TEST(Streaming, SlabsSplitAsMpiSplitsJoinToTheWholeMesh) {
                               std::as_bytes(std::span(bytes.data() + r.p0 * info.plane_points(),
                                                       static_cast<std::size_t>((r.p1 - r.p0) * info.plane_points()))),
                               o));
-      std::vector<std::vector<std::uint32_t>> in_next(slabs.size());
-      for (std::size_t p = 1; p < m.size(); ++p) in_next[p - 1] = join_seam(seam_above(m[p - 1]), m[p], v.dims);
-      SurfaceMesh joined;
-      std::vector<std::uint64_t> base(m.size() + 1, 0);
-      for (std::size_t p = 0; p < m.size(); ++p) {
-        const std::size_t owned = p + 1 == m.size() ? m[p].keys.size() : m[p].seam_above;
-        base[p + 1] = base[p] + owned;
-        joined.points.insert(joined.points.end(), m[p].mesh.points.begin(), m[p].mesh.points.begin() + static_cast<std::ptrdiff_t>(owned));
-      }
-      for (std::size_t p = 0; p < m.size(); ++p)
-        for (auto t : m[p].mesh.triangles) {
-          for (auto& x : t) {
-            // an empty last slab hands nothing on; a vertex past seam_above is the next slab's
-            const bool mine = p + 1 == m.size() || x < m[p].seam_above;
-            x = static_cast<std::uint32_t>(mine ? base[p] + x : base[p + 1] + in_next[p][x - m[p].seam_above]);
-          }
-          joined.triangles.push_back(t);
-        }
-      expect_same(joined, ref, "parts " + std::to_string(parts));
+      expect_same(join_parts(m, v.dims), ref, "parts " + std::to_string(parts));
     }
+  }
+}
+
+TEST(Streaming, CellRangesStreamedInSubSlabsJoinToTheWholeMesh) {
+  // each MPI process's way: stream its range of split_slabs in sub-slabs, its first and last
+  // plane's vertices handed over as its own (found by key), then the seams joined
+  for (std::uint32_t s = 0; s < 6; ++s) {
+    std::mt19937 rng(1200 + s);
+    Volume v = random_level_volume<std::uint8_t>(rng, dims_of(rng, 3, 12), {0, 1, 2, 3});
+    auto o = options(1.5, 0.3);
+    o.normals = s % 2 == 1;
+    const SurfaceMesh ref = mesh_grid(v, o);
+    for (int parts : {1, 2, 3, 7})
+      for (std::int64_t sub : {1, 2, 5}) {
+        std::vector<SlabMesh> m;
+        for (const auto& r : split_slabs(v.dims[2], parts)) {
+          MemorySource src(v);
+          MeshSink sink;
+          SlabMesh part;
+          StreamOptions so;
+          so.slab_cells = sub;
+          so.first_cell_plane = r.c0;
+          so.end_cell_plane = r.c1;
+          so.vertex_keys = [&](std::span<const std::uint64_t> k) { part.keys.insert(part.keys.end(), k.begin(), k.end()); };
+          (void)mesh_grid_streamed(src, o, so, sink, nullptr);
+          ASSERT_EQ(part.keys.size(), sink.mesh.points.size());
+          part.mesh = std::move(sink.mesh);
+          const auto z = [&](std::uint64_t key) { return static_cast<std::int64_t>(key_vertex(key)) / (v.dims[0] * v.dims[1]); };
+          if (r.c0 > 0)
+            while (part.seam_below < part.keys.size() && z(part.keys[part.seam_below]) == r.c0) ++part.seam_below;
+          part.seam_above = part.keys.size();
+          if (r.c1 < v.dims[2] - 1)
+            while (part.seam_above > part.seam_below && z(part.keys[part.seam_above - 1]) == r.c1) --part.seam_above;
+          m.push_back(std::move(part));
+        }
+        expect_same(join_parts(m, v.dims), ref, "parts " + std::to_string(parts) + " sub-slabs " + std::to_string(sub));
+        if (HasFailure()) return;
+      }
   }
 }
 

@@ -13,6 +13,8 @@
 
 #include <cstdint>
 #include <functional>
+#include <optional>
+#include <utility>
 #include <span>
 
 #include <snapmc/core/streams.hpp>
@@ -44,6 +46,9 @@ struct StreamStats {
   std::int64_t slab_bytes = 0;   ///< the model's bytes for one slab's values and state
   double read_s = 0;             ///< time in PlaneSource::read_planes
   double write_s = 0;            ///< time in the SurfaceSink
+  /// The finite values' range over the planes the range owns (every plane of the grid once when
+  /// meshing it whole); nullopt when none is finite. What the isovalue is checked against.
+  std::optional<std::pair<double, double>> value_range;
 };
 
 /// Values and state of one slab of `cells` cell planes (the memory model above).

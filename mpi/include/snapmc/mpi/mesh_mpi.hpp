@@ -26,6 +26,8 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <optional>
+#include <utility>
 #include <stdexcept>
 #include <string>
 
@@ -49,8 +51,8 @@ class Failure : public std::runtime_error {
 };
 
 /// Runs `step` on every rank, then agrees: if it threw anywhere, every rank throws the same
-/// Failure (message of the lowest rank that threw, prefixed "rank R: " when there are several
-/// ranks). Collective: every rank must call it; `step` must not itself call agree.
+/// Failure (message of the lowest rank that threw, prefixed "rank R: " unless every rank threw).
+/// Collective: every rank must call it; `step` must not itself call agree.
 void agree(MPI_Comm comm, const std::function<void()>& step);
 
 struct MpiOutput {
@@ -68,6 +70,7 @@ struct MpiMeshStats {
   int processes = 0;
   std::int64_t slab_cells = 0;  ///< cell planes per sub-slab of rank 0
   double read_s = 0, exchange_s = 0, write_s = 0;  ///< the slowest rank's
+  std::optional<std::pair<double, double>> value_range;  ///< the finite values' range, over all ranks
 };
 
 /// Steps 1-5 above. `source` is this rank's own (each rank opens the file itself); `options` as
