@@ -17,11 +17,6 @@ SlabRange with_planes(i64 nz, i64 c0, i64 c1) {
   return {c0, c1, std::max<i64>(0, c0 - kSlabGhost), std::min<i64>(nz, c1 + 1 + kSlabGhost)};
 }
 
-/// Global z of a key's row (its grid vertex, the lower end for an edge).
-i64 key_z(std::uint64_t key, const std::array<i64, 3>& gd) {
-  return static_cast<i64>(key_vertex(key)) / (gd[0] * gd[1]);
-}
-
 /// The order of two keys of one z-plane in mesh_grid's output: row j, then kind, then x.
 auto seam_order(std::uint64_t key, const std::array<i64, 3>& gd) {
   const auto v = static_cast<i64>(key_vertex(key));
@@ -70,7 +65,7 @@ SlabMesh mesh_slab(const VolumeInfo& info, const SlabRange& r, std::span<const s
   o.vertex_keys = &out.keys;
   out.mesh = mesh_grid(view, o, &out.stats);
   // rows are in z order: the first plane's rows first, the last plane's last
-  const auto z_is = [&](i64 z) { return [&, z](std::uint64_t k) { return key_z(k, info.dims) == z; }; };
+  const auto z_is = [&](i64 z) { return [&, z](std::uint64_t k) { return key_plane(k, info.dims) == z; }; };
   const bool below = r.c0 > 0, above = r.c1 < info.dims[2] - 1;
   out.seam_below = below ? static_cast<std::size_t>(std::find_if_not(out.keys.begin(), out.keys.end(), z_is(r.c0)) - out.keys.begin()) : 0;
   out.seam_above = above ? static_cast<std::size_t>(std::find_if(out.keys.begin() + static_cast<std::ptrdiff_t>(out.seam_below), out.keys.end(), z_is(r.c1)) - out.keys.begin())

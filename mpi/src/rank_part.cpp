@@ -14,10 +14,6 @@
 namespace snapmc::mpi {
 namespace {
 
-std::int64_t key_z(std::uint64_t key, const std::array<std::int64_t, 3>& d) {
-  return static_cast<std::int64_t>(mesher::key_vertex(key)) / (d[0] * d[1]);
-}
-
 /// A seam's vertices as one byte message: count, normals flag, keys, points, normals.
 std::vector<char> pack(const mesher::SeamVertices& s) {
   const std::uint64_t head[2] = {s.keys.size(), s.normals.empty() ? 0u : 1u};
@@ -70,9 +66,9 @@ void RankPart::vertices(std::span<const Point3> points, std::span<const std::arr
   if (k.size() != points.size()) throw std::logic_error("RankPart: vertices without their keys");
   std::size_t b = 0, e = k.size();
   if (local_ == 0 && first_plane_ > 0)
-    while (b < e && key_z(k[b], dims_) == first_plane_) ++b;
+    while (b < e && mesher::key_plane(k[b], dims_) == first_plane_) ++b;
   if (last_plane_ < dims_[2] - 1)
-    while (e > b && key_z(k[e - 1], dims_) == last_plane_) --e;
+    while (e > b && mesher::key_plane(k[e - 1], dims_) == last_plane_) --e;
   if (b > 0) {
     bottom_.keys.assign(k.begin(), k.begin() + static_cast<std::ptrdiff_t>(b));
     bottom_.mesh.points.assign(points.begin(), points.begin() + static_cast<std::ptrdiff_t>(b));

@@ -266,7 +266,7 @@ TEST(Streaming, CellRangesStreamedInSubSlabsJoinToTheWholeMesh) {
           (void)mesh_grid_streamed(src, o, so, sink, nullptr);
           ASSERT_EQ(part.keys.size(), sink.mesh.points.size());
           part.mesh = std::move(sink.mesh);
-          const auto z = [&](std::uint64_t key) { return static_cast<std::int64_t>(key_vertex(key)) / (v.dims[0] * v.dims[1]); };
+          const auto z = [&](std::uint64_t key) { return key_plane(key, v.dims); };
           if (r.c0 > 0)
             while (part.seam_below < part.keys.size() && z(part.keys[part.seam_below]) == r.c0) ++part.seam_below;
           part.seam_above = part.keys.size();

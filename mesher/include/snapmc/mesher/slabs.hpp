@@ -33,6 +33,12 @@ namespace snapmc::mesher {
 /// (KeepOne/DropBoth) sees the snapped labels beyond the neighbour cell (grid_mesher.hpp, Blocks).
 inline constexpr int kSlabGhost = 2;
 
+/// The z-plane of a vertex key's row (its grid vertex; an edge's lower end), in a grid of
+/// `global_dims`: which slab's seam a vertex lies on.
+[[nodiscard]] inline std::int64_t key_plane(std::uint64_t key, const std::array<std::int64_t, 3>& global_dims) {
+  return static_cast<std::int64_t>(key_vertex(key)) / (global_dims[0] * global_dims[1]);
+}
+
 /// The cell planes [c0, c1) of a slab and the vertex planes [p0, p1) it reads.
 struct SlabRange {
   std::int64_t c0 = 0, c1 = 0;
