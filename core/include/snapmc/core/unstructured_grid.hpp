@@ -40,4 +40,23 @@ struct UnstructuredGrid {
   [[nodiscard]] std::size_t num_cells() const { return cell_types.size(); }
 };
 
+/// VTK's vtkGhostType cell bit for a cell that is a copy of another piece's cell (DUPLICATECELL).
+constexpr std::uint8_t kGhostDuplicateCell = 1;
+
+/// One piece of a partitioned mesh, as ParaView writes them (a `.pvtu` index and `.vtu` pieces):
+/// the piece's points and cells, and what ties it to the other pieces. A point shared by several
+/// pieces has the same global id (and coordinates and values) in each; a ghost cell is a copy of
+/// a cell another piece owns, there to give the piece's own cells their neighbours.
+struct GridPiece {
+  UnstructuredGrid grid;                 ///< its point fields exclude the id and vtkGhostType arrays
+  std::vector<std::int64_t> point_ids;   ///< global id of each point (>= 0)
+  std::vector<std::int64_t> cell_ids;    ///< global id of each cell, or empty when the piece has none
+  std::vector<std::uint8_t> cell_ghost;  ///< vtkGhostType of each cell, or empty (every cell its own)
+  std::string source;                    ///< names the piece in messages (its file)
+
+  [[nodiscard]] bool is_ghost(std::size_t c) const {
+    return !cell_ghost.empty() && (cell_ghost[c] & kGhostDuplicateCell) != 0;
+  }
+};
+
 }  // namespace snapmc

@@ -20,6 +20,29 @@ namespace snapmc::formats {
 [[nodiscard]] UnstructuredGrid read_vtk_unstructured(const std::filesystem::path& path);
 [[nodiscard]] UnstructuredGrid read_gmsh(const std::filesystem::path& path);
 
+/// The index of a partitioned mesh (VTK XML PUnstructuredGrid, `.pvtu`), as ParaView's parallel
+/// writer leaves it: its pieces and the arrays that tie them together.
+struct PvtuIndex {
+  std::filesystem::path file;                 ///< the index itself
+  std::vector<std::filesystem::path> pieces;  ///< each <Piece Source>, resolved against the index's folder
+  int ghost_level = 0;                        ///< the GhostLevel attribute (0 when absent)
+  std::string point_ids;  ///< the PPointData GlobalIds attribute (the global point id array), or empty
+  std::string cell_ids;   ///< the PCellData GlobalIds attribute, or empty
+};
+
+/// Reads the index only (no piece is opened). FormatError naming the file: not a PUnstructuredGrid,
+/// no <Piece>, a Piece without Source.
+[[nodiscard]] PvtuIndex read_pvtu_index(const std::filesystem::path& path);
+
+/// Piece `i` of `index` (a `.vtu` file, read as read_vtu reads it). Its global point ids come from
+/// the PointData array its GlobalIds attribute names, else the index's, else the first array
+/// named GlobalPointIds, GlobalNodeId, GlobalNodeIds or vtkGlobalIds; global cell ids likewise
+/// (GlobalCellIds, GlobalElementId, GlobalElementIds), optional; ghost flags from the CellData
+/// array vtkGhostType, optional. Those arrays (and PointData vtkGhostType) are not point fields.
+/// FormatError naming the piece's file and the array: no global point ids, ids that are not
+/// integers of one component, negative ids, a vtkGhostType that is not one UInt8 per cell.
+[[nodiscard]] GridPiece read_pvtu_piece(const PvtuIndex& index, std::size_t i);
+
 /// By extension: .vtu, .vtk, .msh.
 [[nodiscard]] UnstructuredGrid read_unstructured(const std::filesystem::path& path);
 
