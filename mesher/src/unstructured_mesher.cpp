@@ -7,6 +7,7 @@
 
 #include <snapmc/core/threads.hpp>
 
+#include <algorithm>
 #include <stdexcept>
 #include <string>
 
@@ -69,74 +70,151 @@ const PointField& select_field(const UnstructuredGrid& g, const UnstructuredMesh
   return *field;
 }
 
-SurfaceMesh run(const UnstructuredGrid& g, const UnstructuredMeshOptions& opt, UnstructuredMeshStats& st) {
-  namespace u = unstructured;
-  const auto t_all = Clock::now();
-  const auto report = [&](double x) {
-    if (opt.progress) opt.progress(x);
-  };
-  check_grid(g);
-  u::Ctx X(g, opt, select_field(g, opt).values.data());
-  auto t0 = Clock::now();
-  u::load_fixed_tables(X);
-  st.tables_s += seconds_since(t0);
-
-  t0 = Clock::now();
-  u::classify_cells(X, st);
-  st.classify_s += seconds_since(t0);
-  report(0.15);
-
-  t0 = Clock::now();
-  u::build_edges(X);
-  st.edges = X.edges.size();
-  st.edges_s += seconds_since(t0);
-  report(0.3);
-
-  t0 = Clock::now();
-  u::label_points(X);
-  st.snapped_vertices = u::snap_points(X);
-  st.snap_s += seconds_since(t0);
-  report(0.5);
-
-  t0 = Clock::now();
-  u::find_candidate_faces(X, st);
-  st.faces_s += seconds_since(t0);
-
-  t0 = Clock::now();
-  SurfaceMesh out;
-  std::vector<u::TriKeys> keys = u::extract_triangles(X, st);
-  const u::Numbering N = u::number_vertices(X, keys, out);
-  st.extract_s += seconds_since(t0);
-  report(0.85);
-
-  t0 = Clock::now();
-  u::place_vertices(X, N, out);
-  st.position_s += seconds_since(t0);
-  st.triangles = out.triangles.size();
-  st.vertices = out.points.size();
-  st.mesh_s = seconds_since(t_all);
-  report(1.0);
-  return out;
-}
-
-}  // namespace
-
-SurfaceMesh mesh_unstructured(const UnstructuredGrid& grid, const UnstructuredMeshOptions& options,
-                              UnstructuredMeshStats* stats) {
+void check_options(const UnstructuredGrid& grid, const UnstructuredMeshOptions& options) {
   if (!std::isfinite(options.isovalue))
     throw std::invalid_argument("mesh_unstructured: the isovalue must be finite, got " + std::to_string(options.isovalue));
   if (!(options.snap >= 0.0 && options.snap <= 0.5))
     throw std::invalid_argument("mesh_unstructured: snap parameter must be in [0, 0.5], got " + std::to_string(options.snap));
   if (grid.cell_types.size() + 1 != grid.offsets.size())
     throw std::invalid_argument("mesh_unstructured: offsets must have num_cells()+1 entries");
+}
+
+UnstructuredMeshOptions with_tables(UnstructuredMeshOptions opt) {
   static const BuiltinTableProvider builtin;
-  UnstructuredMeshOptions opt = options;
   if (!opt.tables) opt.tables = &builtin;
+  return opt;
+}
+
+}  // namespace
+
+struct UnstructuredMesher::Impl {
+  Impl(const UnstructuredGrid& g, const UnstructuredMeshOptions& o)
+      : opt((check_options(g, o), check_grid(g), with_tables(o))), X(g, opt, select_field(g, opt).values.data()) {}
+
+  void progress(double x) const {
+    if (opt.progress) opt.progress(x);
+  }
+
+  void label() {
+    namespace u = unstructured;
+    auto t0 = Clock::now();
+    u::load_fixed_tables(X);
+    st.tables_s += seconds_since(t0);
+
+    t0 = Clock::now();
+    u::classify_cells(X, st);
+    st.classify_s += seconds_since(t0);
+    progress(0.15);
+
+    t0 = Clock::now();
+    u::build_edges(X);
+    st.edges_s += seconds_since(t0);
+    progress(0.3);
+
+    t0 = Clock::now();
+    u::label_points(X);
+    (void)u::snap_points(X);
+    st.snap_s += seconds_since(t0);
+    progress(0.5);
+  }
+
+  /// The point counts: snapped points and edges (by their lower endpoint) of the counted points.
+  void count_point_stats() {
+    const auto counts = [&](std::size_t p) { return counted.empty() || counted[p] != 0; };
+    st.snapped_vertices = 0;
+    for (std::size_t p = 0; p < X.win.size(); ++p) st.snapped_vertices += counts(p) && X.win[p] >= 0;
+    st.edges = 0;
+    for (std::size_t e = 0; e < X.edges.size(); ++e) st.edges += counts(X.elo(static_cast<i64>(e)));
+  }
+
+  SurfaceMesh extract() {
+    namespace u = unstructured;
+    count_point_stats();
+    auto t0 = Clock::now();
+    u::find_candidate_faces(X, st);
+    st.faces_s += seconds_since(t0);
+
+    t0 = Clock::now();
+    SurfaceMesh out;
+    std::vector<u::TriKeys> keys = u::extract_triangles(X, st);
+    const u::Numbering N = u::number_vertices(X, keys, out);
+    st.extract_s += seconds_since(t0);
+    progress(0.85);
+
+    t0 = Clock::now();
+    u::place_vertices(X, N, out);
+    st.position_s += seconds_since(t0);
+    st.triangles = out.triangles.size();
+    st.vertices = out.points.size();
+    progress(1.0);
+    return out;
+  }
+
+  const UnstructuredMeshOptions opt;  // opt.tables set
+  unstructured::Ctx X;
   UnstructuredMeshStats st;
+  std::vector<std::uint8_t> counted;  // empty: every point
+  double seconds = 0;                 // both phases
+  int phase = 0;                      // 0 new, 1 labelled, 2 extracted
+};
+
+UnstructuredMesher::UnstructuredMesher(const UnstructuredGrid& grid, const UnstructuredMeshOptions& options)
+    : impl_(std::make_unique<Impl>(grid, options)) {}
+
+UnstructuredMesher::~UnstructuredMesher() = default;
+
+void UnstructuredMesher::label() {
+  if (impl_->phase != 0) throw std::logic_error("UnstructuredMesher::label: called twice");
+  const auto t0 = Clock::now();
+  with_threads(impl_->opt.threads, [&] { impl_->label(); });
+  impl_->seconds += seconds_since(t0);
+  impl_->phase = 1;
+}
+
+std::span<std::uint8_t> UnstructuredMesher::labels() {
+  if (impl_->phase != 1) throw std::logic_error("UnstructuredMesher::labels: only between label() and extract()");
+  return impl_->X.lab;
+}
+
+void UnstructuredMesher::count_points(std::vector<std::uint8_t> counted) {
+  if (counted.size() != impl_->X.num_points())
+    throw std::invalid_argument("UnstructuredMesher::count_points: " + std::to_string(counted.size()) + " flags for " +
+                                std::to_string(impl_->X.num_points()) + " points");
+  impl_->counted = std::move(counted);
+}
+
+std::vector<std::string> UnstructuredMesher::polyhedron_types() const {
+  if (impl_->phase < 1) throw std::logic_error("UnstructuredMesher::polyhedron_types: before label()");
+  const auto& X = impl_->X;
+  std::vector<std::uint8_t> used(X.types.size(), 0);
+  const std::size_t emitted = std::min(X.num_cells(), impl_->opt.emit_cells);
+  for (std::size_t c = 0; c < emitted; ++c)
+    if (X.ctype[c] >= 0 && X.g.cell_types[c] == cells::kVtkPolyhedron) used[static_cast<std::size_t>(X.ctype[c])] = 1;
+  std::vector<std::string> names;
+  for (std::size_t t = 0; t < used.size(); ++t)
+    if (used[t]) names.push_back(X.types[t].name);
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+SurfaceMesh UnstructuredMesher::extract(UnstructuredMeshStats* stats) {
+  if (impl_->phase != 1) throw std::logic_error("UnstructuredMesher::extract: only once, after label()");
+  const auto t0 = Clock::now();
   SurfaceMesh out;
-  with_threads(opt.threads, [&] { out = run(grid, opt, st); });
-  if (stats) *stats = st;
+  with_threads(impl_->opt.threads, [&] { out = impl_->extract(); });
+  impl_->seconds += seconds_since(t0);
+  impl_->phase = 2;
+  impl_->st.polyhedron_types = polyhedron_types().size();
+  impl_->st.mesh_s = impl_->seconds;
+  if (stats) *stats = impl_->st;
   return out;
+}
+
+SurfaceMesh mesh_unstructured(const UnstructuredGrid& grid, const UnstructuredMeshOptions& options,
+                              UnstructuredMeshStats* stats) {
+  UnstructuredMesher m(grid, options);
+  m.label();
+  return m.extract(stats);
 }
 
 }  // namespace snapmc::mesher

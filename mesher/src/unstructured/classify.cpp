@@ -418,7 +418,7 @@ PType make_polyhedron_type(Ctx& X, i64 c, const PolyScratch& ps) {
 
 /// Polyhedron types in order of their first cell (deterministic), then each polyhedron's ids in
 /// its type's reference order (X.poly_ref) and its orientation from the signed volume.
-void type_polyhedra(Ctx& X, const PolyScratch& ps, UnstructuredMeshStats& st) {
+void type_polyhedra(Ctx& X, const PolyScratch& ps) {
   const auto& g = X.g;
   const i64 C = X.num_cells();
   std::map<std::vector<int>, PType> ptypes;
@@ -427,7 +427,6 @@ void type_polyhedra(Ctx& X, const PolyScratch& ps, UnstructuredMeshStats& st) {
     auto it = ptypes.find(ps.code[c]);
     if (it == ptypes.end()) {
       it = ptypes.emplace(ps.code[c], make_polyhedron_type(X, c, ps)).first;
-      ++st.polyhedron_types;
     }
     X.ctype[c] = static_cast<std::int16_t>(it->second.type);
   }
@@ -496,8 +495,9 @@ void classify_fixed(Ctx& X, i64 c) {
   if ((geo & kSkipMask) == kOk) X.ctype[c] = static_cast<std::int16_t>(ti);
 }
 
+/// The emitted cells by type and by skip reason.
 void count_cells(const Ctx& X, UnstructuredMeshStats& st) {
-  for (std::size_t c = 0; c < X.num_cells(); ++c) {
+  for (std::size_t c = 0; c < X.emitted_cells(); ++c) {
     switch (X.cflags[c] & kSkipMask) {
       case kLowerDim: ++st.skipped_lower_dimensional; break;
       case kDegenerate: ++st.skipped_degenerate; break;
@@ -549,7 +549,7 @@ void classify_cells(Ctx& X, UnstructuredMeshStats& st) {
       else classify_fixed(X, c);
     }
   }, 256);
-  if (any_poly) type_polyhedra(X, ps, st);
+  if (any_poly) type_polyhedra(X, ps);
   count_cells(X, st);
 }
 

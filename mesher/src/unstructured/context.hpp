@@ -105,6 +105,9 @@ struct Ctx {
 
   [[nodiscard]] std::size_t num_points() const { return g.num_points(); }
   [[nodiscard]] std::size_t num_cells() const { return g.num_cells(); }
+  /// Cells [0, emitted_cells()) give triangles and count; the rest are ghost cells.
+  [[nodiscard]] std::size_t emitted_cells() const { return std::min(g.num_cells(), opt.emit_cells); }
+  [[nodiscard]] bool emits(i64 c) const { return static_cast<std::size_t>(c) < opt.emit_cells; }
   [[nodiscard]] const TypeInfo& type_of(i64 c) const {
     assert(ctype[c] >= 0 && ctype[c] < static_cast<int>(types.size()));
     return types[ctype[c]];

@@ -163,6 +163,26 @@ u64 boundary_faces(const Ctx& X, const TypeInfo& T, i64 c, const i64* ids, int f
   return faces;
 }
 
+/// The smallest point id of cell c off its facet f.
+i64 smallest_off_facet(const Ctx& X, i64 c, int f) {
+  const auto& T = X.type_of(c);
+  const i64* ids = X.ref(c);
+  std::uint32_t on = 0;  // facet corners, a bit per cell vertex (at most kMaxVertices)
+  for (int v : T.facets[f]) on |= 1u << v;
+  i64 m = std::numeric_limits<i64>::max();
+  for (int v = 0; v < T.n; ++v)
+    if (!(on >> v & 1u)) m = std::min(m, ids[v]);
+  return m;
+}
+
+/// Of two cells sharing a face (facet f of c, facet nf of nc), whether c is the lower: its
+/// smallest point id off the face is smaller; the cell ids decide only between two cells on the
+/// same points. The one rule of the duplicate policy (unstructured_mesher.hpp, step 6).
+bool lower_of_pair(const Ctx& X, i64 c, int f, i64 nc, int nf) {
+  const i64 a = smallest_off_facet(X, c, f), b = smallest_off_facet(X, nc, nf);
+  return a != b ? a < b : c < nc;
+}
+
 /// Whether the cell's flat piece on facet fl survives the duplicate policy against the cell
 /// across fl (kept unless that cell is flat on the same face and the policy drops this copy).
 bool keep_against_neighbour(const Ctx& X, const TypeInfo& T, i64 c, const i64* ids, int fl, Counts& cnt) {
@@ -173,13 +193,14 @@ bool keep_against_neighbour(const Ctx& X, const TypeInfo& T, i64 c, const i64* i
   bool nbad = false;
   const std::uint32_t ncode = X.code_of(nc, &nbad);
   if (nbad || X.type_of(nc).flat[ncode] != nf) return true;
-  if (c < nc) cnt.dup += emit_polygon(X, T, ids, fl, 1, false, nullptr);
-  return detail::keep_flat_copy(X.opt.duplicates, c < nc);
+  const bool lower = lower_of_pair(X, c, fl, nc, nf);
+  if (lower) cnt.dup += emit_polygon(X, T, ids, fl, 1, false, nullptr);
+  return detail::keep_flat_copy(X.opt.duplicates, lower);
 }
 
 /// Triangles of cell c (keys: 2·point or 2·edge+1). With out == nullptr only counts.
 int emit_cell(const Ctx& X, i64 c, TriKeys* out, Counts& cnt) {
-  if (X.ctype[c] < 0) return 0;
+  if (X.ctype[c] < 0 || !X.emits(c)) return 0;
   const auto& T = X.type_of(c);
   const i64* ids = X.ref(c);
   bool bad = false;
@@ -220,7 +241,7 @@ void find_candidate_faces(Ctx& X, UnstructuredMeshStats& st) {
     std::size_t j = i + 1;
     while (j < frec.size() && frec[j].same(frec[i])) ++j;
     if (j - i == 1) {
-      ++st.boundary_faces;
+      st.boundary_faces += X.emits(static_cast<i64>(frec[i].owner >> 6));
       X.facet_nbr.push_back({frec[i].owner, -1});
     } else if (j - i == 2) {
       X.facet_nbr.push_back({frec[i].owner, static_cast<i64>(frec[i + 1].owner)});

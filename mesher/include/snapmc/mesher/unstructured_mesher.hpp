@@ -37,8 +37,12 @@
 ///     corners are '-', reversed (fanned by global ids as above). For a triangle this is "3 '='",
 ///     for a quad "4 '=' or 3 '=' and one '-'", the paper's rule.
 ///  6. duplicates (§5, Fig. 5): two cells flat on their shared face, or a cell flat on a boundary
-///     face and that face's boundary triangles: KeepBoth (default), KeepOne (the lower cell id's,
-///     resp. the cell's) or DropBoth.
+///     face and that face's boundary triangles: KeepBoth (default), KeepOne (the lower cell's,
+///     resp. the cell's) or DropBoth. Of two cells sharing a face the lower is the one whose
+///     smallest point id off that face is smaller (ties, only for two cells on the same points:
+///     the lower cell id): a rule of the two cells alone, so the pieces of a partitioned mesh
+///     decide it alike whatever their cell order; on a grid it is the lower cell, as in the grid
+///     mesher.
 ///  7. vertices: the used mesh points (by id), then the used edges (by edge order). Positions:
 ///     an edge crossing p_lo + t·(p_hi − p_lo), t = (iso − f_lo)/(f_hi − f_lo), lo = the smaller
 ///     point id; a '=' point at the point; a snapped point at its winning original crossing.
@@ -47,6 +51,9 @@
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <limits>
+#include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -76,6 +83,10 @@ struct UnstructuredMeshOptions {
   /// point or a snapped one), {lo, hi} (lo < hi) for the crossing on mesh edge lo-hi. Lets
   /// callers stitch pieces or test crack-freeness combinatorially.
   std::vector<std::array<std::int64_t, 2>>* vertex_sources = nullptr;
+  /// Only cells [0, emit_cells) give triangles and count in the statistics; the others are ghost
+  /// cells (copies of cells that another process meshes, partitioned.hpp) that only give the
+  /// emitted cells their neighbours: the faces they share and the edges a point snaps along.
+  std::size_t emit_cells = std::numeric_limits<std::size_t>::max();
 };
 
 struct UnstructuredMeshStats {
@@ -98,6 +109,43 @@ struct UnstructuredMeshStats {
   std::uint64_t duplicate_pairs = 0;  ///< flat triangle pairs found (whatever the policy)
   double classify_s = 0, tables_s = 0, edges_s = 0, faces_s = 0, snap_s = 0, extract_s = 0, position_s = 0;
   double mesh_s = 0;  ///< total
+};
+
+/// mesh_unstructured in two phases, for a caller that must change labels in between: a process
+/// meshing one part of a partitioned mesh learns the labels of its ghost cells' outer points
+/// (whose incident edges it does not all have, so it cannot snap them itself) from the processes
+/// that own them. Phases run in TBB arenas of options.threads; the grid and the options must
+/// outlive the mesher. mesh_unstructured(g, o, s) is label(); extract(s).
+class UnstructuredMesher {
+ public:
+  /// Checks the options and the grid, and selects the field (std::invalid_argument as for
+  /// mesh_unstructured).
+  UnstructuredMesher(const UnstructuredGrid& grid, const UnstructuredMeshOptions& options);
+  ~UnstructuredMesher();
+  UnstructuredMesher(const UnstructuredMesher&) = delete;
+  UnstructuredMesher& operator=(const UnstructuredMesher&) = delete;
+
+  /// Steps 1-3: cells classified, mesh edges, labels and SnapMC.
+  void label();
+  /// After label(), until extract(): every point's label (kNegCode '-', kZeroCode '=' (snapped
+  /// included), kPosCode '+', kInvalidCode for a non-finite value; core/label.hpp). A caller may
+  /// change the labels of points that no emitted cell has; the others must stay.
+  [[nodiscard]] std::span<std::uint8_t> labels();
+  /// The points whose snaps and edges (each edge by its lower endpoint) the statistics count, one
+  /// flag per point; by default every point. A process of a partitioned mesh counts the points it
+  /// owns, so the sums over processes are the whole mesh's counts.
+  void count_points(std::vector<std::uint8_t> counted);
+  /// After label(): the table names (CellSignature::name) of the polyhedron types of the emitted
+  /// cells, sorted; those starting "polyhedron-" have no catalogue table, and the generated
+  /// table of such a type is built from the first cell of it (the geometry of its corners).
+  [[nodiscard]] std::vector<std::string> polyhedron_types() const;
+  /// Steps 4-7: the surface of the emitted cells, its statistics (counts and times of both phases)
+  /// in *stats.
+  [[nodiscard]] SurfaceMesh extract(UnstructuredMeshStats* stats = nullptr);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
 };
 
 /// The isosurface of `grid`'s scalar field at `options.isovalue` (see the file comment). Throws
