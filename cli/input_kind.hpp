@@ -14,10 +14,11 @@ inline std::string lower_extension(const std::filesystem::path& p) {
   return e;
 }
 
-/// True for .vtu, .msh and a legacy .vtk whose dataset is UNSTRUCTURED_GRID.
+/// True for .vtu, .pvtu (a partitioned mesh), .msh and a legacy .vtk whose dataset is
+/// UNSTRUCTURED_GRID.
 inline bool is_unstructured_input(const std::filesystem::path& p) {
   const std::string e = lower_extension(p);
-  if (e == ".vtu" || e == ".msh") return true;
+  if (e == ".vtu" || e == ".pvtu" || e == ".msh") return true;
   if (e != ".vtk") return false;
   std::ifstream in(p, std::ios::binary);
   std::string line;

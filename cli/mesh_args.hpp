@@ -15,6 +15,7 @@
 #include <snapmc/core/surface_mesh.hpp>
 #include <snapmc/formats/volume_io.hpp>
 #include <snapmc/mesher/grid_mesher.hpp>
+#include <snapmc/mesher/unstructured_mesher.hpp>
 #include <snapmc/quality/analyze.hpp>
 
 #include "outputs.hpp"
@@ -71,6 +72,10 @@ formats::RawOptions raw_options(const MeshArgs& a);
 mesher::GridMeshOptions grid_mesh_options(const MeshArgs& a, const tablegen::IsoTable* table);
 /// The counts and phase times of a grid run.
 void report_grid_stats(const MeshArgs& a, const mesher::GridMeshStats& st, Report& r);
+/// The unstructured mesher's options from the flags (no progress callback).
+mesher::UnstructuredMeshOptions unstructured_mesh_options(const MeshArgs& a, const mesher::TableProvider* tables);
+/// The unstructured mesher's counts and phases into the report (world length units).
+void report_unstructured_stats(const mesher::UnstructuredMeshStats& st, Report& r);
 /// --stats-json's text; `q` is null where the surface was never whole in memory (streamed, MPI).
 std::string report_json(const MeshArgs& a, const Report& r, const quality::MeshQuality* q);
 /// --stats's lines on stdout; `q` as for report_json.
@@ -85,5 +90,8 @@ int mpi_processes();
 /// Streamed (--slab, or a volume over --memory-limit) and MPI meshing of a regular volume;
 /// true when it ran, false when the volume goes the in-memory way (mesh_big.cpp).
 bool run_mesh_big(const MeshArgs& a, RunFiles& files);
+/// An unstructured mesh under mpirun: a partitioned one (.pvtu) meshed by every process, else an
+/// error saying how to partition it (mesh_big.cpp).
+void run_mesh_partitioned(const MeshArgs& a, RunFiles& files);
 
 }  // namespace snapmc::cli

@@ -1,7 +1,9 @@
-// `snapmc mesh` on volumes that are never whole in memory: streamed in z-slabs on one machine
-// (--slab, or automatically over --memory-limit) and split over the processes of mpirun. Both
-// give the in-memory path's output byte for byte; they only wire the libraries
-// (mesher/streaming.hpp, mpi/mesh_mpi.hpp, formats/volume_stream.hpp, formats/surface_stream.hpp).
+// `snapmc mesh` on inputs that are never whole in one process's memory: volumes streamed in
+// z-slabs on one machine (--slab, or automatically over --memory-limit) or split over the
+// processes of mpirun, and partitioned unstructured meshes (.pvtu) under mpirun, each process its
+// pieces. All give the one-process output byte for byte; they only wire the libraries
+// (mesher/streaming.hpp, mpi/mesh_mpi.hpp, mpi/mesh_partitioned.hpp, formats/volume_stream.hpp,
+// formats/surface_stream.hpp).
 #include "json.hpp"
 #include "input_kind.hpp"
 #include "mesh_args.hpp"
@@ -20,8 +22,12 @@
 #include <stdexcept>
 #include <thread>
 
+#include <snapmc/formats/unstructured_io.hpp>
+#include <snapmc/tablecache/generating_provider.hpp>
+
 #ifdef SNAPMC_HAVE_MPI
 #include <snapmc/mpi/mesh_mpi.hpp>
+#include <snapmc/mpi/mesh_partitioned.hpp>
 #endif
 
 namespace snapmc::cli {
@@ -165,9 +171,65 @@ void run_mpi(const MeshArgs& a, RunFiles& files, std::int64_t limit) {
     finish_report(a, r, files);
   });
 }
+
+/// A partitioned mesh (.pvtu) under mpirun: every process meshes its pieces, one output.
+void run_partitioned_mpi(const MeshArgs& a, RunFiles& files) {
+  MPI_Comm comm = MPI_COMM_WORLD;
+  const bool root = mpi_rank() == 0;
+  check_streamable(a, "under mpirun every process meshes its own pieces",
+                   "run it on one process, or mesh and then run `snapmc repair`/`snapmc improve` on the output");
+  formats::PvtuIndex index;
+  mpi::agree(comm, [&] { index = formats::read_pvtu_index(a.input); });
+  mesher::UnstructuredMeshOptions o = unstructured_mesh_options(a, nullptr);
+  tablecache::GeneratingTableProvider tables(a.table_cache, o.threads);
+  o.tables = &tables;
+  if (o.threads == 0) o.threads = mpi_threads_per_process();
+  Progress progress;
+  o.progress = progress.callback(root && (a.progress || isatty(STDERR_FILENO)));
+  mpi::MpiOutput out;
+  out.target = a.output;
+  out.options.ascii = a.ascii;
+  const auto read = [&](std::size_t i) { return formats::read_pvtu_piece(index, i); };
+  mpi::MpiUnstructuredStats st;
+  if (root) {
+    files.write("-o", [&](const std::filesystem::path& tmp) {
+      out.path = tmp;
+      st = mpi::mesh_partitioned_mpi(comm, index.pieces.size(), read, o, out);
+    });
+  } else {
+    st = mpi::mesh_partitioned_mpi(comm, index.pieces.size(), read, o, out);
+  }
+  if (progress.printed) fmt::print(stderr, "\n");
+  mpi::agree(comm, [&] {
+    if (!root) return;
+    if (st.mesh.triangles == 0) fmt::print(stderr, "snapmc: warning: the isovalue {} gives an empty mesh\n", a.iso);
+    Report r;
+    report_unstructured_stats(st.mesh, r);
+    r.counts.emplace_back("processes", static_cast<std::uint64_t>(st.processes));
+    r.counts.emplace_back("pieces", static_cast<std::uint64_t>(st.pieces));
+    r.counts.emplace_back("ghost_cells", st.ghost_cells);
+    r.phases.emplace_back("read", st.read_s);
+    r.phases.emplace_back("exchange", st.exchange_s);
+    r.phases.emplace_back("output", st.write_s);
+    finish_report(a, r, files);
+  });
+}
 #endif
 
 }  // namespace
+
+void run_mesh_partitioned(const MeshArgs& a, RunFiles& files) {
+  if (lower_extension(a.input) != ".pvtu")
+    throw std::invalid_argument(fmt::format(
+        "{}: under mpirun an unstructured mesh must come partitioned: a .pvtu whose pieces carry global point ids and a "
+        "layer of ghost cells (ParaView: Redistribute DataSet, Generate Global Ids, Ghost Cells Generator, then save as "
+        ".pvtu); or mesh it on one process", a.input));
+#ifdef SNAPMC_HAVE_MPI
+  run_partitioned_mpi(a, files);
+#else
+  (void)files;
+#endif
+}
 
 std::int64_t parse_size(const std::string& text, const char* flag) {
   std::size_t used = 0;

@@ -20,6 +20,7 @@
 #include <snapmc/repair/pillows.hpp>
 #include <snapmc/mesher/unstructured_mesher.hpp>
 #include <snapmc/mesher/value_range.hpp>
+#include <snapmc/mesher/partitioned.hpp>
 #include <snapmc/tablecache/generating_provider.hpp>
 #include <snapmc/quality/analyze.hpp>
 #include <snapmc/quality/distance.hpp>
@@ -78,35 +79,21 @@ SurfaceMesh mesh_volume(const MeshArgs& a, Report& r, Progress& progress, Volume
   return mesh;
 }
 
-/// Meshes unstructured input; `grid` keeps what was read (the quality pass needs its field).
-SurfaceMesh mesh_cells(const MeshArgs& a, Report& r, Progress& progress, UnstructuredGrid& grid) {
-  grid = formats::read_unstructured(a.input);
-  if (!a.field.empty() && std::none_of(grid.point_fields.begin(), grid.point_fields.end(),
-                                       [&](const PointField& f) { return f.name == a.field; })) {
-    std::string have;
-    for (const auto& f : grid.point_fields) have += fmt::format("{}'{}'", have.empty() ? "" : ", ", f.name);
-    throw std::invalid_argument(fmt::format("{}: --field: no point field named '{}' (point fields: {})", a.input, a.field,
-                                            have.empty() ? "none" : have));
-  }
-  tablecache::GeneratingTableProvider tables(a.table_cache, a.threads);
+}  // namespace
+
+mesher::UnstructuredMeshOptions unstructured_mesh_options(const MeshArgs& a, const mesher::TableProvider* tables) {
   mesher::UnstructuredMeshOptions o;
   o.isovalue = a.iso;
   o.field = a.field;
   o.snap = a.snap;
-  o.tables = &tables;
+  o.tables = tables;
   o.duplicates = parse_duplicates(a.duplicates);
   o.boundary_triangles = !a.no_boundary;
   o.threads = a.threads;
-  o.progress = progress.callback(a.progress || isatty(STDERR_FILENO));
-  mesher::UnstructuredMeshStats st;
-  SurfaceMesh mesh = mesher::mesh_unstructured(grid, o, &st);
-  if (a.distances) {  // the reference: the same extraction unsnapped
-    mesher::UnstructuredMeshOptions ref = o;
-    ref.snap = 0;
-    ref.progress = {};
-    r.unsnapped = mesher::mesh_unstructured(grid, ref);
-  }
-  if (st.triangles == 0) fmt::print(stderr, "snapmc: warning: the isovalue {} gives an empty mesh\n", a.iso);
+  return o;
+}
+
+void report_unstructured_stats(const mesher::UnstructuredMeshStats& st, Report& r) {
   r.counts = {{"triangles", st.triangles},
               {"vertices", st.vertices},
               {"snapped_vertices", st.snapped_vertices},
@@ -120,14 +107,50 @@ SurfaceMesh mesh_cells(const MeshArgs& a, Report& r, Progress& progress, Unstruc
               {"skipped_nonfinite_cells", st.skipped_nonfinite},
               {"polyhedron_types", st.polyhedron_types},
               {"boundary_triangles", st.boundary_triangles},
-              {"duplicate_pairs", st.duplicate_pairs},
-              {"tables_generated", tables.generated()},
-              {"tables_loaded_from_cache", tables.loaded()}};
+              {"duplicate_pairs", st.duplicate_pairs}};
   r.phases = {{"classify", st.classify_s}, {"tables", st.tables_s},   {"edges", st.edges_s},
               {"faces", st.faces_s},       {"snap", st.snap_s},       {"extract", st.extract_s},
               {"position", st.position_s}};
   r.mesh_s = st.mesh_s;
   r.grid_unit = 1;  // unstructured: world units
+}
+
+namespace {
+
+/// The input mesh whole: a .pvtu's pieces merged (every process's part at once), else the file.
+UnstructuredGrid read_cells(const std::string& input) {
+  if (lower_extension(input) != ".pvtu") return formats::read_unstructured(input);
+  const formats::PvtuIndex index = formats::read_pvtu_index(input);
+  std::vector<GridPiece> pieces;
+  for (std::size_t i = 0; i < index.pieces.size(); ++i) pieces.push_back(formats::read_pvtu_piece(index, i));
+  return mesher::merge_pieces(pieces, true).grid;
+}
+
+/// Meshes unstructured input; `grid` keeps what was read (the quality pass needs its field).
+SurfaceMesh mesh_cells(const MeshArgs& a, Report& r, Progress& progress, UnstructuredGrid& grid) {
+  grid = read_cells(a.input);
+  if (!a.field.empty() && std::none_of(grid.point_fields.begin(), grid.point_fields.end(),
+                                       [&](const PointField& f) { return f.name == a.field; })) {
+    std::string have;
+    for (const auto& f : grid.point_fields) have += fmt::format("{}'{}'", have.empty() ? "" : ", ", f.name);
+    throw std::invalid_argument(fmt::format("{}: --field: no point field named '{}' (point fields: {})", a.input, a.field,
+                                            have.empty() ? "none" : have));
+  }
+  tablecache::GeneratingTableProvider tables(a.table_cache, a.threads);
+  mesher::UnstructuredMeshOptions o = unstructured_mesh_options(a, &tables);
+  o.progress = progress.callback(a.progress || isatty(STDERR_FILENO));
+  mesher::UnstructuredMeshStats st;
+  SurfaceMesh mesh = mesher::mesh_unstructured(grid, o, &st);
+  if (a.distances) {  // the reference: the same extraction unsnapped
+    mesher::UnstructuredMeshOptions ref = o;
+    ref.snap = 0;
+    ref.progress = {};
+    r.unsnapped = mesher::mesh_unstructured(grid, ref);
+  }
+  if (st.triangles == 0) fmt::print(stderr, "snapmc: warning: the isovalue {} gives an empty mesh\n", a.iso);
+  report_unstructured_stats(st, r);
+  r.counts.emplace_back("tables_generated", tables.generated());
+  r.counts.emplace_back("tables_loaded_from_cache", tables.loaded());
   return mesh;
 }
 
@@ -218,8 +241,11 @@ void run_mesh(const MeshArgs& a) {
   std::optional<tbb::global_control> limit;
   if (a.threads > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(a.threads));
   if (!unstructured && run_mesh_big(a, files)) return;  // streamed or MPI: the volume never whole in memory
-  if (unstructured && (a.slab > 0 || mpi_processes() > 1))
-    throw std::invalid_argument("--slab and mpirun apply to regular volumes only");
+  if (unstructured && a.slab > 0) throw std::invalid_argument("--slab applies to regular volumes only");
+  if (unstructured && mpi_processes() > 0) {  // every process its pieces of a partitioned mesh
+    run_mesh_partitioned(a, files);
+    return;
+  }
 
   Report r;
   Progress progress;

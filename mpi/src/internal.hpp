@@ -3,6 +3,7 @@
 // the surface between meshing and writing.
 
 #include <array>
+#include <cstring>
 #include <cstdint>
 #include <filesystem>
 #include <memory>
@@ -34,6 +35,36 @@ struct Ranks {
 /// Rank 0's `s` on every rank.
 [[nodiscard]] std::string broadcast_string(MPI_Comm comm, std::string s);
 
+/// send[r] goes to rank r (send.size() == ranks); returns what every rank sent to this one
+/// (recv[r] from rank r), any sizes. Collective, in P rounds of pairwise exchanges; never throws.
+[[nodiscard]] std::vector<std::vector<char>> all_to_all(MPI_Comm comm, const std::vector<std::vector<char>>& send);
+
+/// Plain records as bytes for all_to_all, and back.
+template <class T>
+void append_records(std::vector<char>& out, std::span<const T> records) {
+  const auto* b = reinterpret_cast<const char*>(records.data());
+  out.insert(out.end(), b, b + records.size_bytes());
+}
+template <class T>
+[[nodiscard]] std::vector<T> records_of(const std::vector<char>& bytes) {
+  std::vector<T> out(bytes.size() / sizeof(T));
+  if (!out.empty()) std::memcpy(out.data(), bytes.data(), out.size() * sizeof(T));
+  return out;
+}
+
+/// The home process of each global id: ranges between splitters from a regular sample of every
+/// process's sorted ids (each process sends P-1 evenly spaced ones), so homes get similar
+/// shares however the ids are spread. Home h holds the ids in [split[h-1], split[h]).
+class Homes {
+ public:
+  /// Collective. `sorted_ids`: this process's ids, increasing.
+  Homes(MPI_Comm comm, std::span<const std::int64_t> sorted_ids);
+  [[nodiscard]] int of(std::int64_t id) const;
+
+ private:
+  std::vector<std::int64_t> split_;
+};
+
 /// A temporary file beside `near` (its name + `tag` + rank + a counter), appended to through a
 /// buffer and read back at offsets; removed when destroyed.
 class Spill {
@@ -56,6 +87,19 @@ class Spill {
   std::string buf_;
   std::uint64_t size_ = 0, written_ = 0;
 };
+
+/// Bytes of one file section of one rank: a string, then (optionally) a spill's whole content.
+struct Section {
+  std::string head;
+  Spill* tail = nullptr;
+  [[nodiscard]] std::uint64_t size() const { return head.size() + (tail ? tail->size() : 0); }
+};
+
+/// Writes the file `path` collectively: section i of every rank, ranks in order, after all of
+/// section i-1 (offsets from exclusive scans of the sizes). Every rank passes the same number of
+/// sections. Collective, with its own agree steps; `shown` names the file in errors.
+void write_sections(MPI_Comm comm, std::span<const Section> sections, const std::filesystem::path& path,
+                    const std::filesystem::path& shown);
 
 /// One rank's part of the surface, from its streamed range to the bytes of its file sections.
 /// Vertex ids in the rank's own numbering: [0, bottom) its first plane's (shared with the rank

@@ -18,13 +18,6 @@
 namespace snapmc::mpi {
 namespace {
 
-/// Bytes of one file section of one rank: a string, then (optionally) a spill's whole content.
-struct Section {
-  std::string head;
-  Spill* tail = nullptr;
-  [[nodiscard]] std::uint64_t size() const { return head.size() + (tail ? tail->size() : 0); }
-};
-
 /// An MPI file opened collectively; `rc` says whether this rank has it. Closed (collectively)
 /// however the scope is left. Never throws: a rank that cannot open must still reach the
 /// collectives the others make.
@@ -63,7 +56,7 @@ struct Piece {
 
 constexpr std::size_t kPiece = std::size_t{8} << 20;  // bounded memory (a first touch of a page is dear here), and MPI counts are ints
 
-std::vector<Piece> pieces_of(const std::array<Section, 5>& s, const std::array<std::uint64_t, 5>& at) {
+std::vector<Piece> pieces_of(std::span<const Section> s, const std::vector<std::uint64_t>& at) {
   std::vector<Piece> out;
   for (std::size_t i = 0; i < s.size(); ++i) {
     for (std::uint64_t o = 0; o < s[i].head.size(); o += kPiece)
@@ -135,7 +128,12 @@ void RankPart::write(MPI_Comm comm, const std::filesystem::path& path, const std
     }
     if (rk.rank == rk.size - 1) enc_.footer(s[4].head);
   });
-  std::array<std::uint64_t, 5> at{};
+  write_sections(comm, s, path, shown);
+}
+
+void write_sections(MPI_Comm comm, std::span<const Section> s, const std::filesystem::path& path,
+                    const std::filesystem::path& shown) {
+  std::vector<std::uint64_t> at(s.size());
   std::uint64_t before = 0;
   for (std::size_t i = 0; i < s.size(); ++i) {  // section i follows all of section i-1
     at[i] = before + exclusive_sum(comm, s[i].size());

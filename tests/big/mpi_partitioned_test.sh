@@ -1,0 +1,107 @@
+#!/usr/bin/env bash
+# Partitioned unstructured meshes under MPI end to end: `mpirun -n P snapmc mesh PIECES.pvtu`
+# writes the one-process output of the same pieces byte for byte for P = 1, 2, 3, 4, 7 (more
+# processes than pieces: empty processes), with and without SnapMC, every duplicate policy, PLY,
+# STL, OFF, OBJ; the pieces' surface is the unpartitioned mesh's; --stats-json counts add up;
+# .pvtp pieces; errors (no ghost cells, a missing piece, a plain .vtu) stop every process.
+# The pieces are ParaView's own (tests/data/partitioned/make_pieces.py).
+# Exit 77 (CTest: skipped) when the build has no MPI or mpirun is missing.
+set -u
+snapmc="$(realpath "$1")"; data="$(realpath "$2")"; have_mpi="${3:-OFF}"
+if [ "$have_mpi" != "ON" ]; then echo "SKIPPED: snapmc was built without MPI (apt-get install libopenmpi-dev openmpi-bin)"; exit 77; fi
+if ! command -v mpirun >/dev/null; then echo "SKIPPED: mpirun not found (apt-get install openmpi-bin)"; exit 77; fi
+tmp="$(mktemp -d)"; trap 'rm -rf "$tmp"' EXIT
+fail() { echo "FAIL: $*"; exit 1; }
+ok() { echo "ok: $*"; }
+as_root=(); [ "$(id -u)" -eq 0 ] && as_root=(--allow-run-as-root)
+run() { local p="$1"; shift; mpirun "${as_root[@]}" --oversubscribe -n "$p" "$snapmc" "$@"; }
+parts="$data/partitioned"
+json() { python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))[sys.argv[2]])' "$1" "$2"; }
+
+# --- byte identity with one process, for every process count
+n=0
+for pair in "tets 0.3" "tets -0.7" "mixed 0.5"; do
+  set -- $pair; name="$1"; iso="$2"; in="$parts/$name.pvtu"
+  for opts in "" "--snap 0.3" "--snap 0.3 --duplicates keep-one" "--snap 0.5 --duplicates drop-both"; do
+    fmts="ply"; [ "$opts" = "--snap 0.3" ] && fmts="ply stl"
+    for fmt in $fmts; do
+      # shellcheck disable=SC2086
+      "$snapmc" mesh "$in" --iso "$iso" $opts -o "$tmp/ref.$fmt" 2>"$tmp/err" || fail "one process: $in $opts: $(cat "$tmp/err")"
+      for p in 1 2 3 4 7; do
+        # shellcheck disable=SC2086
+        run "$p" mesh "$in" --iso "$iso" $opts -o "$tmp/p.$fmt" >/dev/null 2>"$tmp/err" || fail "-n $p: $in $opts: $(cat "$tmp/err")"
+        cmp -s "$tmp/ref.$fmt" "$tmp/p.$fmt" || fail "-n $p differs: $in --iso $iso $opts .$fmt"
+        n=$((n + 1))
+      done
+    done
+  done
+done
+ok "$n MPI outputs of ParaView's pieces byte-identical to one process (3 meshes/isovalues x 4 option sets, +stl, x P = 1 2 3 4 7)"
+
+tets="$parts/tets.pvtu"
+"$snapmc" mesh "$tets" --iso 0.3 --snap 0.3 --ascii -o "$tmp/ref.ply" || fail "ascii one process"
+run 3 mesh "$tets" --iso 0.3 --snap 0.3 --ascii -o "$tmp/p.ply" >/dev/null || fail "ascii -n 3"
+cmp -s "$tmp/ref.ply" "$tmp/p.ply" || fail "ASCII PLY under -n 3 differs"
+for fmt in off obj; do
+  "$snapmc" mesh "$tets" --iso 0.3 --snap 0.3 -o "$tmp/ref.$fmt" || fail "$fmt one process"
+  run 2 mesh "$tets" --iso 0.3 --snap 0.3 -o "$tmp/p.$fmt" >/dev/null || fail "$fmt -n 2"
+  cmp -s "$tmp/ref.$fmt" "$tmp/p.$fmt" || fail "${fmt^^} under -n 2 differs"
+done
+ok "ASCII PLY, OFF and OBJ byte-identical"
+
+# --- the pieces' surface is the unpartitioned mesh's: the same counts (the global ids renumber
+# the points, so the bytes differ), and --stats-json counts reduced over processes
+for pair in "tets 0.3" "mixed 0.5"; do
+  set -- $pair
+  "$snapmc" mesh "$parts/$1.vtu" --iso "$2" --snap 0.3 --stats-json "$tmp/vtu.json" -o "$tmp/vtu.ply" >/dev/null || fail "$1.vtu"
+  "$snapmc" mesh "$parts/$1.pvtu" --iso "$2" --snap 0.3 --stats-json "$tmp/one.json" -o "$tmp/one.ply" >/dev/null || fail "$1.pvtu"
+  run 3 mesh "$parts/$1.pvtu" --iso "$2" --snap 0.3 --stats-json "$tmp/three.json" -o "$tmp/three.ply" >/dev/null || fail "$1 -n 3"
+  python3 - "$tmp/vtu.json" "$tmp/one.json" "$tmp/three.json" <<'PY' || fail "$1: counts differ"
+import json, sys
+vtu, one, three = (json.load(open(p)) for p in sys.argv[1:])
+keys = ("triangles", "vertices", "snapped_vertices", "cells_meshed", "boundary_triangles", "duplicate_pairs",
+        "skipped_degenerate_cells", "mirrored_cells")
+for k in keys:
+    assert vtu[k] == one[k], ("the .vtu and its pieces", k, vtu[k], one[k])
+for k in keys + ("polyhedron_types", "skipped_nonfinite_cells"):
+    assert one[k] == three[k], ("one process and -n 3", k, one[k], three[k])
+assert three["processes"] == 3 and three["ghost_cells"] > 0, three
+PY
+done
+ok "the pieces give the unpartitioned mesh's counts; --stats-json reduced over processes"
+
+# --- .pvtp: one piece per process with vertices; ParaView reads them all
+run 2 mesh "$tets" --iso 0.3 --snap 0.3 -o "$tmp/out.pvtp" >/dev/null 2>"$tmp/err" || fail ".pvtp: $(cat "$tmp/err")"
+want=$("$snapmc" quality "$tmp/ref.ply" --json 2>/dev/null | python3 -c 'import json,sys; print(json.load(sys.stdin)["meshes"][0]["quality"]["triangles"])')
+total=0; pieces=0
+for src in $(grep -o 'Source="[^"]*"' "$tmp/out.pvtp" | sed 's/Source="//; s/"$//'); do
+  t=$("$snapmc" quality "$tmp/$src" --json 2>/dev/null | python3 -c 'import json,sys; print(json.load(sys.stdin)["meshes"][0]["quality"]["triangles"])') || fail "piece $src unreadable"
+  total=$((total + t)); pieces=$((pieces + 1))
+done
+[ "$pieces" -eq 2 ] && [ "$total" -eq "$want" ] || fail ".pvtp: $pieces pieces hold $total triangles, the surface $want"
+ok ".pvtp: $pieces pieces, $total triangles"
+
+# --- errors: one message on every process, nothing written, an existing output untouched
+echo "keep me" > "$tmp/keep.ply"
+check_error() {  # P expected-message args...
+  local p="$1" want="$2"; shift 2
+  run "$p" "$@" -o "$tmp/keep.ply" >/dev/null 2>"$tmp/err" && fail "-n $p accepted: $*"
+  [ "$(grep -c '^snapmc: error: ' "$tmp/err")" -eq 1 ] && grep -q "^snapmc: error: .*$want" "$tmp/err" \
+    || fail "-n $p $*: expected one error line with '$want', got: $(cat "$tmp/err")"
+  [ "$(cat "$tmp/keep.ply")" = "keep me" ] || fail "$*: the existing output changed"
+  [ -z "$(find "$tmp" -maxdepth 1 -name 'keep.ply?*')" ] || fail "$*: a temporary was left"
+}
+# pieces without ghost cells: meshable on one process, refused on several
+"$snapmc" mesh "$parts/noghost.pvtu" --iso 0.3 --snap 0.3 --stats-json "$tmp/ng.json" -o "$tmp/ng.ply" >/dev/null 2>&1 \
+  || fail "no ghosts, one process"
+"$snapmc" mesh "$tets" --iso 0.3 --snap 0.3 --stats-json "$tmp/g.json" -o "$tmp/g.ply" >/dev/null 2>&1 || fail "tets, one process"
+[ "$(json "$tmp/ng.json" triangles)" = "$(json "$tmp/g.json" triangles)" ] \
+  || fail "the pieces without ghost cells give another surface on one process"
+check_error 2 "need a layer of ghost cells" mesh "$parts/noghost.pvtu" --iso 0.3 --snap 0.3
+# a missing piece
+mkdir -p "$tmp/cut" && cp -r "$parts/tets" "$parts/tets.pvtu" "$tmp/cut/" && rm "$tmp/cut/tets/tets_2.vtu"
+check_error 3 "tets_2.vtu" mesh "$tmp/cut/tets.pvtu" --iso 0.3
+check_error 2 "must come partitioned" mesh "$parts/tets.vtu" --iso 0.3
+check_error 2 "--manifold needs the whole surface" mesh "$tets" --iso 0.3 --snap 0.3 --manifold
+check_error 2 "no point field 'nope'" mesh "$tets" --iso 0.3 --field nope
+ok "errors on any process: one message, nothing written"
