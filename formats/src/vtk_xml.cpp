@@ -5,8 +5,11 @@
 #include <memory>
 #include <fmt/format.h>
 #include <limits>
+#include <optional>
+#include <span>
 #include <stdexcept>
 #include <string>
+#include <variant>
 
 #include <snapmc/core/vtk_order.hpp>
 #include <snapmc/formats/unstructured_io.hpp>
@@ -16,6 +19,7 @@
 
 #include "detail/plane_stream.hpp"
 #include "detail/vtk_xml.hpp"
+#include "detail/vtu_piece.hpp"
 
 namespace snapmc::formats {
 
@@ -458,10 +462,14 @@ VtuCellArrays read_cell_arrays(const detail::VtkXmlFile& f, const XmlNode& cn, c
 }
 
 // Reads the pieces of an UnstructuredGrid one after the other into one grid (point ids of later
-// pieces shifted past the earlier pieces' points).
+// pieces shifted past the earlier pieces' points). Given PieceIdNames (the file is a piece of a
+// partitioned mesh), it also takes out the global ids and ghost flags of each piece, appended as
+// the points and cells are, and leaves those arrays out of the point fields.
 class VtuReader {
  public:
-  explicit VtuReader(const detail::VtkXmlFile& f) : f_(f) { g_.offsets.push_back(0); }
+  explicit VtuReader(const detail::VtkXmlFile& f, const detail::PieceIdNames* ids = nullptr) : f_(f), ids_(ids) {
+    g_.offsets.push_back(0);
+  }
 
   void piece(const XmlNode& piece, std::size_t p) {
     p_ = p;
@@ -471,13 +479,23 @@ class VtuReader {
     if (np_ < 0 || nc_ < 0)
       throw FormatError(fmt::format("{}: {}: NumberOfPoints/NumberOfCells must not be negative", f_.file, where_));
     base_ = static_cast<std::int64_t>(g_.points.size());
+    const std::size_t cells_before = g_.cell_types.size();
     read_points(piece);
     read_cells(piece);
+    if (ids_) {
+      read_point_ids(piece);
+      read_cell_ids(piece, cells_before);
+      read_cell_ghosts(piece, cells_before);
+    }
     read_point_data(piece);
     if (p == 0)
       if (const XmlNode* cd = detail::child(piece, "CellData"))
-        for (const auto& [k, v] : *cd)
-          if (k == "DataArray") g_.other_arrays.push_back(detail::attribute(v, "Name").value_or(""));
+        for (const auto& [k, v] : *cd) {
+          if (k != "DataArray") continue;
+          const std::string name = detail::attribute(v, "Name").value_or("");
+          if (ids_ && ((!cell_id_array_.empty() && name == cell_id_array_) || name == kGhostArray)) continue;
+          g_.other_arrays.push_back(name);
+        }
   }
 
   /// Cells, points and fields held in memory (unstructured_from_vtk): one piece, checked and
@@ -497,6 +515,17 @@ class VtuReader {
   }
 
   UnstructuredGrid take() { return std::move(g_); }
+
+  /// The grid and, when read with PieceIdNames, its ids and ghost flags.
+  GridPiece take_piece() {
+    GridPiece out;
+    out.source = f_.file;
+    out.point_ids = std::move(point_ids_);
+    out.cell_ids = std::move(cell_ids_);
+    out.cell_ghost = std::move(cell_ghost_);
+    out.grid = std::move(g_);
+    return out;
+  }
 
  private:
   void read_points(const XmlNode& piece) {
@@ -613,7 +642,128 @@ class VtuReader {
     face_pos = fend;
   }
 
+  // ---- pieces of a partitioned mesh (ids_ set)
+
+  static constexpr const char* kGhostArray = "vtkGhostType";
+
+  static std::string name_list(std::span<const char* const> names) {
+    std::string s;
+    for (std::size_t i = 0; i < names.size(); ++i)
+      s += fmt::format("{}{}", i == 0 ? "" : i + 1 == names.size() ? " or " : ", ", names[i]);
+    return s;
+  }
+
+  // The id array of `data` (a piece's PointData or CellData, may be null): the one its GlobalIds
+  // attribute names, else the one the index's names, else the first of `fallback` present.
+  // Sets `chosen` to its name; nullptr when there is none. An attribute naming an array the
+  // section lacks is an error (unless the section holds no tuples, e.g. an empty piece).
+  const XmlNode* find_id_array(const XmlNode* data, const char* section, const std::string& index_name,
+                               const char* index_attr, std::span<const char* const> fallback, std::int64_t tuples,
+                               std::string& chosen) const {
+    chosen.clear();
+    if (const auto own = data ? detail::attribute(*data, "GlobalIds") : std::nullopt; own && !own->empty()) {
+      const XmlNode* a = detail::find_data_array(*data, *own);
+      if (!a)
+        throw FormatError(fmt::format("{}: {} {}: GlobalIds=\"{}\" names no DataArray (arrays: {})", f_.file, where_,
+                                      section, *own, array_names(*data)));
+      chosen = *own;
+      return a;
+    }
+    if (!index_name.empty()) {
+      const XmlNode* a = data ? detail::find_data_array(*data, index_name) : nullptr;
+      if (!a && tuples > 0)
+        throw FormatError(fmt::format("{}: {} {}: no DataArray '{}', which the index {} names as the global ids "
+                                      "({} GlobalIds) (arrays: {})", f_.file, where_, section, index_name,
+                                      ids_->index, index_attr, data ? array_names(*data) : "none"));
+      if (a) chosen = index_name;
+      return a;
+    }
+    if (data)
+      for (const char* n : fallback)
+        if (const XmlNode* a = detail::find_data_array(*data, n)) {
+          chosen = n;
+          return a;
+        }
+    return nullptr;
+  }
+
+  // A global id array: integers of any width, one component, one per tuple, none negative.
+  std::vector<std::int64_t> id_array(const XmlNode& node, const char* section, std::int64_t tuples,
+                                     const char* what) const {
+    const std::string sect = fmt::format("{} {}", where_, section);
+    detail::DataArray da = detail::decode_data_array(f_, node, -1, sect);
+    const std::string ctx = fmt::format("{}: {} DataArray '{}' ({})", f_.file, sect, da.name, what);
+    std::vector<std::int64_t> ids = detail::to_int64s(da.values, ctx);
+    if (da.components != 1)
+      throw FormatError(fmt::format("{}: NumberOfComponents={}, expected 1", ctx, da.components));
+    if (ids.size() != static_cast<std::size_t>(tuples))
+      throw FormatError(fmt::format("{}: {} ids, expected one per {} ({})", ctx, ids.size(),
+                                    std::string_view(section) == "PointData" ? "point" : "cell", tuples));
+    for (std::size_t i = 0; i < ids.size(); ++i)
+      if (ids[i] < 0) throw FormatError(fmt::format("{}: entry {} is negative ({})", ctx, i, ids[i]));
+    return ids;
+  }
+
+  void read_point_ids(const XmlNode& piece) {
+    const XmlNode* pd = detail::child(piece, "PointData");
+    const XmlNode* a = find_id_array(pd, "PointData", ids_->point_ids, "PPointData", detail::kPointIdNames, np_,
+                                     point_id_array_);
+    if (!a) {
+      if (np_ == 0) return;
+      throw FormatError(fmt::format(
+          "{}: {} PointData: no global point ids (a GlobalIds attribute, or an array named {}; ParaView: Generate "
+          "Global Ids) (arrays: {})", f_.file, where_, name_list(detail::kPointIdNames),
+          pd ? array_names(*pd) : "none"));
+    }
+    const auto ids = id_array(*a, "PointData", np_, "global point ids");
+    point_ids_.insert(point_ids_.end(), ids.begin(), ids.end());
+  }
+
+  // Optional, but all or none: a piece with cells and without ids after one with them, or the
+  // other way round, is an error.
+  void read_cell_ids(const XmlNode& piece, std::size_t cells_before) {
+    const XmlNode* cd = detail::child(piece, "CellData");
+    const XmlNode* a =
+        find_id_array(cd, "CellData", ids_->cell_ids, "PCellData", detail::kCellIdNames, nc_, cell_id_array_);
+    if (!a) {
+      if (nc_ > 0 && !cell_ids_.empty())
+        throw FormatError(fmt::format("{}: {} CellData: no global cell ids, but the pieces before it have them",
+                                      f_.file, where_));
+      return;
+    }
+    if (cell_ids_.size() != cells_before)
+      throw FormatError(fmt::format("{}: {} CellData: global cell ids '{}', but the pieces before it have none",
+                                    f_.file, where_, cell_id_array_));
+    const auto ids = id_array(*a, "CellData", nc_, "global cell ids");
+    cell_ids_.insert(cell_ids_.end(), ids.begin(), ids.end());
+  }
+
+  // CellData vtkGhostType: one UInt8 per cell. A piece without it owns all its cells (0 flags
+  // when another piece of the file has them).
+  void read_cell_ghosts(const XmlNode& piece, std::size_t cells_before) {
+    const XmlNode* cd = detail::child(piece, "CellData");
+    const XmlNode* a = cd ? detail::find_data_array(*cd, kGhostArray) : nullptr;
+    if (!a) {
+      if (!cell_ghost_.empty()) cell_ghost_.resize(cells_before + static_cast<std::size_t>(nc_), 0);
+      return;
+    }
+    detail::DataArray da = detail::decode_data_array(f_, *a, -1, where_ + " CellData");
+    const std::string ctx = fmt::format("{}: {} CellData DataArray '{}'", f_.file, where_, kGhostArray);
+    const auto* flags = std::get_if<std::vector<std::uint8_t>>(&da.values);
+    if (!flags)
+      throw FormatError(fmt::format("{}: type {}, expected UInt8 (one ghost flag per cell)", ctx,
+                                    detail::vtk_type_name(static_cast<ScalarType>(da.values.index()))));
+    if (da.components != 1)
+      throw FormatError(fmt::format("{}: NumberOfComponents={}, expected 1 (one ghost flag per cell)", ctx,
+                                    da.components));
+    if (flags->size() != static_cast<std::size_t>(nc_))
+      throw FormatError(fmt::format("{}: {} values, expected one per cell ({})", ctx, flags->size(), nc_));
+    cell_ghost_.resize(cells_before, 0);
+    cell_ghost_.insert(cell_ghost_.end(), flags->begin(), flags->end());
+  }
+
   // Point data: every numeric array becomes a field; later pieces must repeat piece 0's arrays.
+  // Reading a partitioned mesh's piece, its point id array and vtkGhostType are left out.
   void read_point_data(const XmlNode& piece) {
     const XmlNode* pd = detail::child(piece, "PointData");
     if (!pd) {
@@ -625,6 +775,7 @@ class VtuReader {
     for (const auto& [k, v] : *pd) {
       if (k != "DataArray") continue;
       const std::string name = detail::attribute(v, "Name").value_or("");
+      if (ids_ && ((!point_id_array_.empty() && name == point_id_array_) || name == kGhostArray)) continue;
       if (!detail::vtk_type_from_name(detail::attribute(v, "type").value_or(""))) {
         if (p_ == 0) g_.other_arrays.push_back(name);
         continue;
@@ -649,14 +800,18 @@ class VtuReader {
   }
 
   const detail::VtkXmlFile& f_;
+  const detail::PieceIdNames* ids_;  // set: a partitioned mesh's piece
   UnstructuredGrid g_;
   bool has_poly_ = false;
+  std::vector<std::int64_t> point_ids_, cell_ids_;
+  std::vector<std::uint8_t> cell_ghost_;
   // The piece being read.
   std::size_t p_ = 0;
   std::string where_;
   std::int64_t np_ = 0;
   std::int64_t nc_ = 0;
   std::int64_t base_ = 0;  // its first point's id in the grid
+  std::string point_id_array_, cell_id_array_;  // its id arrays' names (ids_ set), or empty
 };
 
 }  // namespace
@@ -679,15 +834,33 @@ UnstructuredGrid unstructured_from_vtk(std::vector<std::array<double, 3>> points
   return reader.take();
 }
 
-UnstructuredGrid read_vtu(const std::filesystem::path& path) {
-  const detail::VtkXmlFile f = detail::load_vtk_xml(path, "UnstructuredGrid");
+namespace {
+
+// The <Piece>s of an UnstructuredGrid file.
+std::vector<const XmlNode*> vtu_pieces(const detail::VtkXmlFile& f) {
   const XmlNode* ugn = detail::child(f.root, "UnstructuredGrid");
   if (!ugn) throw FormatError(fmt::format("{}: no <UnstructuredGrid> element", f.file));
-  const auto pieces = detail::children(*ugn, "Piece");
+  auto pieces = detail::children(*ugn, "Piece");
   if (pieces.empty()) throw FormatError(fmt::format("{}: UnstructuredGrid has no <Piece>", f.file));
+  return pieces;
+}
+
+}  // namespace
+
+UnstructuredGrid read_vtu(const std::filesystem::path& path) {
+  const detail::VtkXmlFile f = detail::load_vtk_xml(path, "UnstructuredGrid");
+  const auto pieces = vtu_pieces(f);
   VtuReader reader(f);
   for (std::size_t p = 0; p < pieces.size(); ++p) reader.piece(*pieces[p], p);
   return reader.take();
+}
+
+GridPiece detail::read_vtu_piece(const std::filesystem::path& path, const PieceIdNames& names) {
+  const detail::VtkXmlFile f = detail::load_vtk_xml(path, "UnstructuredGrid");
+  const auto pieces = vtu_pieces(f);
+  VtuReader reader(f, &names);
+  for (std::size_t p = 0; p < pieces.size(); ++p) reader.piece(*pieces[p], p);
+  return reader.take_piece();
 }
 
 }  // namespace snapmc::formats
