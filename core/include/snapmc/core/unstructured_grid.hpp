@@ -46,10 +46,13 @@ constexpr std::uint8_t kGhostDuplicateCell = 1;
 /// One piece of a partitioned mesh, as ParaView writes them (a `.pvtu` index and `.vtu` pieces):
 /// the piece's points and cells, and what ties it to the other pieces. A point shared by several
 /// pieces has the same global id (and coordinates and values) in each; a ghost cell is a copy of
-/// a cell another piece owns, there to give the piece's own cells their neighbours.
+/// a cell another piece owns, there to give the piece's own cells their neighbours. Global point
+/// ids need not be distinct within a piece: ParaView 5.11's GhostCellsGenerator brings a ghost
+/// point (one no own cell uses) once from each neighbour whose ghost cells use it. The points of
+/// own cells have distinct ids. Merge points by id, not by index.
 struct GridPiece {
   UnstructuredGrid grid;                 ///< its point fields exclude the id and vtkGhostType arrays
-  std::vector<std::int64_t> point_ids;   ///< global id of each point (>= 0)
+  std::vector<std::int64_t> point_ids;   ///< global id of each point (>= 0; see above: may repeat)
   std::vector<std::int64_t> cell_ids;    ///< global id of each cell, or empty when the piece has none
   std::vector<std::uint8_t> cell_ghost;  ///< vtkGhostType of each cell, or empty (every cell its own)
   std::string source;                    ///< names the piece in messages (its file)
