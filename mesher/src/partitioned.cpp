@@ -83,17 +83,16 @@ PointMerge merge_points(std::span<const GridPiece> pieces) {
       m.ids.push_back(r.gid);
       m.first.push_back({r.piece, r.local});
     } else {
+      // another copy: in another piece, or in the same one (ParaView's ghost cells bring a point
+      // in once from each neighbour that has it)
       const auto [fp, fl] = m.first.back();
       const GridPiece& a = pieces[fp];
       const GridPiece& b = pieces[r.piece];
-      if (refs[i - 1].piece == r.piece)
-        throw std::invalid_argument(fmt::format("{}: global point id {} is on points {} and {}", b.source, r.gid,
-                                                refs[i - 1].local, r.local));
       bool same = true;
       for (int d = 0; d < 3; ++d) same = same && same_bits(a.grid.points[fl][d], b.grid.points[r.local][d]);
       if (!same)
         throw std::invalid_argument(fmt::format("global point id {} has different coordinates in {} and {}", r.gid,
-                                                a.source, b.source));
+                                                a.source, fp == r.piece ? "again there" : b.source));
       for (std::size_t f = 0; f < a.grid.point_fields.size(); ++f) {
         const auto& fa = a.grid.point_fields[f];
         const auto& fb = b.grid.point_fields[f];
@@ -101,7 +100,7 @@ PointMerge merge_points(std::span<const GridPiece> pieces) {
         for (std::size_t c = 0; c < nc; ++c)
           if (!same_bits(fa.values[static_cast<std::size_t>(fl) * nc + c], fb.values[static_cast<std::size_t>(r.local) * nc + c]))
             throw std::invalid_argument(fmt::format("global point id {} has different values of field '{}' in {} and {}",
-                                                    r.gid, fa.name, a.source, b.source));
+                                                    r.gid, fa.name, a.source, fp == r.piece ? "again there" : b.source));
       }
     }
     m.to_merged[r.piece][static_cast<std::size_t>(r.local)] = static_cast<i64>(m.ids.size()) - 1;

@@ -3,7 +3,8 @@
 # writes the one-process output of the same pieces byte for byte for P = 1, 2, 3, 4, 7 (more
 # processes than pieces: empty processes), with and without SnapMC, every duplicate policy, PLY,
 # STL, OFF, OBJ; the pieces' surface is the unpartitioned mesh's; --stats-json counts add up;
-# .pvtp pieces; errors (no ghost cells, a missing piece, a plain .vtu) stop every process.
+# .pvtp pieces; errors (no ghost cells, a missing piece, a plain .vtu) stop every process;
+# and pieces whose output depends on the halo exchange of ghost points' labels.
 # The pieces are ParaView's own (tests/data/partitioned/make_pieces.py).
 # Exit 77 (CTest: skipped) when the build has no MPI or mpirun is missing.
 set -u
@@ -17,26 +18,58 @@ as_root=(); [ "$(id -u)" -eq 0 ] && as_root=(--allow-run-as-root)
 run() { local p="$1"; shift; mpirun "${as_root[@]}" --oversubscribe -n "$p" "$snapmc" "$@"; }
 parts="$data/partitioned"
 json() { python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))[sys.argv[2]])' "$1" "$2"; }
+# the mesh counts of two --stats-json files, compared without starting python (slow under pyenv)
+counts_of() { sed '/"quality"/q' "$1" | grep -oE '"(triangles|vertices|snapped_vertices|duplicate_pairs|boundary_triangles|cells_meshed)": [0-9]+'; }
+same_counts() { [ "$(counts_of "$1")" = "$(counts_of "$2")" ] && [ -n "$(counts_of "$1")" ]; }
 
 # --- byte identity with one process, for every process count
 n=0
-for pair in "tets 0.3" "tets -0.7" "mixed 0.5"; do
-  set -- $pair; name="$1"; iso="$2"; in="$parts/$name.pvtu"
+# `steps` is the gyroid in quarters: points exactly on 0.5 everywhere (flat faces, duplicate
+# pairs across pieces) and, at 0.45, a snap for most points near the surface
+dups=0
+for case in "tets 0.3 gyroid" "tets -0.7 gyroid" "tets 0.5 steps" "tets 0.45 steps" "mixed 0.5 tangle"; do
+  set -- $case; name="$1"; iso="$2"; field="$3"; in="$parts/$name.pvtu"
   for opts in "" "--snap 0.3" "--snap 0.3 --duplicates keep-one" "--snap 0.5 --duplicates drop-both"; do
     fmts="ply"; [ "$opts" = "--snap 0.3" ] && fmts="ply stl"
     for fmt in $fmts; do
       # shellcheck disable=SC2086
-      "$snapmc" mesh "$in" --iso "$iso" $opts -o "$tmp/ref.$fmt" 2>"$tmp/err" || fail "one process: $in $opts: $(cat "$tmp/err")"
+      "$snapmc" mesh "$in" --iso "$iso" --field "$field" $opts --stats-json "$tmp/ref.json" -o "$tmp/ref.$fmt" 2>"$tmp/err" \
+        || fail "one process: $in $opts: $(cat "$tmp/err")"
+      dups=$((dups + $(json "$tmp/ref.json" duplicate_pairs)))
       for p in 1 2 3 4 7; do
         # shellcheck disable=SC2086
-        run "$p" mesh "$in" --iso "$iso" $opts -o "$tmp/p.$fmt" >/dev/null 2>"$tmp/err" || fail "-n $p: $in $opts: $(cat "$tmp/err")"
-        cmp -s "$tmp/ref.$fmt" "$tmp/p.$fmt" || fail "-n $p differs: $in --iso $iso $opts .$fmt"
+        run "$p" mesh "$in" --iso "$iso" --field "$field" $opts -o "$tmp/p.$fmt" >/dev/null 2>"$tmp/err" \
+          || fail "-n $p: $in $opts: $(cat "$tmp/err")"
+        cmp -s "$tmp/ref.$fmt" "$tmp/p.$fmt" || fail "-n $p differs: $in --iso $iso --field $field $opts .$fmt"
         n=$((n + 1))
       done
     done
   done
 done
-ok "$n MPI outputs of ParaView's pieces byte-identical to one process (3 meshes/isovalues x 4 option sets, +stl, x P = 1 2 3 4 7)"
+[ "$dups" -gt 0 ] || fail "no duplicate pairs in any case: the duplicate policies went untested"
+ok "$n MPI outputs of ParaView's pieces byte-identical to one process (5 meshes/fields/isovalues x 4 option sets, +stl, x P = 1 2 3 4 7; $dups duplicate triangle pairs)"
+
+# pieces made to need the halo (make_partitioned.py): snapping everywhere and flat faces whose
+# pairs a ghost cell's outer point decides; with and without global cell ids
+python3 "$(dirname "$(realpath "$0")")/make_partitioned.py" "$tmp/pp" || fail "making the snapping pieces"
+m=0
+for in in "$tmp/pp/snap.pvtu" "$tmp/pp/snap_noids.pvtu"; do
+  for iso in 1.0 1.5; do
+    for opts in "--snap 0.3 --duplicates keep-one" "--snap 0.5 --duplicates drop-both" "--snap 0.3"; do
+      # shellcheck disable=SC2086
+      "$snapmc" mesh "$in" --iso "$iso" $opts --stats-json "$tmp/ref.json" -o "$tmp/ref.ply" 2>"$tmp/err" || fail "one process: $in $opts: $(cat "$tmp/err")"
+      for p in 2 3 4 7; do
+        # shellcheck disable=SC2086
+        run "$p" mesh "$in" --iso "$iso" $opts --stats-json "$tmp/p.json" -o "$tmp/p.ply" >/dev/null 2>"$tmp/err" \
+          || fail "-n $p: $in $opts: $(cat "$tmp/err")"
+        cmp -s "$tmp/ref.ply" "$tmp/p.ply" || fail "-n $p differs: $in --iso $iso $opts"
+        same_counts "$tmp/ref.json" "$tmp/p.json" || fail "-n $p: counts differ: $in --iso $iso $opts"
+        m=$((m + 1))
+      done
+    done
+  done
+done
+ok "$m outputs of halo-dependent pieces byte-identical, counts equal (they differ if ghost labels are not exchanged)"
 
 tets="$parts/tets.pvtu"
 "$snapmc" mesh "$tets" --iso 0.3 --snap 0.3 --ascii -o "$tmp/ref.ply" || fail "ascii one process"
@@ -51,12 +84,13 @@ ok "ASCII PLY, OFF and OBJ byte-identical"
 
 # --- the pieces' surface is the unpartitioned mesh's: the same counts (the global ids renumber
 # the points, so the bytes differ), and --stats-json counts reduced over processes
-for pair in "tets 0.3" "mixed 0.5"; do
+for pair in "tets 0.3" "mixed 0.5" "tets 0.45 --field steps"; do
   set -- $pair
-  "$snapmc" mesh "$parts/$1.vtu" --iso "$2" --snap 0.3 --stats-json "$tmp/vtu.json" -o "$tmp/vtu.ply" >/dev/null || fail "$1.vtu"
-  "$snapmc" mesh "$parts/$1.pvtu" --iso "$2" --snap 0.3 --stats-json "$tmp/one.json" -o "$tmp/one.ply" >/dev/null || fail "$1.pvtu"
-  run 3 mesh "$parts/$1.pvtu" --iso "$2" --snap 0.3 --stats-json "$tmp/three.json" -o "$tmp/three.ply" >/dev/null || fail "$1 -n 3"
-  python3 - "$tmp/vtu.json" "$tmp/one.json" "$tmp/three.json" <<'PY' || fail "$1: counts differ"
+  name="$1" iso="$2"; shift 2
+  "$snapmc" mesh "$parts/$name.vtu" --iso "$iso" "$@" --snap 0.3 --stats-json "$tmp/vtu.json" -o "$tmp/vtu.ply" >/dev/null || fail "$name.vtu"
+  "$snapmc" mesh "$parts/$name.pvtu" --iso "$iso" "$@" --snap 0.3 --stats-json "$tmp/one.json" -o "$tmp/one.ply" >/dev/null || fail "$name.pvtu"
+  run 3 mesh "$parts/$name.pvtu" --iso "$iso" "$@" --snap 0.3 --stats-json "$tmp/three.json" -o "$tmp/three.ply" >/dev/null || fail "$name -n 3"
+  python3 - "$tmp/vtu.json" "$tmp/one.json" "$tmp/three.json" <<'PY' || fail "$name $*: counts differ"
 import json, sys
 vtu, one, three = (json.load(open(p)) for p in sys.argv[1:])
 keys = ("triangles", "vertices", "snapped_vertices", "cells_meshed", "boundary_triangles", "duplicate_pairs",

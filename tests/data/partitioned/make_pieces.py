@@ -5,6 +5,7 @@ Run it here, once per dataset, with one MPI rank per piece (ParaView 5.11's pvba
     cd tests/data/partitioned
     mpirun --allow-run-as-root --oversubscribe -n 3 pvbatch make_pieces.py tets
     mpirun --allow-run-as-root --oversubscribe -n 4 pvbatch make_pieces.py mixed
+    mpirun --allow-run-as-root --oversubscribe -n 3 pvbatch make_pieces.py noghost   # after tets
 
 (--allow-run-as-root is needed only as root, --oversubscribe only with fewer cores than ranks.)
 
@@ -22,9 +23,13 @@ GlobalCellIds (the PCellData GlobalIds attribute) and vtkGhostType, one layer of
          points), the interior points moved by up to 0.15 of the spacing along each axis (a fixed
          random draw: no interior point on the lattice) and every tet checked to keep a positive
          volume of at least 0.2 of the smallest unjittered one; point field `gyroid` =
-         sin(pi x) cos(pi y) + sin(pi y) cos(pi z) + sin(pi z) cos(pi x).
+         sin(pi x) cos(pi y) + sin(pi y) cos(pi z) + sin(pi z) cos(pi x); `steps` = gyroid rounded to
+         quarters (many points exactly on 0.5).
   mixed: /work/shared/data/meshes/gmsh/hex_pyr_tet.vtu (Gmsh: 125 hexahedra, 25 pyramids, 597
          tets, 368 points) with only its point field `tangle` kept.
+
+  noghost: tets' pieces without the Ghost Cells Generator (no ghost cells, GhostLevel 0): a
+         process needs ghost cells, one process does not.
 
 Everything is written appended, raw, zlib-compressed, with UInt64 headers.
 """
@@ -44,7 +49,7 @@ from vtkmodules.vtkFiltersGeneral import vtkDataSetTriangleFilter
 from vtkmodules.vtkIOXML import vtkXMLUnstructuredGridReader, vtkXMLUnstructuredGridWriter
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-PIECES = {"tets": 3, "mixed": 4}
+PIECES = {"tets": 3, "mixed": 4, "noghost": 3}
 MIXED_SOURCE = "/work/shared/data/meshes/gmsh/hex_pyr_tet.vtu"
 
 
@@ -73,6 +78,10 @@ def tets_mesh():
     arr = numpy_to_vtk(f, deep=True)
     arr.SetName("gyroid")
     grid.GetPointData().SetScalars(arr)
+    # the same in steps of 1/4: many points exactly on an isovalue of 0.5, flat faces, snaps at 0.45
+    steps = numpy_to_vtk(np.round(f * 4) / 4, deep=True)
+    steps.SetName("steps")
+    grid.GetPointData().AddArray(steps)
     # Check: tets only, every one of positive volume (VTK's order) well away from 0.
     conn = vtk_to_numpy(grid.GetCells().GetConnectivityArray()).reshape(-1, 4)
     assert grid.GetNumberOfCells() == 5 * n ** 3 and set(vtk_to_numpy(grid.GetCellTypesArray())) == {10}
@@ -109,14 +118,17 @@ def write_vtu(grid, path):
 
 def main():
     if len(sys.argv) != 2 or sys.argv[1] not in PIECES:
-        sys.exit("usage: mpirun -n <pieces> pvbatch make_pieces.py tets|mixed (3 for tets, 4 for mixed)")
+        sys.exit("usage: mpirun -n <pieces> pvbatch make_pieces.py tets|mixed|noghost (3 for tets and noghost, 4 for mixed)")
     name = sys.argv[1]
     ranks = servermanager.ActiveConnection.GetNumberOfDataPartitions()
     if ranks != PIECES[name]:
         sys.exit(f"{name} has {PIECES[name]} pieces: run it with mpirun -n {PIECES[name]}, not {ranks}")
 
-    whole = os.path.join(HERE, name + ".vtu")
-    write_vtu(tets_mesh() if name == "tets" else mixed_mesh(), whole)
+    if name == "noghost":  # tets' pieces without their ghost cells (after `tets`: reads tets.vtu)
+        whole = os.path.join(HERE, "tets.vtu")
+    else:
+        whole = os.path.join(HERE, name + ".vtu")
+        write_vtu(tets_mesh() if name == "tets" else mixed_mesh(), whole)
 
     index = os.path.join(HERE, name + ".pvtu")
     if os.path.exists(index):
@@ -125,13 +137,13 @@ def main():
     src = XMLUnstructuredGridReader(FileName=[whole])
     parts = RedistributeDataSet(Input=src)
     ids = GenerateGlobalIds(Input=parts)
-    ghosts = GhostCellsGenerator(Input=ids)
+    ghosts = ids if name == "noghost" else GhostCellsGenerator(Input=ids)
     w = XMLPUnstructuredGridWriter(Input=ghosts, FileName=index)
     w.DataMode = "Appended"
     w.EncodeAppendedData = 0
     w.CompressorType = "ZLib"
     w.HeaderType = "UInt64"
-    w.GhostLevel = 1
+    w.GhostLevel = 0 if name == "noghost" else 1
     w.UseSubdirectory = 1
     w.UpdatePipeline()
 

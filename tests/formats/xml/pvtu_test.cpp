@@ -44,7 +44,7 @@ std::vector<std::int64_t> cell_points(const UnstructuredGrid& g, std::size_t c) 
 struct Partitioned {
   const char* name;
   std::size_t pieces;
-  const char* field;
+  std::vector<std::string> fields;
   std::size_t cells, points;
 };
 
@@ -65,7 +65,7 @@ TEST_P(ParaViewPieces, IndexIdsGhostsAndTheUnpartitionedMesh) {
   const UnstructuredGrid whole = read_vtu(kPartitioned / (std::string(d.name) + ".vtu"));
   ASSERT_EQ(whole.num_cells(), d.cells);
   ASSERT_EQ(whole.num_points(), d.points);
-  ASSERT_EQ(field_names(whole), std::vector<std::string>{d.field});
+  ASSERT_EQ(field_names(whole), d.fields);
   // The unpartitioned mesh's points are distinct: coordinates identify a point.
   std::map<std::array<double, 3>, std::int64_t> whole_at;
   for (std::size_t v = 0; v < whole.num_points(); ++v) whole_at.emplace(whole.points[v], static_cast<std::int64_t>(v));
@@ -103,7 +103,7 @@ TEST_P(ParaViewPieces, IndexIdsGhostsAndTheUnpartitionedMesh) {
         EXPECT_FALSE(own_point[v]) << "point " << v << " of an own cell has the repeated global id " << p.point_ids[v];
       }
     // The id and ghost arrays are taken out of the fields; the other cell array stays listed.
-    EXPECT_EQ(field_names(g), std::vector<std::string>{d.field});
+    EXPECT_EQ(field_names(g), d.fields);
     EXPECT_TRUE(has(g.other_arrays, "vtkOriginalCellIds"));
     EXPECT_FALSE(has(g.other_arrays, "GlobalCellIds"));
     EXPECT_FALSE(has(g.other_arrays, "vtkGhostType"));
@@ -113,7 +113,8 @@ TEST_P(ParaViewPieces, IndexIdsGhostsAndTheUnpartitionedMesh) {
       ASSERT_NE(at, whole_at.end()) << "point " << v << " is no point of " << d.name << ".vtu";
       const auto [it, fresh] = whole_of_gid.emplace(p.point_ids[v], at->second);
       ASSERT_EQ(it->second, at->second) << "global point id " << p.point_ids[v] << " names two points";
-      EXPECT_EQ(g.point_fields[0].values[v], whole.point_fields[0].values[static_cast<std::size_t>(at->second)]);
+      for (std::size_t f = 0; f < d.fields.size(); ++f)
+        EXPECT_EQ(g.point_fields[f].values[v], whole.point_fields[f].values[static_cast<std::size_t>(at->second)]);
     }
     std::size_t ghosts = 0;
     std::set<std::int64_t> ghost_ids;
@@ -162,8 +163,8 @@ TEST_P(ParaViewPieces, IndexIdsGhostsAndTheUnpartitionedMesh) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Committed, ParaViewPieces,
-                         ::testing::Values(Partitioned{"tets", 3, "gyroid", 2560, 729},
-                                           Partitioned{"mixed", 4, "tangle", 747, 368}),
+                         ::testing::Values(Partitioned{"tets", 3, {"gyroid", "steps"}, 2560, 729},
+                                           Partitioned{"mixed", 4, {"tangle"}, 747, 368}),
                          [](const auto& param_info) { return std::string(param_info.param.name); });
 
 TEST(ParaViewPieceFiles, MixedHasEveryCellKind) {
@@ -181,7 +182,7 @@ TEST(ParaViewPieceFiles, MixedHasEveryCellKind) {
 TEST(ParaViewPieceFiles, ReadVtuOfAPieceKeepsEveryArray) {
   const fs::path file = kPartitioned / "tets" / "tets_0.vtu";
   const UnstructuredGrid g = read_vtu(file);
-  EXPECT_EQ(field_names(g), (std::vector<std::string>{"gyroid", "GlobalPointIds", "vtkGhostType"}));
+  EXPECT_EQ(field_names(g), (std::vector<std::string>{"gyroid", "steps", "GlobalPointIds", "vtkGhostType"}));
   EXPECT_EQ(g.other_arrays, (std::vector<std::string>{"vtkOriginalCellIds", "GlobalCellIds", "vtkGhostType"}));
   const GridPiece p = read_pvtu_piece(read_pvtu_index(kPartitioned / "tets.pvtu"), 0);
   EXPECT_EQ(p.grid.points, g.points);
@@ -189,9 +190,10 @@ TEST(ParaViewPieceFiles, ReadVtuOfAPieceKeepsEveryArray) {
   EXPECT_EQ(p.grid.offsets, g.offsets);
   EXPECT_EQ(p.grid.connectivity, g.connectivity);
   EXPECT_EQ(p.grid.point_fields[0].values, g.point_fields[0].values);
-  ASSERT_EQ(g.point_fields[1].values.size(), p.point_ids.size());
+  EXPECT_EQ(p.grid.point_fields[1].values, g.point_fields[1].values);
+  ASSERT_EQ(g.point_fields[2].values.size(), p.point_ids.size());
   for (std::size_t v = 0; v < p.point_ids.size(); ++v)
-    EXPECT_EQ(static_cast<double>(p.point_ids[v]), g.point_fields[1].values[v]);
+    EXPECT_EQ(static_cast<double>(p.point_ids[v]), g.point_fields[2].values[v]);
 }
 
 // ------------------------------------------------------------------ hand-written files

@@ -380,9 +380,15 @@ TEST(Partitioned, MergeErrorsNameThePieces) {
   auto renamed = good;
   renamed[1].grid.point_fields[0].name = "g";
   fails_with(renamed, false, "piece 1: its point fields differ from piece 0's");
+  // a point twice in one piece (ParaView's ghost points): merged when the copies agree
   auto twice = good;
-  twice[1].point_ids[at1 == 0 ? 1 : 0] = twice[1].point_ids[at1];
-  fails_with(twice, false, "piece 1: global point id");
+  twice[1].grid.points.push_back(twice[1].grid.points[at1]);
+  twice[1].grid.point_fields[0].values.push_back(twice[1].grid.point_fields[0].values[at1]);
+  twice[1].point_ids.push_back(shared);
+  const auto merged_twice = mesher::merge_pieces(twice, true);
+  EXPECT_EQ(merged_twice.grid.points, mesher::merge_pieces(good, true).grid.points);
+  twice[1].grid.points.back()[2] += 1;
+  fails_with(twice, false, "different coordinates in piece 0 and piece 1");
   auto both_own = good;
   std::fill(both_own[1].cell_ghost.begin(), both_own[1].cell_ghost.end(), 0);
   fails_with(both_own, false, "own the same cell (global cell id");

@@ -36,7 +36,8 @@ struct MergedPieces {
 /// pieces of the mesh, so every ghost cell must be some piece's own cell. std::invalid_argument
 /// naming the pieces (GridPiece::source) when: a piece's id or ghost arrays have the wrong size;
 /// pieces disagree on their point fields (names, components); one global point id has different
-/// coordinates or field values in two pieces (bit for bit) or twice in one piece; two pieces own
+/// coordinates or field values in two copies (bit for bit; copies may be in one piece, as
+/// ParaView's ghost points are); two pieces own
 /// the same cell; with `whole`, a ghost cell is no piece's own cell.
 [[nodiscard]] MergedPieces merge_pieces(std::span<const GridPiece> pieces, bool whole);
 
