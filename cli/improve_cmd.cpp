@@ -6,6 +6,7 @@
 #include "input_kind.hpp"
 #include "json.hpp"
 #include "outputs.hpp"
+#include "unstructured_input.hpp"
 
 #include <snapmc/formats/surface_io.hpp>
 #include <snapmc/formats/unstructured_io.hpp>
@@ -61,7 +62,7 @@ void run_improve(const ImproveArgs& a) {
     vol = formats::read_volume(a.volume, {}, a.field);
     field = mesher::grid_iso_field(vol, a.iso);
   } else {
-    grid = formats::read_unstructured(a.mesh);
+    grid = read_unstructured_input(a.mesh);
     field = mesher::unstructured_iso_field(grid, a.field, a.iso);
   }
   mesher::ImproveOptions o;

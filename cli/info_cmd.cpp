@@ -1,6 +1,7 @@
 // `snapmc info FILE`: what a file holds (volume, unstructured mesh, surface mesh or table).
 #include "commands.hpp"
 #include "input_kind.hpp"
+#include "unstructured_input.hpp"
 
 #include <snapmc/core/vtk_order.hpp>
 #include <snapmc/formats/surface_io.hpp>
@@ -135,6 +136,13 @@ void add_info_command(CLI::App& app) {
     if (e == ".xit") {
       const auto t = formats::read_xit(p);
       fmt::print("kind:       lookup table of a {} ({} entries, {} triangles)\n", t.cell.name, t.num_entries(), t.triangles.size());
+    } else if (e == ".pvtu") {
+      PiecesSummary ps;
+      const UnstructuredGrid g = read_unstructured_input(p, &ps);
+      fmt::print("partitioned: {} pieces, ghost level {}, {} ghost cells; global ids: points '{}', cells '{}'\n",
+                 ps.pieces, ps.ghost_level, ps.ghost_cells, ps.point_ids.empty() ? "(by name)" : ps.point_ids,
+                 ps.cell_ids.empty() ? "(none named)" : ps.cell_ids);
+      info_unstructured(g);
     } else if (is_unstructured_input(p)) {
       info_unstructured(formats::read_unstructured(p));
     } else if (e == ".ply" || e == ".off" || e == ".obj" || e == ".stl" || e == ".vtp") {

@@ -7,6 +7,7 @@
 #include "input_kind.hpp"
 #include "outputs.hpp"
 #include "improve_report.hpp"
+#include "unstructured_input.hpp"
 
 #include <snapmc/formats/surface_io.hpp>
 #include <snapmc/formats/volume_io.hpp>
@@ -20,7 +21,6 @@
 #include <snapmc/repair/pillows.hpp>
 #include <snapmc/mesher/unstructured_mesher.hpp>
 #include <snapmc/mesher/value_range.hpp>
-#include <snapmc/mesher/partitioned.hpp>
 #include <snapmc/tablecache/generating_provider.hpp>
 #include <snapmc/quality/analyze.hpp>
 #include <snapmc/quality/distance.hpp>
@@ -117,18 +117,9 @@ void report_unstructured_stats(const mesher::UnstructuredMeshStats& st, Report& 
 
 namespace {
 
-/// The input mesh whole: a .pvtu's pieces merged (every process's part at once), else the file.
-UnstructuredGrid read_cells(const std::string& input) {
-  if (lower_extension(input) != ".pvtu") return formats::read_unstructured(input);
-  const formats::PvtuIndex index = formats::read_pvtu_index(input);
-  std::vector<GridPiece> pieces;
-  for (std::size_t i = 0; i < index.pieces.size(); ++i) pieces.push_back(formats::read_pvtu_piece(index, i));
-  return mesher::merge_pieces(pieces, true).grid;
-}
-
 /// Meshes unstructured input; `grid` keeps what was read (the quality pass needs its field).
 SurfaceMesh mesh_cells(const MeshArgs& a, Report& r, Progress& progress, UnstructuredGrid& grid) {
-  grid = read_cells(a.input);
+  grid = read_unstructured_input(a.input);
   if (!a.field.empty() && std::none_of(grid.point_fields.begin(), grid.point_fields.end(),
                                        [&](const PointField& f) { return f.name == a.field; })) {
     std::string have;
