@@ -24,6 +24,9 @@ import subprocess
 import sys
 import time
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from measure import run  # noqa: E402
+
 ap = argparse.ArgumentParser()
 ap.add_argument("--build", default="build")
 ap.add_argument("--dir", default="/var/tmp/snapmc_parts")
@@ -68,18 +71,6 @@ w = XMLPUnstructuredGridWriter(Input=GhostCellsGenerator(Input=GenerateGlobalIds
 w.DataMode = "Appended"; w.EncodeAppendedData = 0; w.HeaderType = "UInt64"; w.GhostLevel = 1; w.UseSubdirectory = 1
 w.UpdatePipeline()
 '''
-
-
-def run(cmd):
-    """Runs cmd; returns (seconds, peak RSS in MiB of its largest process)."""
-    t0 = time.perf_counter()
-    p = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-    _, status, ru = os.wait4(p.pid, 0)
-    dt = time.perf_counter() - t0
-    err = p.stderr.read().decode()
-    if status != 0:
-        sys.exit("failed: %s\n%s" % (" ".join(cmd), err))
-    return dt, ru.ru_maxrss / 1024.0
 
 
 if not os.path.exists(index):

@@ -20,6 +20,9 @@ import subprocess
 import sys
 import time
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from measure import run  # noqa: E402
+
 ap = argparse.ArgumentParser()
 ap.add_argument("--build", default="build")
 ap.add_argument("--dir", default="/var/tmp/snapmc_big")
@@ -32,18 +35,6 @@ args = ap.parse_args()
 snapmc = os.path.join(args.build, "cli", "snapmc")
 gen = os.path.join(args.build, "bench", "big", "bench_big_volume")
 os.makedirs(args.dir, exist_ok=True)
-
-
-def run(cmd):
-    """Runs cmd; returns (seconds, peak RSS in MiB of the process and its descendants)."""
-    t0 = time.perf_counter()
-    p = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-    _, status, ru = os.wait4(p.pid, 0)
-    dt = time.perf_counter() - t0
-    err = p.stderr.read().decode()
-    if status != 0:
-        sys.exit("failed: %s\n%s" % (" ".join(cmd), err))
-    return dt, ru.ru_maxrss / 1024.0
 
 
 def volume(dims):

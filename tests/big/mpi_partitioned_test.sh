@@ -9,13 +9,8 @@
 # Exit 77 (CTest: skipped) when the build has no MPI or mpirun is missing.
 set -u
 snapmc="$(realpath "$1")"; data="$(realpath "$2")"; have_mpi="${3:-OFF}"
-if [ "$have_mpi" != "ON" ]; then echo "SKIPPED: snapmc was built without MPI (apt-get install libopenmpi-dev openmpi-bin)"; exit 77; fi
-if ! command -v mpirun >/dev/null; then echo "SKIPPED: mpirun not found (apt-get install openmpi-bin)"; exit 77; fi
-tmp="$(mktemp -d)"; trap 'rm -rf "$tmp"' EXIT
-fail() { echo "FAIL: $*"; exit 1; }
-ok() { echo "ok: $*"; }
-as_root=(); [ "$(id -u)" -eq 0 ] && as_root=(--allow-run-as-root)
-run() { local p="$1"; shift; mpirun "${as_root[@]}" --oversubscribe -n "$p" "$snapmc" "$@"; }
+# shellcheck source=mpi_common.sh
+. "$(dirname "$(realpath "$0")")/mpi_common.sh"
 parts="$data/partitioned"
 json() { python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))[sys.argv[2]])' "$1" "$2"; }
 # the mesh counts of two --stats-json files, compared without starting python (slow under pyenv)
@@ -116,15 +111,6 @@ done
 ok ".pvtp: $pieces pieces, $total triangles"
 
 # --- errors: one message on every process, nothing written, an existing output untouched
-echo "keep me" > "$tmp/keep.ply"
-check_error() {  # P expected-message args...
-  local p="$1" want="$2"; shift 2
-  run "$p" "$@" -o "$tmp/keep.ply" >/dev/null 2>"$tmp/err" && fail "-n $p accepted: $*"
-  [ "$(grep -c '^snapmc: error: ' "$tmp/err")" -eq 1 ] && grep -q "^snapmc: error: .*$want" "$tmp/err" \
-    || fail "-n $p $*: expected one error line with '$want', got: $(cat "$tmp/err")"
-  [ "$(cat "$tmp/keep.ply")" = "keep me" ] || fail "$*: the existing output changed"
-  [ -z "$(find "$tmp" -maxdepth 1 -name 'keep.ply?*')" ] || fail "$*: a temporary was left"
-}
 # pieces without ghost cells: meshable on one process, refused on several
 "$snapmc" mesh "$parts/noghost.pvtu" --iso 0.3 --snap 0.3 --stats-json "$tmp/ng.json" -o "$tmp/ng.ply" >/dev/null 2>&1 \
   || fail "no ghosts, one process"

@@ -6,13 +6,8 @@
 # Exit 77 (CTest: skipped) when the build has no MPI or mpirun is missing.
 set -u
 snapmc="$(realpath "$1")"; data="$(realpath "$2")"; have_mpi="${3:-OFF}"; here="$(dirname "$(realpath "$0")")"
-if [ "$have_mpi" != "ON" ]; then echo "SKIPPED: snapmc was built without MPI (apt-get install libopenmpi-dev openmpi-bin)"; exit 77; fi
-if ! command -v mpirun >/dev/null; then echo "SKIPPED: mpirun not found (apt-get install openmpi-bin)"; exit 77; fi
-tmp="$(mktemp -d)"; trap 'rm -rf "$tmp"' EXIT
-fail() { echo "FAIL: $*"; exit 1; }
-ok() { echo "ok: $*"; }
-as_root=(); [ "$(id -u)" -eq 0 ] && as_root=(--allow-run-as-root)
-run() { local p="$1"; shift; mpirun "${as_root[@]}" --oversubscribe -n "$p" "$snapmc" "$@"; }
+# shellcheck source=mpi_common.sh
+. "$(dirname "$(realpath "$0")")/mpi_common.sh"
 python3 "$here/make_volumes.py" "$data" "$tmp/v" || fail "making the test volumes"
 
 inputs=("$data/volumes/fuel_64x64x64_uint8.nhdr 80" "$tmp/v/fuel16.nhdr 20560" "$tmp/v/fuel_gzip.nhdr 80"
@@ -101,15 +96,6 @@ fi
 ok ".pvtp: $pieces pieces + index, $total triangles"
 
 # errors on any rank: one message, non-zero exit, no output, an existing output untouched
-echo "keep me" > "$tmp/keep.ply"
-check_error() {  # P expected-message args...
-  local p="$1" want="$2"; shift 2
-  run "$p" "$@" -o "$tmp/keep.ply" >/dev/null 2>"$tmp/err" && fail "-n $p accepted: $*"
-  [ "$(grep -c '^snapmc: error: ' "$tmp/err")" -eq 1 ] && grep -q "^snapmc: error: .*$want" "$tmp/err" \
-    || fail "-n $p $*: expected one error line with '$want', got: $(cat "$tmp/err")"
-  [ "$(cat "$tmp/keep.ply")" = "keep me" ] || fail "$*: the existing output changed"
-  [ -z "$(find "$tmp" -maxdepth 1 -name 'keep.ply?*')" ] || fail "$*: a temporary was left"
-}
 # a file cut short: found when the header is read, on every rank
 head -c 200000 "$data/volumes/fuel_64x64x64_uint8.raw" > "$tmp/v/short.raw"
 sed 's/fuel_64x64x64_uint8.raw/short.raw/' "$fuel" > "$tmp/v/short.nhdr"
