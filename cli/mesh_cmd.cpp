@@ -263,7 +263,7 @@ void run_mesh(const MeshArgs& a) {
   // duplicates ungluing leaves) go unless --keep-pillows; --drop-pillows alone drops them anyway.
   if (a.drop_pillows || (a.manifold && !a.keep_pillows)) {
     const auto t0 = std::chrono::steady_clock::now();
-    auto p = repair::remove_pillows(mesh);
+    auto p = repair::remove_pillows(std::move(mesh));
     mesh = std::move(p.mesh);
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     r.phases.emplace_back("pillows", s);

@@ -134,7 +134,7 @@ void run_repair(const RepairArgs& a) {
   std::uint64_t pillow_triangles = 0;
   const bool drop = !a.keep_pillows;  // a manifold for a solver has no zero-volume components
   if (drop) {
-    auto p = repair::remove_pillows(r.mesh);
+    auto p = repair::remove_pillows(std::move(r.mesh));
     pillow_triangles = p.triangles_removed;
     r.mesh = std::move(p.mesh);
   }

@@ -1,4 +1,4 @@
-// Times make_manifold on surface files (PLY/OFF/... anything formats::read_surface reads), with
+// Times make_manifold (and remove_pillows after it) on surface files (PLY/OFF/... anything formats::read_surface reads), with
 // 1 and 2 threads, best of N runs. Prints one line per file and thread count:
 // `file threads seconds triangles vertices_added edges_unglued`.
 //   bench_manifold [--repeat N] [--threads N] FILE...   (default: 1 and 2 threads)
@@ -16,6 +16,7 @@
 
 #include <snapmc/formats/surface_io.hpp>
 #include <snapmc/repair/manifold.hpp>
+#include <snapmc/repair/pillows.hpp>
 
 #include <tbb/global_control.h>
 
@@ -35,7 +36,8 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: bench_manifold [--repeat N] [--threads N] FILE...\n");
     return 2;
   }
-  std::printf("%-40s %7s %10s %10s %8s %8s\n", "file", "threads", "seconds", "triangles", "added", "unglued");
+  std::printf("%-40s %7s %10s %10s %10s %8s %8s %8s\n", "file", "threads", "seconds", "pillows s", "triangles", "added",
+              "unglued", "pillows");
   for (const auto& f : files) {
     snapmc::SurfaceMesh mesh;
     try {
@@ -55,9 +57,20 @@ int main(int argc, char** argv) {
         const auto t1 = std::chrono::steady_clock::now();
         best = std::min(best, std::chrono::duration<double>(t1 - t0).count());
       }
-      std::printf("%-40s %7d %10.4f %10zu %8llu %8llu\n", f.c_str(), threads, best, mesh.triangles.size(),
-                  static_cast<unsigned long long>(r.vertices_added),
-                  static_cast<unsigned long long>(r.edges_unglued));
+      // remove_pillows on the unglued mesh, as --manifold runs it (moved in: a copy made outside the timing)
+      double best_p = std::numeric_limits<double>::infinity();
+      std::uint64_t pillows = 0;
+      for (int k = 0; k < repeat; ++k) {
+        snapmc::SurfaceMesh in = r.mesh;
+        const auto t0 = std::chrono::steady_clock::now();
+        const auto p = snapmc::repair::remove_pillows(std::move(in));
+        const auto t1 = std::chrono::steady_clock::now();
+        best_p = std::min(best_p, std::chrono::duration<double>(t1 - t0).count());
+        pillows = p.pillows;
+      }
+      std::printf("%-40s %7d %10.4f %10.4f %10zu %8llu %8llu %8llu\n", f.c_str(), threads, best, best_p,
+                  mesh.triangles.size(), static_cast<unsigned long long>(r.vertices_added),
+                  static_cast<unsigned long long>(r.edges_unglued), static_cast<unsigned long long>(pillows));
     }
   }
   return 0;

@@ -178,7 +178,7 @@ py::dict mesh_array(const py::array& values, double isovalue, std::array<double,
         vals = std::move(v2);
       }
       if (!keep_pillows) {
-        pr = repair::remove_pillows(mesh);
+        pr = repair::remove_pillows(std::move(mesh));
         mesh = std::move(pr.mesh);
         if (vertex_values) {
           std::vector<float> v2(mesh.points.size());

@@ -95,7 +95,7 @@ py::dict contour_grid(const GridPtr& g, double isovalue, const std::string& fiel
       mr = with_threads(threads, [&] { return repair::make_manifold(mesh); });
       mesh = std::move(mr.mesh);
       if (!keep_pillows) {
-        pr = repair::remove_pillows(mesh);
+        pr = repair::remove_pillows(std::move(mesh));
         mesh = std::move(pr.mesh);
       }
     }

@@ -1,8 +1,21 @@
 // remove_pillows: closed components made only of reverse-twin triangle pairs. See pillows.hpp.
+//
+// How it runs (tests/repair/reference_pillows.cpp is the straightforward method, a full vertex ->
+// triangle table; the tests compare the two). Pillows are a few per cent of a surface, so only
+// their neighbourhood is ever indexed:
+//  - twins: a triangle's reverse twin has its smallest vertex, so triangles are bucketed by their
+//    smallest vertex (one entry per triangle) and twins found inside a bucket;
+//  - the edges of the twin triangles: a vertex -> triangle table of the twins' vertices only;
+//  - components: union-find over the twins' edges with exactly two triangles, both twins;
+//  - the output compacted in place (the mesh is taken by value: no copy when nothing goes).
+// Buckets and tables are filled in parallel in any order; every question asked of them (how
+// many triangles share these vertices, which one when there is exactly one) does not depend on
+// the order, so the output does not depend on the thread count.
 #include <snapmc/repair/pillows.hpp>
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cassert>
 #include <limits>
 #include <numeric>
@@ -11,13 +24,24 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
 
 namespace snapmc::repair {
 namespace {
 
-constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
+using u32 = std::uint32_t;
+constexpr u32 kNone = std::numeric_limits<u32>::max();
+using Tri = std::array<u32, 3>;
+using Tris = std::vector<Tri>;
 
-std::uint32_t find_root(std::vector<std::uint32_t>& parent, std::uint32_t x) {
+/// fn(begin, end) over [0, n) in parallel chunks.
+template <class F>
+void par(std::size_t n, F&& fn, std::size_t grain = 8192) {
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, grain),
+                    [&](const tbb::blocked_range<std::size_t>& r) { fn(r.begin(), r.end()); });
+}
+
+u32 find_root(std::vector<u32>& parent, u32 x) {
   while (parent[x] != x) {
     parent[x] = parent[parent[x]];
     x = parent[x];
@@ -25,101 +49,128 @@ std::uint32_t find_root(std::vector<std::uint32_t>& parent, std::uint32_t x) {
   return x;
 }
 
-using Tris = std::vector<std::array<std::uint32_t, 3>>;
-
-// The triangles around each vertex (counts, prefix sums, fill): every question below is local to
-// a vertex's few triangles, so nothing is sorted or hashed. Triangles of v: around[first[v], first[v + 1]).
-struct Around {
-  const Tris& T;
-  std::vector<std::uint32_t> first, around;
-
-  Around(const Tris& tris, std::size_t np) : T(tris), first(np + 1, 0), around(3 * tris.size()) {
-    for (const auto& t : T)
-      for (auto v : t) ++first[v + 1];
-    for (std::size_t v = 0; v < np; ++v) first[v + 1] += first[v];
-    std::vector<std::uint32_t> fill(first.begin(), first.end() - 1);
-    for (std::uint32_t t = 0; t < T.size(); ++t)
-      for (auto v : T[t]) around[fill[v]++] = t;
-  }
-  bool has(std::uint32_t t, std::uint32_t v) const { return T[t][0] == v || T[t][1] == v || T[t][2] == v; }
-  // does t use the edge a->b (in this direction)?
-  bool uses(std::uint32_t t, std::uint32_t a, std::uint32_t b) const {
-    for (int k = 0; k < 3; ++k)
-      if (T[t][k] == a && T[t][(k + 1) % 3] == b) return true;
-    return false;
-  }
-  bool proper(std::uint32_t t) const { return T[t][0] != T[t][1] && T[t][1] != T[t][2] && T[t][0] != T[t][2]; }
-};
-
-void validate(const SurfaceMesh& mesh) {
-  const auto& T = mesh.triangles;
-  const std::size_t nt = T.size(), np = mesh.points.size();
-  if (nt > std::numeric_limits<std::uint32_t>::max() / 3 || np > std::numeric_limits<std::uint32_t>::max())
-    throw std::invalid_argument("remove_pillows: mesh too large (32-bit indices)");
-  for (std::size_t t = 0; t < nt; ++t)
-    for (auto v : T[t])
-      if (v >= np)
-        throw std::invalid_argument("remove_pillows: triangle " + std::to_string(t) + " uses vertex " + std::to_string(v) +
-                                    " but the mesh has " + std::to_string(np) + " points");
+bool proper(const Tri& t) { return t[0] != t[1] && t[1] != t[2] && t[0] != t[2]; }
+bool has(const Tri& t, u32 v) { return t[0] == v || t[1] == v || t[2] == v; }
+/// Does t use the edge a->b (in this direction)?
+bool uses(const Tri& t, u32 a, u32 b) {
+  for (int k = 0; k < 3; ++k)
+    if (t[k] == a && t[(k + 1) % 3] == b) return true;
+  return false;
 }
 
-// Reverse twins: the only other triangle on the same three vertices, used the other way (kNone: none).
-std::vector<std::uint32_t> reverse_twins(const Around& A) {
-  const auto& T = A.T;
-  std::vector<std::uint32_t> twin(T.size(), kNone);
-  tbb::parallel_for(tbb::blocked_range<std::uint32_t>(0, static_cast<std::uint32_t>(T.size()), 4096),
-                    [&](const tbb::blocked_range<std::uint32_t>& r) {
-                      for (std::uint32_t t = r.begin(); t != r.end(); ++t) {
-                        if (!A.proper(t)) continue;
-                        const auto [a, b, c] = T[t];
-                        std::uint32_t found = kNone, same = 0;
-                        for (std::uint32_t i = A.first[a]; i < A.first[a + 1]; ++i) {
-                          const std::uint32_t u = A.around[i];
-                          if (u == t || !A.has(u, b) || !A.has(u, c)) continue;
-                          ++same;
-                          if (A.uses(u, b, a)) found = u;
-                        }
-                        if (same == 1 && found != kNone) twin[t] = found;
-                      }
-                    });
+/// Lists of triangles by key (CSR): list k is items[first[k], first[k + 1]), in no set order.
+/// `keys(t, emit)` calls emit(k) for each key of triangle t (each key of a triangle at most once).
+struct Lists {
+  std::vector<u32> first, items;
+  template <class Keys>
+  Lists(const Tris& T, std::size_t nkeys, Keys&& keys) : first(nkeys + 1, 0) {
+    par(T.size(), [&](std::size_t b, std::size_t e) {
+      for (std::size_t t = b; t < e; ++t)
+        keys(T[t], [&](u32 k) { std::atomic_ref<u32>(first[k + 1]).fetch_add(1, std::memory_order_relaxed); });
+    });
+    for (std::size_t k = 0; k < nkeys; ++k) first[k + 1] += first[k];
+    items.resize(first[nkeys]);
+    std::vector<u32> fill(first.begin(), first.end() - 1);
+    par(T.size(), [&](std::size_t b, std::size_t e) {
+      for (std::size_t t = b; t < e; ++t)
+        keys(T[t], [&](u32 k) { items[std::atomic_ref<u32>(fill[k]).fetch_add(1, std::memory_order_relaxed)] = static_cast<u32>(t); });
+    });
+  }
+  [[nodiscard]] const u32* begin(u32 k) const { return items.data() + first[k]; }
+  [[nodiscard]] const u32* end(u32 k) const { return items.data() + first[k + 1]; }
+};
+
+/// Checks the indices; marks the points some triangle uses.
+std::vector<std::uint8_t> validate(const SurfaceMesh& mesh) {
+  const auto& T = mesh.triangles;
+  const std::size_t nt = T.size(), np = mesh.points.size();
+  if (nt > std::numeric_limits<u32>::max() / 3 || np > std::numeric_limits<u32>::max())
+    throw std::invalid_argument("remove_pillows: mesh too large (32-bit indices)");
+  std::vector<std::uint8_t> used(np, 0);
+  const std::size_t bad = tbb::parallel_reduce(
+      tbb::blocked_range<std::size_t>(0, nt, 8192), nt,
+      [&](const tbb::blocked_range<std::size_t>& r, std::size_t first_bad) {
+        for (std::size_t t = r.begin(); t < r.end() && t < first_bad; ++t)
+          for (u32 v : T[t]) {
+            if (v >= np) return std::min(first_bad, t);
+            std::atomic_ref<std::uint8_t>(used[v]).store(1, std::memory_order_relaxed);
+          }
+        return first_bad;
+      },
+      [](std::size_t a, std::size_t b) { return std::min(a, b); });
+  if (bad < nt) {
+    const u32 v = *std::find_if(T[bad].begin(), T[bad].end(), [&](u32 x) { return x >= np; });
+    throw std::invalid_argument("remove_pillows: triangle " + std::to_string(bad) + " uses vertex " + std::to_string(v) +
+                                " but the mesh has " + std::to_string(np) + " points");
+  }
+  return used;
+}
+
+/// Reverse twins: the only other triangle on the same three vertices, used the other way (kNone:
+/// none). Such a triangle has the same smallest vertex.
+std::vector<u32> reverse_twins(const Tris& T, std::size_t np) {
+  const Lists by_min(T, np, [](const Tri& t, auto emit) {
+    if (proper(t)) emit(std::min({t[0], t[1], t[2]}));
+  });
+  std::vector<u32> twin(T.size(), kNone);
+  par(np, [&](std::size_t b, std::size_t e) {
+    for (std::size_t m = b; m < e; ++m) {
+      const u32* first = by_min.begin(static_cast<u32>(m));
+      const u32* last = by_min.end(static_cast<u32>(m));
+      if (last - first < 2) continue;
+      for (const u32* p = first; p != last; ++p) {
+        const Tri& t = T[*p];
+        u32 found = kNone, same = 0;
+        for (const u32* q = first; q != last; ++q) {
+          if (q == p || !has(T[*q], t[0]) || !has(T[*q], t[1]) || !has(T[*q], t[2])) continue;
+          ++same;
+          if (uses(T[*q], t[1], t[0])) found = *q;
+        }
+        if (same == 1 && found != kNone) twin[*p] = found;
+      }
+    }
+  });
   return twin;
 }
 
-// Marks the triangles of the pillows (drop[t] = 1) and counts the pillows. D: the triangles with
-// a reverse twin, ascending. Components of twin triangles through edges with exactly two
-// triangles, both twins. An edge with one triangle or three or more, or shared with a triangle
-// that is no twin, attaches its component to something else: kept.
-std::uint64_t mark_pillows(const Around& A, const std::vector<std::uint32_t>& twin, const std::vector<std::uint32_t>& D,
+/// Marks the triangles of the pillows (drop[t] = 1) and counts the pillows. D: the triangles with
+/// a reverse twin, ascending. Components of twin triangles through edges with exactly two
+/// triangles, both twins. An edge with one triangle or three or more, or shared with a triangle
+/// that is no twin, attaches its component to something else: kept.
+std::uint64_t mark_pillows(const Tris& T, std::size_t np, const std::vector<u32>& twin, const std::vector<u32>& D,
                            std::vector<std::uint8_t>& drop) {
-  const auto& T = A.T;
-  const std::size_t nt = T.size();
-  std::vector<std::uint32_t> parent(nt, kNone);
-  for (auto t : D) parent[t] = t;
-  std::vector<std::uint8_t> attached(nt, 0);
-  for (auto t : D)
+  std::vector<std::uint8_t> near(np, 0);  // the twins' vertices: the only ones asked about
+  for (u32 t : D)
+    for (u32 v : T[t]) near[v] = 1;
+  const Lists around(T, np, [&](const Tri& t, auto emit) {
+    for (u32 v : t)
+      if (near[v]) emit(v);  // a proper twin's vertices are distinct; an improper triangle's may repeat
+  });
+  std::vector<u32> parent(T.size(), kNone);
+  for (u32 t : D) parent[t] = t;
+  std::vector<std::uint8_t> attached(T.size(), 0);
+  for (u32 t : D)
     for (int k = 0; k < 3; ++k) {
-      const std::uint32_t a = T[t][k], b = T[t][(k + 1) % 3];
-      std::uint32_t n = 0, other = kNone;
-      for (std::uint32_t i = A.first[a]; i < A.first[a + 1]; ++i) {
-        const std::uint32_t u = A.around[i];
-        if (u != t && A.has(u, b)) {
+      const u32 a = T[t][k], b = T[t][(k + 1) % 3];
+      u32 n = 0, other = kNone;
+      for (const u32* p = around.begin(a); p != around.end(a); ++p)
+        if (*p != t && has(T[*p], b)) {  // (an improper triangle is listed, and counted, per corner)
           ++n;
-          other = u;
+          other = *p;
         }
-      }
       if (n != 1 || twin[other] == kNone) {
         attached[t] = 1;
       } else {
-        const std::uint32_t x = find_root(parent, t), y = find_root(parent, other);
+        const u32 x = find_root(parent, t), y = find_root(parent, other);
         if (x != y) parent[std::max(x, y)] = std::min(x, y);
       }
     }
-  std::vector<std::uint8_t> keep_root(nt, 0);
-  for (auto t : D)
+  std::vector<std::uint8_t> keep_root(T.size(), 0);
+  for (u32 t : D)
     if (attached[t]) keep_root[find_root(parent, t)] = 1;
   std::uint64_t pillows = 0;
-  for (auto t : D) {
-    const std::uint32_t r = find_root(parent, t);
+  for (u32 t : D) {
+    const u32 r = find_root(parent, t);
     if (!keep_root[r]) {
       drop[t] = 1;
       if (r == t) ++pillows;
@@ -128,72 +179,72 @@ std::uint64_t mark_pillows(const Around& A, const std::vector<std::uint32_t>& tw
   return pillows;
 }
 
-// The output without the dropped triangles, order kept. Points no triangle used in the input stay
-// (they are the caller's business); points only the removed pillows used go.
-void write_kept(const SurfaceMesh& mesh, const Around& A, const std::vector<std::uint32_t>& twin,
-                const std::vector<std::uint8_t>& drop, PillowRemoval& res) {
-  const auto& T = mesh.triangles;
-  const std::size_t nt = T.size(), np = mesh.points.size();
-  std::vector<std::uint32_t> new_index(np, kNone);
+/// The mesh without the dropped triangles, compacted in place, order kept. Points no triangle
+/// used in the input stay (they are the caller's business); points only the pillows used go.
+void compact(SurfaceMesh& mesh, const std::vector<std::uint8_t>& used_before, const std::vector<u32>& twin,
+             const std::vector<std::uint8_t>& drop, PillowRemoval& res) {
+  auto& T = mesh.triangles;
+  const std::size_t np = mesh.points.size();
   std::vector<std::uint8_t> used(np, 0);
-  for (std::uint32_t t = 0; t < nt; ++t)
-    if (!drop[t]) {
-      res.kept_triangles.push_back(t);
-      for (auto v : T[t]) used[v] = 1;
-    } else {
+  for (u32 t = 0; t < T.size(); ++t) {
+    if (drop[t]) {
       ++res.triangles_removed;
+      continue;
     }
-  for (std::uint32_t v = 0; v < np; ++v)
-    if (used[v] || A.first[v] == A.first[v + 1]) {
-      new_index[v] = static_cast<std::uint32_t>(res.kept_points.size());
+    res.kept_triangles.push_back(t);
+    for (u32 v : T[t]) used[v] = 1;
+  }
+  std::vector<u32> new_index(np, kNone);
+  for (u32 v = 0; v < np; ++v)
+    if (used[v] || !used_before[v]) {
+      new_index[v] = static_cast<u32>(res.kept_points.size());
       res.kept_points.push_back(v);
     }
   res.points_removed = np - res.kept_points.size();
-  SurfaceMesh& out = res.mesh;
-  out.points.reserve(res.kept_points.size());
-  for (auto v : res.kept_points) out.points.push_back(mesh.points[v]);
-  if (mesh.normals.size() == np) {
-    out.normals.reserve(res.kept_points.size());
-    for (auto v : res.kept_points) out.normals.push_back(mesh.normals[v]);
+  const bool normals = mesh.normals.size() == np;
+  for (std::size_t i = 0; i < res.kept_points.size(); ++i) {  // forward: i <= kept_points[i]
+    mesh.points[i] = mesh.points[res.kept_points[i]];
+    if (normals) mesh.normals[i] = mesh.normals[res.kept_points[i]];
   }
-  out.triangles.reserve(res.kept_triangles.size());
-  for (auto t : res.kept_triangles) {
-    const auto& x = T[t];
+  mesh.points.resize(res.kept_points.size());
+  if (normals) mesh.normals.resize(res.kept_points.size());
+  for (std::size_t i = 0; i < res.kept_triangles.size(); ++i) {  // forward as well
+    const u32 t = res.kept_triangles[i];
+    res.duplicate_triangles_left += twin[t] != kNone;
+    const Tri x = T[t];
     assert(new_index[x[0]] != kNone && new_index[x[1]] != kNone && new_index[x[2]] != kNone);
-    out.triangles.push_back({new_index[x[0]], new_index[x[1]], new_index[x[2]]});
-    if (twin[t] != kNone) ++res.duplicate_triangles_left;
+    T[i] = {new_index[x[0]], new_index[x[1]], new_index[x[2]]};
   }
+  T.resize(res.kept_triangles.size());
 }
 
 }  // namespace
 
-PillowRemoval remove_pillows(const SurfaceMesh& mesh) {
-  validate(mesh);
+PillowRemoval remove_pillows(SurfaceMesh mesh) {
+  const std::vector<std::uint8_t> used = validate(mesh);
   const auto& T = mesh.triangles;
   const std::size_t nt = T.size(), np = mesh.points.size();
-  const Around A(T, np);
-  const std::vector<std::uint32_t> twin = reverse_twins(A);
-
-  PillowRemoval res;
-  std::vector<std::uint8_t> drop(nt, 0);
-  std::vector<std::uint32_t> D;  // triangles with a reverse twin
-  for (std::uint32_t t = 0; t < nt; ++t)
+  const std::vector<u32> twin = reverse_twins(T, np);
+  std::vector<u32> D;  // triangles with a reverse twin
+  for (u32 t = 0; t < nt; ++t)
     if (twin[t] != kNone) {
       assert(twin[twin[t]] == t);
       D.push_back(t);
     }
-  if (!D.empty()) res.pillows = mark_pillows(A, twin, D, drop);
-
-  if (std::find(drop.begin(), drop.end(), std::uint8_t{1}) == drop.end()) {  // nothing to remove
-    res.mesh = mesh;
+  PillowRemoval res;
+  std::vector<std::uint8_t> drop(nt, 0);
+  if (!D.empty()) res.pillows = mark_pillows(T, np, twin, D, drop);
+  if (res.pillows == 0) {  // nothing to remove
     res.kept_triangles.resize(nt);
-    std::iota(res.kept_triangles.begin(), res.kept_triangles.end(), std::uint32_t{0});
+    std::iota(res.kept_triangles.begin(), res.kept_triangles.end(), u32{0});
     res.kept_points.resize(np);
-    std::iota(res.kept_points.begin(), res.kept_points.end(), std::uint32_t{0});
+    std::iota(res.kept_points.begin(), res.kept_points.end(), u32{0});
     res.duplicate_triangles_left = D.size();
+    res.mesh = std::move(mesh);
     return res;
   }
-  write_kept(mesh, A, twin, drop, res);
+  compact(mesh, used, twin, drop, res);
+  res.mesh = std::move(mesh);
   return res;
 }
 

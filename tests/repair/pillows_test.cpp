@@ -5,11 +5,14 @@
 #include <cstdio>
 #include <random>
 
+#include <tbb/task_arena.h>
+
 #include <snapmc/repair/manifold.hpp>
 #include <snapmc/repair/pillows.hpp>
 #include <snapmc/quality/analyze.hpp>
 
 #include "grid_test_util.hpp"
+#include "reference_pillows.hpp"
 #include "test_meshes.hpp"
 
 using namespace snapmc;
@@ -151,4 +154,66 @@ TEST(Pillows, SnapMCOutputUngluedHasNoDuplicatesLeft) {
   std::printf("duplicates after ungluing %llu, removed %llu\n", static_cast<unsigned long long>(dup_in), static_cast<unsigned long long>(removed));
   EXPECT_GT(dup_in, 0u) << "the fields should produce collapsed sheets";
   EXPECT_EQ(removed, dup_in);
+}
+
+namespace {
+
+void expect_same(const repair::PillowRemoval& a, const repair::PillowRemoval& b, const std::string& what) {
+  SCOPED_TRACE(what);
+  EXPECT_EQ(a.mesh.points, b.mesh.points);
+  EXPECT_EQ(a.mesh.normals, b.mesh.normals);
+  EXPECT_EQ(a.mesh.triangles, b.mesh.triangles);
+  EXPECT_EQ(a.kept_triangles, b.kept_triangles);
+  EXPECT_EQ(a.kept_points, b.kept_points);
+  EXPECT_EQ(a.pillows, b.pillows);
+  EXPECT_EQ(a.triangles_removed, b.triangles_removed);
+  EXPECT_EQ(a.points_removed, b.points_removed);
+  EXPECT_EQ(a.duplicate_triangles_left, b.duplicate_triangles_left);
+}
+
+}  // namespace
+
+// The fast remove_pillows (buckets by smallest vertex, a table of the twins' vertices only, in
+// place) equals the reference, the straightforward method, field for field: on SnapMC output
+// glued and unglued, with normals, and on triangle soups full of twins, repeated corners and
+// edges of three or more triangles; for 1 and 2 threads.
+TEST(Pillows, EqualsTheReference) {
+  std::uint64_t pillows = 0;
+  for (std::uint32_t s = 0; s < 24; ++s) {
+    std::mt19937 rng(300 + s);
+    Volume v = thin_plates(rng, {12, 11, 10}, s % 2 ? 0.6 : 0.3);
+    mesher::GridMeshOptions o;
+    o.table = &gridtest::ternary_table();
+    o.isovalue = 1.0;
+    o.snap = s % 3 == 0 ? 0.5 : 0.4;
+    o.normals = s % 4 == 0;
+    const SurfaceMesh glued = mesher::mesh_grid(v, o);
+    const SurfaceMesh unglued = repair::make_manifold(glued).mesh;
+    for (const SurfaceMesh* m : {&glued, &unglued}) {
+      const auto ref = repair::reference::remove_pillows(*m);
+      pillows += ref.pillows;
+      for (int threads : {1, 2}) {
+        tbb::task_arena arena(threads);
+        const auto got = arena.execute([&] { return repair::remove_pillows(*m); });
+        expect_same(got, ref, "seed " + std::to_string(s) + (m == &glued ? " glued" : " unglued") + ", " +
+                                  std::to_string(threads) + " threads");
+      }
+    }
+  }
+  EXPECT_GT(pillows, 0u);
+  // soups: few points, so twins, repeated corners and crowded edges are everywhere
+  for (std::uint32_t s = 0; s < 200; ++s) {
+    std::mt19937 rng(s);
+    SurfaceMesh m;
+    const auto np = static_cast<std::uint32_t>(4 + rng() % 8);
+    for (std::uint32_t i = 0; i < np + static_cast<std::uint32_t>(rng() % 3); ++i) m.points.push_back({double(i), double(i * i % 7), double(i % 3)});
+    const auto nt = static_cast<std::uint32_t>(1 + rng() % 30);
+    for (std::uint32_t t = 0; t < nt; ++t) {
+      std::array<std::uint32_t, 3> tri{static_cast<std::uint32_t>(rng() % np), static_cast<std::uint32_t>(rng() % np),
+                                       static_cast<std::uint32_t>(rng() % np)};
+      m.triangles.push_back(tri);
+      if (rng() % 2) m.triangles.push_back({tri[0], tri[2], tri[1]});  // its reverse twin
+    }
+    expect_same(repair::remove_pillows(m), repair::reference::remove_pillows(m), "soup " + std::to_string(s));
+  }
 }

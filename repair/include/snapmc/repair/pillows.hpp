@@ -39,7 +39,8 @@ struct PillowRemoval {
 /// indices. Meant for the output of make_manifold; on a glued mesh a component touching an edge
 /// with three or more triangles is attached there and kept. Triangle and point order are kept;
 /// points used only by removed triangles are dropped. Throws std::invalid_argument for an index
-/// out of range.
-[[nodiscard]] PillowRemoval remove_pillows(const SurfaceMesh& mesh);
+/// out of range. The mesh is taken by value: move it in and it is compacted in place (and not
+/// copied at all when there is nothing to remove). Output identical for any thread count.
+[[nodiscard]] PillowRemoval remove_pillows(SurfaceMesh mesh);
 
 }  // namespace snapmc::repair
