@@ -41,7 +41,10 @@ int main(int argc, char** argv) {
   try {
     // Every process would write the same files: only the mesher divides its work among them.
     if (snapmc::cli::mpi_processes() > 1 && (argc < 2 || std::string(argv[1]) != "mesh"))
-      throw std::invalid_argument("only `snapmc mesh` on a regular volume runs under mpirun with several processes");
+      snapmc::cli::run_on_every_process([] {  // the same verdict everywhere: agreed, nobody aborted
+        throw std::invalid_argument(
+            "only `snapmc mesh` (of a regular volume or a partitioned .pvtu) runs under mpirun with several processes");
+      });
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == 0) return printer ? app.exit(e) : 0;  // --help, --version

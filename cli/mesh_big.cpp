@@ -129,8 +129,10 @@ void run_streamed(const MeshArgs& a, RunFiles& files, PlaneSource& source, std::
 void run_mpi(const MeshArgs& a, RunFiles& files, std::int64_t limit) {
   MPI_Comm comm = MPI_COMM_WORLD;
   const bool root = mpi_rank() == 0;
-  check_streamable(a, "under mpirun every process meshes its own slab",
-                   "run it on one process, or mesh and then run `snapmc repair`/`snapmc improve` on the output");
+  run_on_every_process([&] {
+    check_streamable(a, "under mpirun every process meshes its own slab",
+                     "run it on one process, or mesh and then run `snapmc repair`/`snapmc improve` on the output");
+  });
   tablegen::IsoTable storage;
   const tablegen::IsoTable* table = nullptr;
   std::unique_ptr<PlaneSource> source;
@@ -176,14 +178,16 @@ void run_mpi(const MeshArgs& a, RunFiles& files, std::int64_t limit) {
 void run_partitioned_mpi(const MeshArgs& a, RunFiles& files) {
   MPI_Comm comm = MPI_COMM_WORLD;
   const bool root = mpi_rank() == 0;
-  check_streamable(a, "under mpirun every process meshes its own pieces",
-                   "run it on one process, or mesh and then run `snapmc repair`/`snapmc improve` on the output");
+  run_on_every_process([&] {
+    check_streamable(a, "under mpirun every process meshes its own pieces",
+                     "run it on one process, or mesh and then run `snapmc repair`/`snapmc improve` on the output");
+  });
   formats::PvtuIndex index;
   mpi::agree(comm, [&] { index = formats::read_pvtu_index(a.input); });
   mesher::UnstructuredMeshOptions o = unstructured_mesh_options(a, nullptr);
+  if (o.threads == 0) o.threads = mpi_threads_per_process();
   tablecache::GeneratingTableProvider tables(a.table_cache, o.threads);
   o.tables = &tables;
-  if (o.threads == 0) o.threads = mpi_threads_per_process();
   Progress progress;
   o.progress = progress.callback(root && (a.progress || isatty(STDERR_FILENO)));
   mpi::MpiOutput out;
@@ -219,11 +223,13 @@ void run_partitioned_mpi(const MeshArgs& a, RunFiles& files) {
 }  // namespace
 
 void run_mesh_partitioned(const MeshArgs& a, RunFiles& files) {
-  if (lower_extension(a.input) != ".pvtu")
-    throw std::invalid_argument(fmt::format(
-        "{}: under mpirun an unstructured mesh must come partitioned: a .pvtu whose pieces carry global point ids and a "
-        "layer of ghost cells (ParaView: Redistribute DataSet, Generate Global Ids, Ghost Cells Generator, then save as "
-        ".pvtu); or mesh it on one process", a.input));
+  run_on_every_process([&] {
+    if (lower_extension(a.input) != ".pvtu")
+      throw std::invalid_argument(fmt::format(
+          "{}: under mpirun an unstructured mesh must come partitioned: a .pvtu whose pieces carry global point ids and "
+          "a layer of ghost cells (ParaView: Redistribute DataSet, Generate Global Ids, Ghost Cells Generator, then save "
+          "as .pvtu); or mesh it on one process", a.input));
+  });
 #ifdef SNAPMC_HAVE_MPI
   run_partitioned_mpi(a, files);
 #else

@@ -227,13 +227,16 @@ void run_mesh(const MeshArgs& a) {
     files.validate();
     unstructured = is_unstructured_input(a.input);  // from the name (.vtk: its first lines)
   });
-  if (unstructured && (a.classic || !a.table_file.empty() || a.normals || a.keep_components))
-    throw std::invalid_argument("--classic, --table, --normals and --keep-components apply to regular volumes only");
+  run_on_every_process([&] {  // the same verdict everywhere, agreed (no process is left waiting)
+    if (unstructured && (a.classic || !a.table_file.empty() || a.normals || a.keep_components))
+      throw std::invalid_argument("--classic, --table, --normals and --keep-components apply to regular volumes only");
+    if (unstructured && a.slab > 0) throw std::invalid_argument("--slab applies to regular volumes only");
+  });
   std::optional<tbb::global_control> limit;
   if (a.threads > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(a.threads));
   if (!unstructured && run_mesh_big(a, files)) return;  // streamed or MPI: the volume never whole in memory
-  if (unstructured && a.slab > 0) throw std::invalid_argument("--slab applies to regular volumes only");
-  if (unstructured && mpi_processes() > 0) {  // every process its pieces of a partitioned mesh
+  // under mpirun: every process its pieces of a partitioned mesh; one process meshes any mesh
+  if (unstructured && (mpi_processes() > 1 || (mpi_processes() == 1 && lower_extension(a.input) == ".pvtu"))) {
     run_mesh_partitioned(a, files);
     return;
   }

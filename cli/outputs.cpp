@@ -147,8 +147,9 @@ void RunFiles::write(const std::string& what, const std::function<void(const fs:
   try {
     writer(o.tmp);
   } catch (const std::exception& e) {
-    std::string msg = e.what();
     const std::string tmp = o.tmp.string(), target = o.path.string();
+    std::string msg = e.what();
+    if (msg.find(tmp) == std::string::npos) throw;  // as it was (an MPI run's agreed failure stays one)
     for (std::size_t at = msg.find(tmp); at != std::string::npos; at = msg.find(tmp, at + target.size()))
       msg.replace(at, tmp.size(), target);
     throw std::runtime_error(msg);

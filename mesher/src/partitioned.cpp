@@ -23,6 +23,9 @@ void check_piece(const GridPiece& p) {
   if (!p.cell_ids.empty() && p.cell_ids.size() != g.num_cells())
     throw std::invalid_argument(fmt::format("{}: {} global cell ids for {} cells", p.source, p.cell_ids.size(),
                                             g.num_cells()));
+  if (!g.face_offsets.empty() && g.face_offsets.size() != g.num_cells())
+    throw std::invalid_argument(fmt::format("{}: {} face offsets for {} cells", p.source, g.face_offsets.size(),
+                                            g.num_cells()));
   if (!p.cell_ghost.empty() && p.cell_ghost.size() != g.num_cells())
     throw std::invalid_argument(fmt::format("{}: {} ghost flags for {} cells", p.source, p.cell_ghost.size(),
                                             g.num_cells()));
@@ -154,13 +157,25 @@ void append_cell(UnstructuredGrid& out, const GridPiece& p, std::size_t c, const
     return;
   }
   out.face_offsets.push_back(static_cast<i64>(out.faces.size()));
+  const auto bad = [&] {
+    return std::invalid_argument(fmt::format("{}: cell {}: its face stream runs past `faces` or names a point out "
+                                             "of range", p.source, c));
+  };
   std::size_t q = static_cast<std::size_t>(g.face_offsets[c]);
-  const i64 nf = g.faces[q++];
+  const auto next = [&] {
+    if (q >= g.faces.size()) throw bad();
+    return g.faces[q++];
+  };
+  const i64 nf = next();
   out.faces.push_back(nf);
   for (i64 f = 0; f < nf; ++f) {
-    const i64 n = g.faces[q++];
+    const i64 n = next();
     out.faces.push_back(n);
-    for (i64 i = 0; i < n; ++i) out.faces.push_back(to_merged[static_cast<std::size_t>(g.faces[q++])]);
+    for (i64 i = 0; i < n; ++i) {
+      const i64 id = next();
+      if (id < 0 || static_cast<std::size_t>(id) >= to_merged.size()) throw bad();
+      out.faces.push_back(to_merged[static_cast<std::size_t>(id)]);
+    }
   }
 }
 

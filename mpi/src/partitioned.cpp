@@ -148,7 +148,12 @@ Stars stars_of(const mesher::MergedPieces& m) {
 
 /// A home's answers to the points it was sent (recv[r] from rank r): checks that the copies
 /// agree, sums the own cells around each point, and picks the label and the counting process.
-std::vector<std::vector<char>> answer_points(const std::vector<std::vector<char>>& recv) {
+std::vector<std::vector<char>> answer_points(const std::vector<std::vector<char>>& recv, std::size_t pieces) {
+  const auto pieces_of = [&](int rank) {  // as read_and_label splits them
+    const std::size_t P = recv.size(), r = static_cast<std::size_t>(rank);
+    const std::size_t a = pieces * r / P, b = pieces * (r + 1) / P;
+    return b - a == 1 ? fmt::format("piece {} (process {})", a, rank) : fmt::format("pieces {}-{} (process {})", a, b - 1, rank);
+  };
   struct At {
     i64 gid;
     int rank;
@@ -172,9 +177,9 @@ std::vector<std::vector<char>> answer_points(const std::vector<std::vector<char>
     for (; j < all.size() && all[j].gid == all[i].gid; ++j) {
       const PointRec& p = in[static_cast<std::size_t>(all[j].rank)][all[j].index];
       if (std::memcmp(p.xyz, first.xyz, sizeof p.xyz) != 0 || p.values != first.values)
-        throw std::invalid_argument(fmt::format("global point id {} has different {} on processes {} and {}", p.gid,
+        throw std::invalid_argument(fmt::format("global point id {} has different {} in {} and {}", p.gid,
                                                 std::memcmp(p.xyz, first.xyz, sizeof p.xyz) != 0 ? "coordinates" : "field values",
-                                                all[i].rank, all[j].rank));
+                                                pieces_of(all[i].rank), pieces_of(all[j].rank)));
       total += p.star_own;
       if (p.in_own && owner < 0) {
         owner = all[j].rank;
@@ -205,12 +210,17 @@ void apply_answers(Part& part, const Stars& s, const Homes& homes, const std::ve
     const auto h = static_cast<std::size_t>(homes.of(gid));
     if (next[h] >= rep[h].size()) throw std::logic_error("halo: a home answered fewer points than it was sent");
     const PointReply& a = rep[h][next[h]++];
+    if (s.all[p] == 0) continue;  // in no cell: neither an own point nor an outer one, never meshed
     if (s.in_own[p]) {
-      if (a.total_star != s.all[p])
+      if (a.total_star > s.all[p])
         throw std::invalid_argument(fmt::format(
             "{}: global point id {} lies in {} cells of all pieces but in {} of this process's: the pieces need a "
-            "layer of ghost cells (ParaView: Ghost Cells Generator), or mesh them on one process",
-            part.pieces_named(), gid, a.total_star, s.all[p]));
+            "layer of ghost cells (ParaView: Ghost Cells Generator), each cell the own cell of one piece only; or "
+            "mesh them on one process", part.pieces_named(), gid, a.total_star, s.all[p]));
+      if (a.total_star < s.all[p])
+        throw std::invalid_argument(fmt::format(
+            "{}: global point id {} lies in {} cells of this process's pieces but in {} own cells of all pieces: a "
+            "ghost cell there is no piece's own cell", part.pieces_named(), gid, s.all[p], a.total_star));
       counted[p] = a.is_owner;
     } else {
       if (!a.has_owner)
@@ -223,7 +233,7 @@ void apply_answers(Part& part, const Stars& s, const Homes& homes, const std::ve
 }
 
 /// Step 2 (collective, with its own agree steps).
-void halo(Part& part, MPI_Comm comm) {
+void halo(Part& part, MPI_Comm comm, std::size_t pieces) {
   const Ranks rk = ranks(comm);
   const Homes homes(comm, part.merged.point_ids);
   Stars s;
@@ -246,7 +256,7 @@ void halo(Part& part, MPI_Comm comm) {
   });
   const auto recv = all_to_all(comm, send);
   std::vector<std::vector<char>> answers(static_cast<std::size_t>(rk.size));
-  agree(comm, [&] { answers = answer_points(recv); });
+  agree(comm, [&] { answers = answer_points(recv, pieces); });
   const auto back = all_to_all(comm, answers);
   agree(comm, [&] {
     if (part.mesher) apply_answers(part, s, homes, back);
@@ -407,7 +417,7 @@ MpiUnstructuredStats mesh_partitioned_mpi(MPI_Comm comm, std::size_t pieces,
             "cell a process sees, so processes could differ: mesh it on one process");
   });
   auto t0 = Clock::now();
-  halo(part, comm);
+  halo(part, comm, pieces);
   double t_exchange = seconds_since(t0);
   agree(comm, [&] {
     if (part.mesher) part.surface = part.mesher->extract(&part.stats);

@@ -16,6 +16,7 @@ check_error() {
   run "$p" "$@" -o "$tmp/keep.ply" >/dev/null 2>"$tmp/err" && fail "-n $p accepted: $*"
   [ "$(grep -c '^snapmc: error: ' "$tmp/err")" -eq 1 ] && grep -q "^snapmc: error: .*$want" "$tmp/err" \
     || fail "-n $p $*: expected one error line with '$want', got: $(cat "$tmp/err")"
+  grep -q "MPI_ABORT" "$tmp/err" && fail "-n $p $*: the processes aborted instead of agreeing on the error: $(cat "$tmp/err")"
   [ "$(cat "$tmp/keep.ply")" = "keep me" ] || fail "$*: the existing output changed"
   [ -z "$(find "$tmp" -maxdepth 1 -name 'keep.ply?*')" ] || fail "$*: a temporary was left"
 }

@@ -48,7 +48,7 @@ ok "$n MPI outputs of ParaView's pieces byte-identical to one process (5 meshes/
 # pairs a ghost cell's outer point decides; with and without global cell ids
 python3 "$(dirname "$(realpath "$0")")/make_partitioned.py" "$tmp/pp" || fail "making the snapping pieces"
 m=0
-for in in "$tmp/pp/snap.pvtu" "$tmp/pp/snap_noids.pvtu"; do
+for in in "$tmp/pp/snap.pvtu" "$tmp/pp/snap_noids.pvtu" "$tmp/pp/poly.pvtu"; do
   for iso in 1.0 1.5; do
     for opts in "--snap 0.3 --duplicates keep-one" "--snap 0.5 --duplicates drop-both" "--snap 0.3"; do
       # shellcheck disable=SC2086
@@ -64,7 +64,18 @@ for in in "$tmp/pp/snap.pvtu" "$tmp/pp/snap_noids.pvtu"; do
     done
   done
 done
-ok "$m outputs of halo-dependent pieces byte-identical, counts equal (they differ if ghost labels are not exchanged)"
+ok "$m outputs of halo-dependent pieces (tets with and without cell ids, cube polyhedra; a point no cell uses in every piece) byte-identical, counts equal (they differ if ghost labels are not exchanged)"
+# a polyhedron outside the catalogue: its generated table comes from a sample cell, so several
+# processes are refused; one process (under mpirun or not) meshes it
+"$snapmc" mesh "$tmp/pp/poly_odd.pvtu" --iso 1.5 --snap 0.3 -o "$tmp/ref.ply" >/dev/null 2>&1 || fail "poly_odd, one process"
+run 1 mesh "$tmp/pp/poly_odd.pvtu" --iso 1.5 --snap 0.3 -o "$tmp/p.ply" >/dev/null 2>&1 || fail "poly_odd, -n 1"
+cmp -s "$tmp/ref.ply" "$tmp/p.ply" || fail "poly_odd: -n 1 differs"
+check_error 2 "polyhedra of a type with no catalogue table" mesh "$tmp/pp/poly_odd.pvtu" --iso 1.5
+# a plain .vtu under mpirun -n 1 is meshed in memory, as without mpirun
+"$snapmc" mesh "$parts/tets.vtu" --iso 0.3 --snap 0.3 -o "$tmp/ref.ply" >/dev/null 2>&1 || fail "tets.vtu"
+run 1 mesh "$parts/tets.vtu" --iso 0.3 --snap 0.3 -o "$tmp/p.ply" >/dev/null 2>&1 || fail "tets.vtu under -n 1"
+cmp -s "$tmp/ref.ply" "$tmp/p.ply" || fail "tets.vtu under -n 1 differs"
+ok "a non-catalogue polyhedron: one process meshes it, two are refused; a .vtu under mpirun -n 1"
 
 tets="$parts/tets.pvtu"
 "$snapmc" mesh "$tets" --iso 0.3 --snap 0.3 --ascii -o "$tmp/ref.ply" || fail "ascii one process"

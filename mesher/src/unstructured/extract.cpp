@@ -176,11 +176,14 @@ i64 smallest_off_facet(const Ctx& X, i64 c, int f) {
 }
 
 /// Of two cells sharing a face (facet f of c, facet nf of nc), whether c is the lower: its
-/// smallest point id off the face is smaller; the cell ids decide only between two cells on the
-/// same points. The one rule of the duplicate policy (unstructured_mesher.hpp, step 6).
+/// smallest point id off the face is smaller. Two cells with the same smallest point off the
+/// face overlap (a duplicated element, say): each is the lower, so KeepOne keeps both copies and
+/// the pair is counted from both sides — nothing about them tells one from the other, and cell
+/// order must not (a process of a partitioned mesh sees its own cells first). The one rule of the
+/// duplicate policy (unstructured_mesher.hpp, step 6).
 bool lower_of_pair(const Ctx& X, i64 c, int f, i64 nc, int nf) {
   const i64 a = smallest_off_facet(X, c, f), b = smallest_off_facet(X, nc, nf);
-  return a != b ? a < b : c < nc;
+  return a <= b;
 }
 
 /// Whether the cell's flat piece on facet fl survives the duplicate policy against the cell

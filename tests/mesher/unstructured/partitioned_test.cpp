@@ -234,7 +234,23 @@ UnstructuredGrid snapping_tets() {
 struct Case {
   std::string name;
   UnstructuredGrid grid;
+  bool needs_cell_ids = false;  // duplicated elements: keyed by corners they would be one cell
 };
+
+/// The snapping tets with every 7th cell duplicated (as Gmsh writes an element once per physical
+/// group): overlapping cells on the same points, flat on the same faces.
+UnstructuredGrid duplicated_cells() {
+  const auto g = snapping_tets();
+  UnstructuredGrid d;
+  d.points = g.points;
+  d.point_fields = g.point_fields;
+  const auto add = [&](std::size_t c) {
+    ut::add_cell(d, g.cell_types[c], {g.connectivity.begin() + g.offsets[c], g.connectivity.begin() + g.offsets[c + 1]});
+  };
+  for (std::size_t c = 0; c < g.num_cells(); ++c) add(c);
+  for (std::size_t c = 3; c < g.num_cells(); c += 7) add(c);  // the copies far from their originals: other pieces
+  return d;
+}
 
 std::vector<Case> cases() {
   std::vector<Case> out;
@@ -250,6 +266,7 @@ std::vector<Case> cases() {
     out.push_back({"hexahedra", std::move(g)});
   }
   out.push_back({"hexahedra and cube polyhedra", cube_polyhedra(5, 3)});
+  out.push_back({"duplicated cells", duplicated_cells(), true});
   return out;
 }
 
@@ -266,6 +283,7 @@ TEST(Partitioned, WholeMergeOfContiguousPiecesIsTheOriginal) {
       std::vector<int> piece_of(g.num_cells());
       for (std::size_t c = 0; c < g.num_cells(); ++c) piece_of[c] = static_cast<int>(c * static_cast<std::size_t>(n) / g.num_cells());
       for (bool ids : {false, true}) {
+        if (cs.needs_cell_ids && !ids) continue;
         const auto pieces = make_pieces(g, piece_of, n, ids, 11);
         const auto merged = mesher::merge_pieces(pieces, true);
         EXPECT_EQ(merged.own_cells, g.num_cells());
@@ -305,6 +323,7 @@ TEST(Partitioned, GroupsOfPiecesGiveTheWholeSurface) {
       for (std::size_t d = c; d < std::min(g.num_cells(), c + 7); ++d) piece_of[d] = k;
     }
     for (bool ids : {false, true}) {
+      if (cs.needs_cell_ids && !ids) continue;
       const auto pieces = make_pieces(g, piece_of, n, ids, 13);
       const auto whole_grid = mesher::merge_pieces(pieces, true);
       for (double iso : {1.0, 1.5})

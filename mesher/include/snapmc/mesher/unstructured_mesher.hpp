@@ -39,10 +39,10 @@
 ///  6. duplicates (§5, Fig. 5): two cells flat on their shared face, or a cell flat on a boundary
 ///     face and that face's boundary triangles: KeepBoth (default), KeepOne (the lower cell's,
 ///     resp. the cell's) or DropBoth. Of two cells sharing a face the lower is the one whose
-///     smallest point id off that face is smaller (ties, only for two cells on the same points:
-///     the lower cell id): a rule of the two cells alone, so the pieces of a partitioned mesh
-///     decide it alike whatever their cell order; on a grid it is the lower cell, as in the grid
-///     mesher.
+///     smallest point id off that face is smaller (a tie, only for overlapping cells such as a
+///     duplicated element: both are the lower, so KeepOne keeps both copies): a rule of the two
+///     cells alone, so the pieces of a partitioned mesh decide it alike whatever their cell
+///     order; on a grid it is the lower cell, as in the grid mesher.
 ///  7. vertices: the used mesh points (by id), then the used edges (by edge order). Positions:
 ///     an edge crossing p_lo + t·(p_hi − p_lo), t = (iso − f_lo)/(f_hi − f_lo), lo = the smaller
 ///     point id; a '=' point at the point; a snapped point at its winning original crossing.
