@@ -68,6 +68,18 @@ Volume thin_plates(std::mt19937& rng, std::array<std::int64_t, 3> d, double fill
   return v;
 }
 
+/// SnapMC (γ 0.5 every third seed, else 0.4) of thin_plates: collapsed sheets everywhere.
+SurfaceMesh plates_mesh(std::uint32_t seed, std::array<std::int64_t, 3> dims, double fill, bool normals = false) {
+  std::mt19937 rng(seed);
+  Volume v = thin_plates(rng, dims, fill);
+  mesher::GridMeshOptions o;
+  o.table = &gridtest::ternary_table();
+  o.isovalue = 1.0;
+  o.snap = seed % 3 == 0 ? 0.5 : 0.4;
+  o.normals = normals;
+  return mesher::mesh_grid(v, o);
+}
+
 }  // namespace
 
 TEST(Pillows, PillowTouchingAtAVertexIsRemoved) {
@@ -125,13 +137,7 @@ TEST(Pillows, UnusedInputPointsStayAndBadIndexThrows) {
 TEST(Pillows, SnapMCOutputUngluedHasNoDuplicatesLeft) {
   std::uint64_t removed = 0, dup_in = 0;
   for (std::uint32_t s = 0; s < 30; ++s) {
-    std::mt19937 rng(900 + s);
-    Volume v = thin_plates(rng, {11, 10, 12}, s % 2 ? 0.5 : 0.2);
-    mesher::GridMeshOptions o;
-    o.table = &gridtest::ternary_table();
-    o.isovalue = 1.0;
-    o.snap = s % 3 == 0 ? 0.5 : 0.4;
-    const SurfaceMesh m = mesher::mesh_grid(v, o);
+    const SurfaceMesh m = plates_mesh(900 + s, {11, 10, 12}, s % 2 ? 0.5 : 0.2);
     const auto r = repair::make_manifold(m);
     const auto p = repair::remove_pillows(r.mesh);
     const auto qr = quality::analyze(r.mesh);
@@ -180,14 +186,7 @@ void expect_same(const repair::PillowRemoval& a, const repair::PillowRemoval& b,
 TEST(Pillows, EqualsTheReference) {
   std::uint64_t pillows = 0;
   for (std::uint32_t s = 0; s < 24; ++s) {
-    std::mt19937 rng(300 + s);
-    Volume v = thin_plates(rng, {12, 11, 10}, s % 2 ? 0.6 : 0.3);
-    mesher::GridMeshOptions o;
-    o.table = &gridtest::ternary_table();
-    o.isovalue = 1.0;
-    o.snap = s % 3 == 0 ? 0.5 : 0.4;
-    o.normals = s % 4 == 0;
-    const SurfaceMesh glued = mesher::mesh_grid(v, o);
+    const SurfaceMesh glued = plates_mesh(300 + s, {12, 11, 10}, s % 2 ? 0.6 : 0.3, s % 4 == 0);
     const SurfaceMesh unglued = repair::make_manifold(glued).mesh;
     for (const SurfaceMesh* m : {&glued, &unglued}) {
       const auto ref = repair::reference::remove_pillows(*m);
