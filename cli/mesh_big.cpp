@@ -126,13 +126,32 @@ void run_streamed(const MeshArgs& a, RunFiles& files, PlaneSource& source, std::
 }
 
 #ifdef SNAPMC_HAVE_MPI
+/// The flags that need the whole surface, refused under mpirun as one agreed step; `share` says
+/// what each process meshes ("slab", "pieces").
+void refuse_whole_mesh_flags_under_mpi(const MeshArgs& a, const char* share) {
+  run_on_every_process([&] {
+    check_streamable(a, fmt::format("under mpirun every process meshes its own {}", share),
+                     "run it on one process, or mesh and then run `snapmc repair`/`snapmc improve` on the output");
+  });
+}
+
+/// mesh(out) on every process; rank 0 runs it inside files.write, so out.path is the temporary
+/// that the commit renames onto -o (the others write through rank 0's path). Returns its stats.
+template <class Mesh>
+auto mesh_into_output(RunFiles& files, mpi::MpiOutput& out, Mesh&& mesh) {
+  decltype(mesh(out)) st;
+  if (mpi_rank() != 0) return mesh(out);
+  files.write("-o", [&](const std::filesystem::path& tmp) {
+    out.path = tmp;
+    st = mesh(out);
+  });
+  return st;
+}
+
 void run_mpi(const MeshArgs& a, RunFiles& files, std::int64_t limit) {
   MPI_Comm comm = MPI_COMM_WORLD;
   const bool root = mpi_rank() == 0;
-  run_on_every_process([&] {
-    check_streamable(a, "under mpirun every process meshes its own slab",
-                     "run it on one process, or mesh and then run `snapmc repair`/`snapmc improve` on the output");
-  });
+  refuse_whole_mesh_flags_under_mpi(a, "slab");
   tablegen::IsoTable storage;
   const tablegen::IsoTable* table = nullptr;
   std::unique_ptr<PlaneSource> source;
@@ -150,15 +169,8 @@ void run_mpi(const MeshArgs& a, RunFiles& files, std::int64_t limit) {
   mpi::MpiOutput out;
   out.target = a.output;
   out.options.ascii = a.ascii;
-  mpi::MpiMeshStats st;
-  if (root) {
-    files.write("-o", [&](const std::filesystem::path& tmp) {
-      out.path = tmp;
-      st = mpi::mesh_grid_mpi(comm, *source, o, so, out);
-    });
-  } else {
-    st = mpi::mesh_grid_mpi(comm, *source, o, so, out);
-  }
+  const mpi::MpiMeshStats st =
+      mesh_into_output(files, out, [&](const mpi::MpiOutput& to) { return mpi::mesh_grid_mpi(comm, *source, o, so, to); });
   if (progress.printed) fmt::print(stderr, "\n");
   mpi::agree(comm, [&] {
     if (!root) return;
@@ -178,10 +190,7 @@ void run_mpi(const MeshArgs& a, RunFiles& files, std::int64_t limit) {
 void run_partitioned_mpi(const MeshArgs& a, RunFiles& files) {
   MPI_Comm comm = MPI_COMM_WORLD;
   const bool root = mpi_rank() == 0;
-  run_on_every_process([&] {
-    check_streamable(a, "under mpirun every process meshes its own pieces",
-                     "run it on one process, or mesh and then run `snapmc repair`/`snapmc improve` on the output");
-  });
+  refuse_whole_mesh_flags_under_mpi(a, "pieces");
   formats::PvtuIndex index;
   mpi::agree(comm, [&] { index = formats::read_pvtu_index(a.input); });
   mesher::UnstructuredMeshOptions o = unstructured_mesh_options(a, nullptr);
@@ -194,15 +203,8 @@ void run_partitioned_mpi(const MeshArgs& a, RunFiles& files) {
   out.target = a.output;
   out.options.ascii = a.ascii;
   const auto read = [&](std::size_t i) { return formats::read_pvtu_piece(index, i); };
-  mpi::MpiUnstructuredStats st;
-  if (root) {
-    files.write("-o", [&](const std::filesystem::path& tmp) {
-      out.path = tmp;
-      st = mpi::mesh_partitioned_mpi(comm, index.pieces.size(), read, o, out);
-    });
-  } else {
-    st = mpi::mesh_partitioned_mpi(comm, index.pieces.size(), read, o, out);
-  }
+  const mpi::MpiUnstructuredStats st = mesh_into_output(
+      files, out, [&](const mpi::MpiOutput& to) { return mpi::mesh_partitioned_mpi(comm, index.pieces.size(), read, o, to); });
   if (progress.printed) fmt::print(stderr, "\n");
   mpi::agree(comm, [&] {
     if (!root) return;

@@ -141,6 +141,13 @@ class RankPart final : public SurfaceSink {
   std::string scratch_;
 };
 
+/// Whether `target` names a .pvtp index (any case): one .vtp piece per rank instead of one file.
+[[nodiscard]] inline bool is_pvtp(const std::filesystem::path& target) {
+  std::string ext = target.extension().string();
+  for (char& c : ext) c = static_cast<char>(c >= 'A' && c <= 'Z' ? c - 'A' + 'a' : c);
+  return ext == ".pvtp";
+}
+
 /// .pvtp output (collective): this rank's piece beside `index` if it has a vertex, then rank 0
 /// writes the index to `index_tmp`; a failed run removes the pieces.
 void write_pieces(MPI_Comm comm, const SurfaceMesh& mesh, const std::filesystem::path& index,

@@ -141,9 +141,7 @@ MpiMeshStats mesh_grid_mpi(MPI_Comm comm, PlaneSource& source, const mesher::Gri
   mesher::StreamStats ss;
   const auto t_start = Clock::now();
   double t_exchange = 0, t_write = 0;
-  std::string ext = target.extension().string();
-  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  if (ext == ".pvtp") {
+  if (is_pvtp(target)) {
     PieceSink sink;
     agree(comm, [&] { st = mesher::mesh_grid_streamed(source, options, so, sink, &ss); });
     const auto t0 = Clock::now();

@@ -4,12 +4,12 @@
 #include <snapmc/mpi/mesh_partitioned.hpp>
 
 #include <algorithm>
-#include <cctype>
 #include <chrono>
 #include <cstring>
 #include <memory>
 #include <set>
 #include <stdexcept>
+#include <tuple>
 
 #include <fmt/format.h>
 
@@ -82,10 +82,14 @@ u64 value_hash(const UnstructuredGrid& g, std::size_t p) {
 
 // ---- step 1: read, merge, label
 
+/// The pieces [first, end) of process `rank` of `size`: consecutive runs, as even as can be.
+std::pair<std::size_t, std::size_t> piece_range(std::size_t pieces, std::size_t rank, std::size_t size) {
+  return {pieces * rank / size, pieces * (rank + 1) / size};
+}
+
 void read_and_label(Part& part, MPI_Comm comm, std::size_t pieces, const std::function<GridPiece(std::size_t)>& read) {
   const Ranks rk = ranks(comm);
-  part.first = pieces * static_cast<std::size_t>(rk.rank) / static_cast<std::size_t>(rk.size);
-  part.end = pieces * static_cast<std::size_t>(rk.rank + 1) / static_cast<std::size_t>(rk.size);
+  std::tie(part.first, part.end) = piece_range(pieces, static_cast<std::size_t>(rk.rank), static_cast<std::size_t>(rk.size));
   std::vector<GridPiece> mine;
   for (std::size_t i = part.first; i < part.end; ++i) {
     mine.push_back(read(i));
@@ -149,9 +153,8 @@ Stars stars_of(const mesher::MergedPieces& m) {
 /// A home's answers to the points it was sent (recv[r] from rank r): checks that the copies
 /// agree, sums the own cells around each point, and picks the label and the counting process.
 std::vector<std::vector<char>> answer_points(const std::vector<std::vector<char>>& recv, std::size_t pieces) {
-  const auto pieces_of = [&](int rank) {  // as read_and_label splits them
-    const std::size_t P = recv.size(), r = static_cast<std::size_t>(rank);
-    const std::size_t a = pieces * r / P, b = pieces * (r + 1) / P;
+  const auto pieces_of = [&](int rank) {
+    const auto [a, b] = piece_range(pieces, static_cast<std::size_t>(rank), recv.size());
     return b - a == 1 ? fmt::format("piece {} (process {})", a, rank) : fmt::format("pieces {}-{} (process {})", a, b - 1, rank);
   };
   struct At {
@@ -426,9 +429,7 @@ MpiUnstructuredStats mesh_partitioned_mpi(MPI_Comm comm, std::size_t pieces,
   number(part, comm);
   t_exchange += seconds_since(t0);
   t0 = Clock::now();
-  std::string ext = output.target.extension().string();
-  for (char& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
-  if (ext == ".pvtp") {
+  if (is_pvtp(output.target)) {
     write_pieces(comm, part.surface, output.target, file, output.options, false);
   } else {
     write_file(part, comm, output, file);
