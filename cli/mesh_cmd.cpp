@@ -251,7 +251,7 @@ void run_mesh(const MeshArgs& a) {
     const auto t0 = std::chrono::steady_clock::now();
     repair::ManifoldOptions mo;
     mo.separate = a.separate;
-    auto m = repair::make_manifold(mesh, mo);  // copies keep the normal of the vertex they copy
+    auto m = repair::make_manifold(std::move(mesh), mo);  // copies keep the normal of the vertex they copy
     mesh = std::move(m.mesh);
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     r.phases.emplace_back("manifold", s);

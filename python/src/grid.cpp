@@ -170,7 +170,7 @@ py::dict mesh_array(const py::array& values, double isovalue, std::array<double,
     mesh = mesher::mesh_grid(av.view, o, &st);
     if (vertex_values) vals = mesher::vertex_cell_ranges(av.view, keys, isovalue, mask, threads);
     if (manifold) {
-      mr = with_threads(threads, [&] { return repair::make_manifold(mesh); });
+      mr = with_threads(threads, [&] { return repair::make_manifold(std::move(mesh)); });
       mesh = std::move(mr.mesh);
       if (vertex_values) {
         std::vector<float> v2(mesh.points.size());

@@ -92,7 +92,7 @@ py::dict contour_grid(const GridPtr& g, double isovalue, const std::string& fiel
     mesh = mesher::mesh_unstructured(*g, o, &st);
     generated = tables.generated();
     if (manifold) {
-      mr = with_threads(threads, [&] { return repair::make_manifold(mesh); });
+      mr = with_threads(threads, [&] { return repair::make_manifold(std::move(mesh)); });
       mesh = std::move(mr.mesh);
       if (!keep_pillows) {
         pr = repair::remove_pillows(std::move(mesh));

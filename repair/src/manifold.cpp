@@ -35,7 +35,7 @@
 
 namespace snapmc::repair {
 
-ManifoldResult make_manifold(const SurfaceMesh& in, const ManifoldOptions& options) {
+ManifoldResult make_manifold(SurfaceMesh&& in, const ManifoldOptions& options) {
   if (in.points.size() > std::numeric_limits<std::uint32_t>::max() / 2 ||
       3 * in.triangles.size() > std::numeric_limits<std::uint32_t>::max())
     throw std::invalid_argument("make_manifold: mesh too large (32-bit indices)");
@@ -51,11 +51,14 @@ ManifoldResult make_manifold(const SurfaceMesh& in, const ManifoldOptions& optio
   detail::pair_edges(st);
   detail::fans_phase_b(st);
   // step 3 and the check of step 4 on the output triangles
-  detail::init_triangles(st);
   detail::number_split(st);
   detail::check_and_fix(st);
-  detail::output_points(st, options.separate);
+  detail::output_mesh(st, options.separate);
   return res;
+}
+
+ManifoldResult make_manifold(const SurfaceMesh& in, const ManifoldOptions& options) {
+  return make_manifold(SurfaceMesh(in), options);
 }
 
 }  // namespace snapmc::repair

@@ -403,6 +403,35 @@ TEST(Manifold, CheckerboardOfEdgeSharingCubes) {
   EXPECT_EQ(q.boundary_edges, 0u);
 }
 
+TEST(Manifold, TakenByValueRewritesTheInputArraysInPlace) {
+  // glued cubes (split vertices, unglued edges) with normals; the by-value call must give what the
+  // copying one gives, in the arrays it was handed when they have the room for the copies
+  tmesh::Builder b;
+  for (int x = 0; x < 6; ++x) b.add(tmesh::cube({double(x), double(x % 2), 0.0}));
+  b.mesh.normals.resize(b.mesh.points.size());
+  for (std::size_t i = 0; i < b.mesh.normals.size(); ++i) b.mesh.normals[i] = {float(i), 0.5f, -1.0f};
+  const auto by_ref = make_manifold(b.mesh);
+  ASSERT_GT(by_ref.vertices_added, 0u);
+  SurfaceMesh in = b.mesh;
+  in.points.reserve(in.points.size() + by_ref.vertices_added);
+  in.normals.reserve(in.normals.size() + by_ref.vertices_added);
+  const void* tris = in.triangles.data();
+  const void* pts = in.points.data();
+  const void* nrm = in.normals.data();
+  const auto by_value = make_manifold(std::move(in));
+  EXPECT_EQ(by_value.mesh.triangles, by_ref.mesh.triangles);
+  EXPECT_EQ(by_value.mesh.points, by_ref.mesh.points);
+  EXPECT_EQ(by_value.mesh.normals, by_ref.mesh.normals);
+  EXPECT_EQ(by_value.source_point, by_ref.source_point);
+  EXPECT_EQ(by_value.mesh.triangles.data(), tris);
+  EXPECT_EQ(by_value.mesh.points.data(), pts);
+  EXPECT_EQ(by_value.mesh.normals.data(), nrm);
+  // normals not one per point are dropped, as by the copying call
+  SurfaceMesh odd = b.mesh;
+  odd.normals.pop_back();
+  EXPECT_TRUE(make_manifold(std::move(odd)).mesh.normals.empty());
+}
+
 TEST(Manifold, HeadsqEdgeWhosePairingJoinsBothFans) {
   // Extracted from SnapMC output on headsq (iso 1000, snap 0.3) and reduced to 11 triangles.
   // Edge {1,2} has four triangles, alternating in direction, and the angular pairing across its

@@ -263,13 +263,14 @@ struct Totals {
 
 /// Sizes a big output/scratch vector. Fresh pages cost a fault each (expensive under
 /// virtualisation); asking for transparent huge pages before the first touch makes that one fault
-/// per 2 MiB. Only a hint: without THP nothing changes.
+/// per 2 MiB. Only a hint: without THP nothing changes. `room` more elements are reserved (address
+/// space only, never touched here) for what a later step appends in place.
 template <class V>
-void big_resize(V& v, i64 n) {
-  assert(n >= 0);
+void big_resize(V& v, i64 n, i64 room = 0) {
+  assert(n >= 0 && room >= 0);
   v.clear();
-  v.reserve(n);
-  memory::advise_huge(v.data(), n * sizeof(typename V::value_type));
+  v.reserve(n + room);
+  memory::advise_huge(v.data(), (n + room) * sizeof(typename V::value_type));
   v.resize(n);
 }
 

@@ -103,12 +103,14 @@ void write_pass(const State& s, const Totals& totals, SurfaceMesh& mesh) {
   const GridMeshOptions& opt = s.opt;
   big_resize(mesh.triangles, totals.triangles);
   // Sizing (zero-filling) the vertex arrays is serial: let one task do it while the others write
-  // the triangles.
+  // the triangles. The points and normals get room for the copies repair::make_manifold appends
+  // in place (a few % of the vertices on noisy volumes).
   tbb::task_group sizing;
   sizing.run([&] {
-    big_resize(mesh.points, totals.vertices);
+    const i64 room = totals.vertices / 8;
+    big_resize(mesh.points, totals.vertices, room);
     if (opt.vertex_keys) big_resize(*opt.vertex_keys, totals.vertices);
-    if (opt.normals) big_resize(mesh.normals, totals.vertices);
+    if (opt.normals) big_resize(mesh.normals, totals.vertices, room);
   });
   for_slabs(g.lo[2], g.hi[2] + 1, [&](i64 k) {
     for (i64 j = g.lo[1]; j <= g.hi[1]; ++j) {

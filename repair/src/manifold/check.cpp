@@ -84,13 +84,10 @@ void redo_fans(State& st, Check& ck) {
   for (std::size_t q = 0; q < dirty.size(); ++q) {
     const std::uint32_t v = dirty[q];
     while (a < st.split.size() && st.split[a].v < v) merged.push_back(st.split[a++]);
-    const bool was_split = a < st.split.size() && st.split[a].v == v;
-    if (was_split) ++a;
+    if (a < st.split.size() && st.split[a].v == v) ++a;  // its old fans: replaced (or gone)
     if (fresh_split[q]) {
       merged.push_back({v, static_cast<std::uint32_t>(st.roots.size())});
       st.roots.insert(st.roots.end(), fresh.begin() + fresh_off[q], fresh.begin() + fresh_off[q + 1]);
-    } else if (was_split) {
-      for (std::uint32_t i = st.voff[v]; i < st.voff[v + 1]; ++i) st.set_out(st.vc[i], v);
     }
   }
   while (a < st.split.size()) merged.push_back(st.split[a++]);

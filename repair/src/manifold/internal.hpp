@@ -6,7 +6,7 @@
 //                     or waiting), phase B (the vertices that waited for the pairing), fans_of
 //   edge_pairing.cpp  the special edges in edge order; sort around each unglued edge, settle the
 //                     coincident groups, match; the partner exchange of step 4
-//   output.cpp        numbering of the split vertices' fans, output points, `separate`
+//   output.cpp        numbering of the split vertices' fans, the output mesh, `separate`
 //   check.cpp         step 4: the bad output edges and the repairs, until nothing changes
 // Everything parallel writes disjoint slots or is combined in a fixed order, so the output does
 // not depend on the thread count.
@@ -121,17 +121,17 @@ struct Appended {
   bool operator<(const Appended& o) const { return corner < o.corner; }
 };
 
+// The mesh is make_manifold's own (taken by value): P and T are its arrays, read as the input
+// until output_mesh moves them into the result, rewritten at the overridden corners.
 struct State {
-  State(const SurfaceMesh& in, ManifoldResult& r)
-      : P(in.points), T(in.triangles), normals_in(&in.normals), np(P.size()), nt(T.size()), nc(3 * nt), res(r),
-        out(r.mesh) {}
+  State(SurfaceMesh& in, ManifoldResult& r)
+      : mesh(in), P(in.points), T(in.triangles), np(P.size()), nt(T.size()), nc(3 * nt), res(r) {}
 
+  SurfaceMesh& mesh;
   const std::vector<Point3>& P;
   const std::vector<std::array<std::uint32_t, 3>>& T;
-  const std::vector<std::array<float, 3>>* normals_in;
   const std::size_t np, nt, nc;
   ManifoldResult& res;
-  SurfaceMesh& out;
 
   // corner table: the corners of vertex v are vc[voff[v], voff[v + 1]), ascending
   memory::Buffer<std::uint32_t> voff, vc;
@@ -150,12 +150,19 @@ struct State {
   // numbering
   std::vector<Appended> appended;        // ascending by smallest corner
   std::vector<std::uint32_t> fan_index;  // output index of the fan rooted at roots[slot]
+  std::vector<std::uint64_t> split_bits;  // bit v: v is in `split` (set by number_split)
+  std::vector<std::uint32_t> split_rank;  // split vertices below word w's: split[split_rank[w]] is its first
 
   std::uint32_t degree(std::uint32_t v) const { return voff[v + 1] - voff[v]; }
   std::uint32_t vertex_of(std::uint32_t c) const { return T[c / 3][c % 3]; }
   bool is_cut(std::uint32_t c) const { return !cut.empty() && cut[c] != 0; }
-  void set_out(std::uint32_t c, std::uint32_t x) { out.triangles[c / 3][c % 3] = x; }
-  std::uint32_t out_c(std::uint32_t c) const { return out.triangles[c / 3][c % 3]; }
+  bool is_split(std::uint32_t v) const { return (split_bits[v >> 6] >> (v & 63)) & 1; }
+  // The output vertex of corner c: its input vertex unless that is split (then split_corner_out).
+  std::uint32_t out_c(std::uint32_t c) const {
+    const std::uint32_t v = vertex_of(c);
+    return is_split(v) ? split_corner_out(c, v) : v;
+  }
+  std::uint32_t split_corner_out(std::uint32_t c, std::uint32_t v) const;
   bool degenerate(std::uint32_t t) const {
     const auto& x = T[t];
     return x[0] == x[1] || x[1] == x[2] || x[0] == x[2];
@@ -193,13 +200,13 @@ bool swap_pairs(Work& ew, Flat& fl, const std::uint32_t* first, const std::uint3
 const Work* find_work(const State& st, std::uint32_t a, std::uint32_t b);
 
 // ---- output.cpp
-// Output triangles = input triangles (the split vertices are renumbered by number_split).
-void init_triangles(State& st);
 // Numbers the fans of the split vertices: the fan of a vertex's smallest corner keeps its index,
 // the others are appended in order of their smallest corner (as a scan over all corners would).
+// State::out_c answers from that numbering; the output triangles get it in output_mesh.
 void number_split(State& st);
-// Points (and normals, source_point) of the output; moves split copies by `separate`.
-void output_points(State& st, double separate);
+// The output, made of the input's arrays: triangles rewritten at the renumbered corners, points
+// (and normals, source_point) with the appended copies; moves split copies by `separate`.
+void output_mesh(State& st, double separate);
 
 // ---- check.cpp
 // Step 4: repairs the bad output edges until there are none.

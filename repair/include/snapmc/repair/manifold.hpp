@@ -99,7 +99,12 @@ struct ManifoldResult {
 /// Runs in parallel (TBB); the output does not depend on the thread count. Cost: a few linear
 /// passes over the mesh plus work proportional to the non-manifold part (the edges of 1.–2. and
 /// the vertices around them): about 20 ms on 2 cores for a 700k-triangle SnapMC surface, plus the
-/// first touch of ~35 MB of fresh memory (output and scratch) in a process that has not used it.
+/// first touch of its scratch (~12 MB for that surface) in a process that has not used it.
+/// The mesh taken by value becomes the result's: its triangles are rewritten in place at the
+/// split vertices, and the copies are appended to its points (and normals) — without a copy of
+/// the arrays when they have the capacity (mesh_grid's output has some).
+[[nodiscard]] ManifoldResult make_manifold(SurfaceMesh&& in, const ManifoldOptions& options = {});
+/// The same on a copy of `in`.
 [[nodiscard]] ManifoldResult make_manifold(const SurfaceMesh& in, const ManifoldOptions& options = {});
 
 }  // namespace snapmc::repair
