@@ -146,12 +146,14 @@ std::uint64_t mark_pillows(const Tris& T, std::size_t np, const std::vector<u32>
     for (u32 v : t)
       if (near[v]) emit(v);  // a proper twin's vertices are distinct; an improper triangle's may repeat
   });
-  std::vector<u32> parent(T.size(), kNone);
-  for (u32 t : D) parent[t] = t;
-  std::vector<std::uint8_t> attached(T.size(), 0);
-  for (u32 t : D)
+  // union-find over the twins, by their place in D (ascending)
+  const auto rank = [&](u32 t) { return static_cast<u32>(std::lower_bound(D.begin(), D.end(), t) - D.begin()); };
+  std::vector<u32> parent(D.size());
+  std::iota(parent.begin(), parent.end(), u32{0});
+  std::vector<std::uint8_t> attached(D.size(), 0);
+  for (u32 i = 0; i < D.size(); ++i)
     for (int k = 0; k < 3; ++k) {
-      const u32 a = T[t][k], b = T[t][(k + 1) % 3];
+      const u32 t = D[i], a = T[t][k], b = T[t][(k + 1) % 3];
       u32 n = 0, other = kNone;
       for (const u32* p = around.begin(a); p != around.end(a); ++p)
         if (*p != t && has(T[*p], b)) {  // (an improper triangle is listed, and counted, per corner)
@@ -159,21 +161,21 @@ std::uint64_t mark_pillows(const Tris& T, std::size_t np, const std::vector<u32>
           other = *p;
         }
       if (n != 1 || twin[other] == kNone) {
-        attached[t] = 1;
+        attached[i] = 1;
       } else {
-        const u32 x = find_root(parent, t), y = find_root(parent, other);
+        const u32 x = find_root(parent, i), y = find_root(parent, rank(other));
         if (x != y) parent[std::max(x, y)] = std::min(x, y);
       }
     }
-  std::vector<std::uint8_t> keep_root(T.size(), 0);
-  for (u32 t : D)
-    if (attached[t]) keep_root[find_root(parent, t)] = 1;
+  std::vector<std::uint8_t> keep_root(D.size(), 0);
+  for (u32 i = 0; i < D.size(); ++i)
+    if (attached[i]) keep_root[find_root(parent, i)] = 1;
   std::uint64_t pillows = 0;
-  for (u32 t : D) {
-    const u32 r = find_root(parent, t);
+  for (u32 i = 0; i < D.size(); ++i) {
+    const u32 r = find_root(parent, i);
     if (!keep_root[r]) {
-      drop[t] = 1;
-      if (r == t) ++pillows;
+      drop[D[i]] = 1;
+      if (r == i) ++pillows;
     }
   }
   return pillows;
@@ -186,6 +188,8 @@ void compact(SurfaceMesh& mesh, const std::vector<std::uint8_t>& used_before, co
   auto& T = mesh.triangles;
   const std::size_t np = mesh.points.size();
   std::vector<std::uint8_t> used(np, 0);
+  res.kept_triangles.reserve(T.size());
+  res.kept_points.reserve(np);
   for (u32 t = 0; t < T.size(); ++t) {
     if (drop[t]) {
       ++res.triangles_removed;

@@ -6,7 +6,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <unordered_map>
 #include <optional>
 #include <stdexcept>
 
@@ -61,14 +60,48 @@ bool sweep(Context& ctx, std::vector<std::uint32_t>& work) {
   return changed;
 }
 
+/// A map from ids to values as one sorted array: rounds add a few thousand entries at once, and
+/// a node per entry (std::unordered_map) cost more in allocation than all the lookups.
+template <class V>
+class FlatMap {
+ public:
+  [[nodiscard]] const V* find(std::uint32_t k) const {
+    const auto it = std::lower_bound(e_.begin(), e_.end(), k, [](const auto& x, std::uint32_t y) { return x.first < y; });
+    return it != e_.end() && it->first == k ? &it->second : nullptr;
+  }
+  [[nodiscard]] bool empty() const { return e_.empty(); }
+  /// Adds `fresh` (keys distinct among themselves); for a key already present, the value already
+  /// there is kept (`keep_old`) or replaced.
+  void merge(std::vector<std::pair<std::uint32_t, V>>& fresh, bool keep_old) {
+    const auto by_key = [](const auto& x, const auto& y) { return x.first < y.first; };
+    std::sort(fresh.begin(), fresh.end(), by_key);
+    const std::size_t old = e_.size();
+    e_.insert(e_.end(), fresh.begin(), fresh.end());
+    std::inplace_merge(e_.begin(), e_.begin() + static_cast<std::ptrdiff_t>(old), e_.end(), by_key);  // stable
+    std::size_t k = 0;
+    for (std::size_t i = 0; i < e_.size(); ++i) {
+      if (k > 0 && e_[k - 1].first == e_[i].first) {
+        if (!keep_old) e_[k - 1].second = e_[i].second;
+        continue;
+      }
+      e_[k++] = e_[i];
+    }
+    e_.resize(k);
+    fresh.clear();
+  }
+
+ private:
+  std::vector<std::pair<std::uint32_t, V>> e_;
+};
+
 /// What a round must know of the earlier ones: the input positions of moved vertices and the
 /// reference normals of rewritten triangle slots (these invariants refer to the input, not to the
 /// last round).
 struct Memory {
-  std::unordered_map<std::uint32_t, Point3> input_pos;  ///< of moved vertices (slide planes refer to the input)
-  std::unordered_map<std::uint32_t, Point3> slide_normal;  ///< the planes sliding vertices got, kept for later rounds
+  FlatMap<Point3> input_pos;     ///< of moved vertices (slide planes refer to the input)
+  FlatMap<Point3> slide_normal;  ///< the planes sliding vertices got, kept for later rounds
   std::vector<std::uint8_t> changed;  ///< per slot: rewritten or reshaped by some round
-  std::unordered_map<std::uint32_t, Point3> ref_normal;
+  FlatMap<Point3> ref_normal;
   bool removed = false;  ///< some points removed, some slots dead (kNone corners)
 };
 
@@ -78,39 +111,42 @@ void restore(const IsoField& field, const Memory& mem, LocalMesh& m) {
   allow_slides(
       m,
       [&](std::uint32_t v) -> const Point3& {
-        const auto it = mem.input_pos.find(m.global[v]);
-        return it != mem.input_pos.end() ? it->second : m.pos[v];
+        const Point3* p = mem.input_pos.find(m.global[v]);
+        return p ? *p : m.pos[v];
       },
-      [&](std::uint32_t v) -> const Point3* {
-        const auto it = mem.slide_normal.find(m.global[v]);
-        return it != mem.slide_normal.end() ? &it->second : nullptr;
-      });
+      [&](std::uint32_t v) -> const Point3* { return mem.slide_normal.find(m.global[v]); });
   for (std::uint32_t v = 0; v < m.pos.size(); ++v) {
     if (!(m.flags[v] & kActive) || (m.flags[v] & kFixed)) continue;
     m.cell[v] = field.locate(m.pos[v], -1);
   }
   if (mem.ref_normal.empty()) return;
   for (std::uint32_t t = 0; t < m.tri.size(); ++t)
-    if (const auto it = mem.ref_normal.find(m.slot[t]); it != mem.ref_normal.end()) m.ref_normal[t] = it->second;
+    if (const Point3* n = mem.ref_normal.find(m.slot[t])) m.ref_normal[t] = *n;
 }
 
 /// The round's changes written into `out` in place (dead slots get kNone corners), remembered.
 void write_round(SurfaceMesh& out, const LocalMesh& m, const std::vector<std::uint32_t>& touched, Memory& mem) {
+  std::vector<std::pair<std::uint32_t, Point3>> moved, planes, normals;
   for (std::uint32_t v = 0; v < m.pos.size(); ++v) {
     if (m.flags[v] & kMoved) {
       out.points[m.global[v]] = m.pos[v];
-      mem.input_pos.emplace(m.global[v], m.pos0[v]);
+      moved.emplace_back(m.global[v], m.pos0[v]);
     }
-    if ((m.flags[v] & kActive) && m.has_plane(v)) mem.slide_normal.emplace(m.global[v], m.slide_normal[v]);
+    if ((m.flags[v] & kActive) && m.has_plane(v)) planes.emplace_back(m.global[v], m.slide_normal[v]);
     if (m.flags[v] & kRemoved) {  // unreferenced from now on; NaN so no position test matches it
       out.points[m.global[v]] = {std::nan(""), std::nan(""), std::nan("")};
       mem.removed = true;
     }
   }
+  std::vector<std::uint8_t> seen(m.tri.size(), 0);
   for (const auto t : touched) {
-    mem.ref_normal.insert_or_assign(m.slot[t], m.ref_normal[t]);
+    if (!seen[t]) normals.emplace_back(m.slot[t], m.ref_normal[t]);
+    seen[t] = 1;
     mem.changed[m.slot[t]] = 1;
   }
+  mem.input_pos.merge(moved, true);
+  mem.slide_normal.merge(planes, true);
+  mem.ref_normal.merge(normals, false);
   for (std::uint32_t t = 0; t < m.tri.size(); ++t)
     for (int k = 0; k < 3; ++k) out.triangles[m.slot[t]][k] = m.alive[t] ? m.global[m.tri[t][k]] : kNone;
 }
@@ -151,10 +187,8 @@ void finish(SurfaceMesh& out, const Memory& mem, const ImproveOptions& opt) {
     out.triangles[k++] = q;
     if (opt.source_triangle) opt.source_triangle->push_back(t);
     if (opt.reference_normal) {
-      const auto it = mem.ref_normal.find(t);
-      opt.reference_normal->push_back(it != mem.ref_normal.end()
-                                          ? it->second
-                                          : shape(out.points[q[0]], out.points[q[1]], out.points[q[2]]).normal);
+      const Point3* n = mem.ref_normal.find(t);
+      opt.reference_normal->push_back(n ? *n : shape(out.points[q[0]], out.points[q[1]], out.points[q[2]]).normal);
     }
   }
   out.triangles.resize(k);
@@ -247,8 +281,8 @@ void run(SurfaceMesh& mesh, const IsoField& field, const ImproveOptions& opt, Im
   auto t = Clock::now();
   const double cos_target = cos_deg(opt.target_angle_deg);
   std::vector<std::uint32_t> bad;
-  std::vector<Cosines> cosines;
-  AngleFigures f = input_figures(mesh, cos_target, bad, cosines);
+  BlockFigures blocks;
+  AngleFigures f = input_figures(mesh, cos_target, bad, blocks);
   fill_figures(f, true, mesh.triangles.size(), st);
   st.figures_s += since(t);
   Memory mem;
@@ -263,7 +297,7 @@ void run(SurfaceMesh& mesh, const IsoField& field, const ImproveOptions& opt, Im
   }
   t = Clock::now();
   if (changed) {
-    f = output_figures(mesh, cos_target, cosines, mem.changed);
+    f = output_figures(mesh, cos_target, blocks, mem.changed);
     st.figures_s += since(t);
   }
   finish(mesh, mem, opt);

@@ -227,14 +227,18 @@ struct AngleFigures {
   double max_cos_min = -1, min_cos_max = 1;  ///< smallest angle's cosine (max), largest's (min)
   std::uint64_t below20 = 0, below30 = 0, below_target = 0;
 };
+/// The figures of each block of kFigureBlock consecutive slots, so the output's can be had by
+/// measuring again only the blocks the pass changed.
+inline constexpr std::size_t kFigureBlock = 32;
+using BlockFigures = std::vector<AngleFigures>;
 /// The input's figures; appends the triangles below the target to `bad` (in slot order) and keeps
-/// every triangle's cosines for output_figures. Throws std::invalid_argument for an index out of
+/// each block's figures for output_figures. Throws std::invalid_argument for an index out of
 /// range.
 AngleFigures input_figures(const SurfaceMesh& mesh, double cos_target, std::vector<std::uint32_t>& bad,
-                           std::vector<Cosines>& cosines);
-/// The figures after the pass, before dead slots (kNone corners) are dropped: the slots marked
-/// `changed` measured again, the others read from `cosines`.
-AngleFigures output_figures(const SurfaceMesh& mesh, double cos_target, const std::vector<Cosines>& cosines,
+                           BlockFigures& blocks);
+/// The figures after the pass, before dead slots (kNone corners) are dropped: the blocks holding
+/// a slot marked `changed` measured again, the others read from `blocks`.
+AngleFigures output_figures(const SurfaceMesh& mesh, double cos_target, const BlockFigures& blocks,
                             const std::vector<std::uint8_t>& changed);
 
 }  // namespace snapmc::mesher::improve_detail
