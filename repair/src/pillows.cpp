@@ -8,9 +8,10 @@
 //  - the edges of the twin triangles: a vertex -> triangle table of the twins' vertices only;
 //  - components: union-find over the twins' edges with exactly two triangles, both twins;
 //  - the output compacted in place (the mesh is taken by value: no copy when nothing goes).
-// Buckets and tables are filled in parallel in any order; every question asked of them (how
-// many triangles share these vertices, which one when there is exactly one) does not depend on
-// the order, so the output does not depend on the thread count.
+// Buckets and tables are filled in parallel by counts, prefix sums and writes over chunks of
+// triangles, so every list is in triangle order whatever the thread count (and the questions
+// asked of them — how many triangles share these vertices, which one when there is exactly one —
+// would not depend on the order anyway).
 #include <snapmc/repair/pillows.hpp>
 
 #include <algorithm>
@@ -25,6 +26,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
+#include <tbb/task_arena.h>
 
 namespace snapmc::repair {
 namespace {
@@ -58,22 +60,38 @@ bool uses(const Tri& t, u32 a, u32 b) {
   return false;
 }
 
-/// Lists of triangles by key (CSR): list k is items[first[k], first[k + 1]), in no set order.
+/// Lists of triangles by key (CSR): list k is items[first[k], first[k + 1]), ascending.
 /// `keys(t, emit)` calls emit(k) for each key of triangle t (each key of a triangle at most once).
+/// Counts, prefix sums, writes: each chunk of triangles counts into its own row of cursors, so
+/// nothing is shared while counting or filling (atomic increments cost more than the pass).
 struct Lists {
   std::vector<u32> first, items;
   template <class Keys>
   Lists(const Tris& T, std::size_t nkeys, Keys&& keys) : first(nkeys + 1, 0) {
-    par(T.size(), [&](std::size_t b, std::size_t e) {
-      for (std::size_t t = b; t < e; ++t)
-        keys(T[t], [&](u32 k) { std::atomic_ref<u32>(first[k + 1]).fetch_add(1, std::memory_order_relaxed); });
+    const std::size_t nt = T.size();
+    const std::size_t chunks =
+        std::clamp<std::size_t>(nt / 65536, 1, static_cast<std::size_t>(tbb::this_task_arena::max_concurrency()));
+    const std::size_t len = (nt + chunks - 1) / chunks;
+    std::vector<u32> cursor(chunks * nkeys, 0);  // row ch: chunk ch's count, then its next slot
+    tbb::parallel_for(std::size_t{0}, chunks, [&](std::size_t ch) {
+      u32* c = cursor.data() + ch * nkeys;
+      for (std::size_t t = ch * len; t < std::min(nt, (ch + 1) * len); ++t) keys(T[t], [&](u32 k) { ++c[k]; });
     });
-    for (std::size_t k = 0; k < nkeys; ++k) first[k + 1] += first[k];
-    items.resize(first[nkeys]);
-    std::vector<u32> fill(first.begin(), first.end() - 1);
-    par(T.size(), [&](std::size_t b, std::size_t e) {
-      for (std::size_t t = b; t < e; ++t)
-        keys(T[t], [&](u32 k) { items[std::atomic_ref<u32>(fill[k]).fetch_add(1, std::memory_order_relaxed)] = static_cast<u32>(t); });
+    u32 next = 0;
+    for (std::size_t k = 0; k < nkeys; ++k) {
+      first[k] = next;
+      for (std::size_t ch = 0; ch < chunks; ++ch) {
+        const u32 n = cursor[ch * nkeys + k];
+        cursor[ch * nkeys + k] = next;
+        next += n;
+      }
+    }
+    first[nkeys] = next;
+    items.resize(next);
+    tbb::parallel_for(std::size_t{0}, chunks, [&](std::size_t ch) {
+      u32* c = cursor.data() + ch * nkeys;
+      for (std::size_t t = ch * len; t < std::min(nt, (ch + 1) * len); ++t)
+        keys(T[t], [&](u32 k) { items[c[k]++] = static_cast<u32>(t); });
     });
   }
   [[nodiscard]] const u32* begin(u32 k) const { return items.data() + first[k]; }
