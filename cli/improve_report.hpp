@@ -29,6 +29,7 @@ inline std::vector<std::pair<std::string, std::string>> improve_figures(const me
           {"improve_fixed_vertices", fmt::format("{}", s.fixed_vertices)},
           {"improve_sweeps", fmt::format("{}", s.sweeps)},
           {"improve_remaining_below_target", fmt::format("{}", s.remaining_below_target)},
+          {"improve_reference_refusals", fmt::format("{}", s.reference_refusals)},
           {"improve_s", json_number(s.improve_s)},
           {"improve_figures_s", json_number(s.figures_s)},
           {"improve_region_s", json_number(s.region_s)},
@@ -39,8 +40,11 @@ inline std::vector<std::pair<std::string, std::string>> improve_figures(const me
 /// One warning line when triangles remain below the target: the pass never gives up silently.
 inline void warn_remaining(const mesher::ImproveStats& s, double target_deg) {
   if (s.remaining_below_target > 0)
-    fmt::print(stderr, "snapmc: warning: improve: {} triangle{} still below {} deg (min angle {:.2f} deg)\n",
-               s.remaining_below_target, s.remaining_below_target == 1 ? "" : "s", target_deg, s.min_angle_after_deg);
+    fmt::print(stderr, "snapmc: warning: improve: {} triangle{} still below {} deg (min angle {:.2f} deg){}\n",
+               s.remaining_below_target, s.remaining_below_target == 1 ? "" : "s", target_deg, s.min_angle_after_deg,
+               s.reference_refusals > 0 ? "; some fixes would have moved the surface farther than one grid unit from "
+                                          "the unsnapped one (--keep-components)"
+                                        : "");
 }
 
 }  // namespace snapmc::cli

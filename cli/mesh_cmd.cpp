@@ -64,16 +64,25 @@ SurfaceMesh mesh_volume(const MeshArgs& a, Report& r, Progress& progress, Volume
   warn_if_outside(a.iso, mesher::finite_value_range(view(vol), a.threads), "volume");
   mesher::GridMeshStats st;
   SurfaceMesh mesh = mesher::mesh_grid(vol, o, &st);
-  if (a.distances) {  // the reference: the same extraction with the extended table, unsnapped
+  // The unsnapped surface: what --distances measures against, and what --keep-components --improve
+  // keeps within one grid unit of the output.
+  double unsnapped_s = 0;
+  if (a.distances || (a.keep_components && a.improve)) {  // the same extraction with the extended table, unsnapped
     mesher::GridMeshOptions ref = o;
     ref.snap = 0;
     ref.keep_components = false;
     ref.normals = false;
     ref.progress = {};
     if (ref.table->labels != tablegen::Labels::Ternary) ref.table = &mesher::cube_table(tablegen::Labels::Ternary);
+    const auto t0 = std::chrono::steady_clock::now();
     r.unsnapped = mesher::mesh_grid(vol, ref);
+    unsnapped_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
   report_grid_stats(a, st, r);
+  if (a.keep_components && a.improve) {  // part of the work then, not only of the measurement
+    r.phases.emplace_back("unsnapped", unsnapped_s);
+    r.mesh_s += unsnapped_s;
+  }
   // Lengths in grid-spacing units (the paper's Table 1): the smallest spacing is the unit.
   r.grid_unit = std::min({vol.spacing[0], vol.spacing[1], vol.spacing[2]});
   return mesh;
@@ -201,6 +210,10 @@ void improve_surface(const MeshArgs& a, const mesher::IsoField& field, SurfaceMe
   mesher::ImproveOptions io;
   io.target_angle_deg = a.target_angle;
   io.threads = a.threads;
+  if (a.keep_components && r.unsnapped) {  // what --keep-components promises, the pass keeps
+    io.reference = &*r.unsnapped;
+    io.reference_distance = r.grid_unit;
+  }
   mesher::ImproveStats is;
   mesh = mesher::improve_mesh(std::move(mesh), field, io, &is);
   r.phases.emplace_back("improve", is.improve_s);
@@ -294,7 +307,7 @@ void run_mesh(const MeshArgs& a) {
   quality::AnalyzeOptions qo;
   qo.length_unit = r.grid_unit;
   const quality::MeshQuality q = quality::analyze(mesh, qo);
-  if (r.unsnapped) add_distances(mesh, *r.unsnapped, r);
+  if (a.distances && r.unsnapped) add_distances(mesh, *r.unsnapped, r);
   if (!a.stats_json.empty()) files.write_text("--stats-json", report_json(a, r, &q));
   files.commit();
   if (a.stats) print_report(a, r, &q);

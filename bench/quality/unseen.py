@@ -14,7 +14,11 @@ unsnapped extended-MC surface (grid units of the smallest spacing) of both, the 
 below 20 degrees, and the verdict against the marks: min angle >= 20, no degenerate, duplicate or
 non-manifold, both distances at most SnapMC's own + 0.1.
 
-usage: bench/quality/unseen.py [--build BUILD] [--seed S] [--count N] [--out DIR] [--keep]
+With --keep-components both runs add --keep-components, and the marks are that flag's: the
+unsnapped surface within one grid unit of the output (H from unsnapped <= 1) before and after the
+pass, min angle >= 20 after it, no degenerate, duplicate or non-manifold triangle.
+
+usage: bench/quality/unseen.py [--build BUILD] [--seed S] [--count N] [--out DIR] [--keep-components]
 Needs NumPy (Debian python3-numpy).
 """
 import argparse, json, os, subprocess, sys, tempfile
@@ -68,6 +72,7 @@ def main():
     ap.add_argument("--seed", type=int, default=7)
     ap.add_argument("--count", type=int, default=8)
     ap.add_argument("--out", help="keep the volumes in this folder (default: a temporary one)")
+    ap.add_argument("--keep-components", action="store_true", help="judge --keep-components (see above)")
     a = ap.parse_args()
     snapmc = os.path.join(a.build, "cli", "snapmc")
     if not os.access(snapmc, os.X_OK):
@@ -75,7 +80,7 @@ def main():
     work = a.out or tempfile.mkdtemp(prefix="snapmc_unseen_")
     os.makedirs(work, exist_ok=True)
     rng = np.random.default_rng(a.seed)
-    print(f"seed {a.seed}, {a.count} volumes in {work}\n")
+    print(f"seed {a.seed}, {a.count} volumes in {work}{', --keep-components' if a.keep_components else ''}\n")
     print("| volume | spacing | iso | triangles | min angle SnapMC → improve | < 20° left | "
           "H to unsnapped | H from unsnapped | verdict |")
     print("|---|---|---:|---:|---|---:|---|---|---|")
@@ -83,11 +88,15 @@ def main():
     for i in range(a.count):
         name, iso, sp = generate(rng, i, work)
         src = os.path.join(work, name + ".nhdr")
-        s, b = mesh(snapmc, src, iso, [], work), mesh(snapmc, src, iso, ["--improve"], work)
+        keep = ["--keep-components"] if a.keep_components else []
+        s, b = mesh(snapmc, src, iso, keep, work), mesh(snapmc, src, iso, keep + ["--improve"], work)
         ok = (b["min_angle_deg"] >= 20 and b["degenerate_triangles"] == 0 and b["duplicate_triangles"] == 0
-              and b["non_manifold_edges"] == 0
-              and b["hausdorff_to_unsnapped"] <= s["hausdorff_to_unsnapped"] + 0.1
-              and b["hausdorff_from_unsnapped"] <= s["hausdorff_from_unsnapped"] + 0.1)
+              and b["non_manifold_edges"] == 0)
+        if a.keep_components:
+            ok = ok and s["hausdorff_from_unsnapped"] <= 1 and b["hausdorff_from_unsnapped"] <= 1
+        else:
+            ok = (ok and b["hausdorff_to_unsnapped"] <= s["hausdorff_to_unsnapped"] + 0.1
+                  and b["hausdorff_from_unsnapped"] <= s["hausdorff_from_unsnapped"] + 0.1)
         passed += ok
         print(f"| {name} | {sp[0]:g}, {sp[1]:g}, {sp[2]:g} | {iso:.6g} | {b['triangles']:,} | "
               f"{s['min_angle_deg']:.2f}° → {b['min_angle_deg']:.2f}° | {b['improve_remaining_below_target']} | "

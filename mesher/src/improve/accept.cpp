@@ -64,6 +64,11 @@ double accept_move(Context& ctx, Change& c, double must_beat) {
   }
   for (const auto v : c.moved)
     if (!vertex_move_ok(ctx, v, c.new_pos)) return kRefused;
+  // Last (the dearest): the reference surface stays as close as it was (ImproveOptions::reference).
+  if (ctx.guard && !ctx.guard->allows(m, c, ctx.clock, ctx.guard_scratch)) {
+    ++ctx.counts.reference_refusals;
+    return kRefused;
+  }
   return new_worst;
 }
 

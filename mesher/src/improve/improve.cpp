@@ -27,6 +27,8 @@ void check_options(const ImproveOptions& o) {
     throw std::invalid_argument("improve: angle bounds must be in [0, 180] degrees");
   if (o.rings < 0 || o.max_sweeps < 0 || !(o.iso_tolerance > 0))
     throw std::invalid_argument("improve: rings and max_sweeps must be >= 0, iso_tolerance > 0");
+  if (o.reference && (!(o.reference_distance > 0) || !std::isfinite(o.reference_distance)))
+    throw std::invalid_argument("improve: reference_distance must be a finite distance > 0");
 }
 
 bool is_bad(const Context& ctx, std::uint32_t t) {
@@ -213,15 +215,15 @@ double since(Clock::time_point& t) {
 /// One round: the region around the slots in `bad`, sweeps until nothing changes, the changes
 /// written back; `bad` then holds the slots still below the target (all in the region: the rest
 /// of the surface did not change). Returns whether anything changed.
-bool round(SurfaceMesh& mesh, const IsoField& field, const ImproveOptions& opt, std::vector<std::uint32_t>& bad,
-           Memory& mem, ImproveStats& st) {
+bool round(SurfaceMesh& mesh, const IsoField& field, const ImproveOptions& opt, const ReferenceGuard* guard,
+           std::vector<std::uint32_t>& bad, Memory& mem, ImproveStats& st) {
   auto t = Clock::now();
   LocalMesh m = build_region(mesh, bad, opt.rings);
   restore(field, mem, m);
   st.region_s += since(t);
   const auto context = [&] {
     return Context{field, opt, m, cos_deg(opt.target_angle_deg), cos_deg(opt.flip_max_dihedral_deg),
-                   cos_deg(opt.max_normal_change_deg), {}, {}, {}, 1, {}};
+                   cos_deg(opt.max_normal_change_deg), {}, {}, {}, 1, {}, guard, {}};
   };
   for (std::uint32_t v = 0; v < m.pos.size(); ++v) {
     st.active_vertices += (m.flags[v] & kActive) != 0;
@@ -262,6 +264,7 @@ bool round(SurfaceMesh& mesh, const IsoField& field, const ImproveOptions& opt, 
     sweeps = std::max(sweeps, r.sweeps);
     touched.insert(touched.end(), r.touched.begin(), r.touched.end());
     st.flips += r.counts.flips, st.relocations += r.counts.relocations, st.collapses += r.counts.collapses;
+    st.reference_refusals += r.counts.reference_refusals;
   }
   st.sweeps += sweeps;
   bad.clear();
@@ -285,6 +288,9 @@ void run(SurfaceMesh& mesh, const IsoField& field, const ImproveOptions& opt, Im
   AngleFigures f = input_figures(mesh, cos_target, bad, blocks);
   fill_figures(f, true, mesh.triangles.size(), st);
   st.figures_s += since(t);
+  std::optional<ReferenceGuard> guard;
+  if (opt.reference && !bad.empty()) guard.emplace(*opt.reference, opt.reference_distance);
+  st.figures_s += since(t);  // (the guard's index counts with the figures: both read a whole surface)
   Memory mem;
   mem.changed.assign(bad.empty() ? 0 : mesh.triangles.size(), 0);
   // Rounds: an operation may leave a triangle below the target at the edge of its region, where
@@ -292,7 +298,7 @@ void run(SurfaceMesh& mesh, const IsoField& field, const ImproveOptions& opt, Im
   bool changed = false;
   for (int r = 0; r < opt.rounds && !bad.empty(); ++r) {
     ++st.rounds;
-    if (!round(mesh, field, opt, bad, mem, st)) break;
+    if (!round(mesh, field, opt, guard ? &*guard : nullptr, bad, mem, st)) break;
     changed = true;
   }
   t = Clock::now();

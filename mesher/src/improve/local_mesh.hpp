@@ -155,6 +155,49 @@ Shape shape(const Point3& a, const Point3& b, const Point3& c);
 inline double cos_deg(double deg) { return std::cos(deg * 3.14159265358979323846 / 180.0); }
 inline double deg_of_cos(double c) { return std::acos(std::max(-1.0, std::min(1.0, c))) * 180.0 / 3.14159265358979323846; }
 
+/// The fidelity guard (ImproveOptions::reference; reference.cpp): the reference surface's
+/// triangles bucketed by the cell of their centroid, sampled when a proposal is checked.
+class ReferenceGuard {
+ public:
+  using Triangle = std::array<Point3, 3>;
+  /// A sample no unchanged triangle around a change holds within the bound: its squared distances
+  /// to the replaced triangles (`was`) and to the unchanged ones (`kept`).
+  struct Sample {
+    Point3 p;
+    double was, kept;
+  };
+  /// A reference triangle near a change that no unchanged triangle around it holds whole, with
+  /// its critical samples samples[first, last).
+  struct CriticalTriangle {
+    std::uint32_t t, first, last;
+  };
+  /// Scratch of one caller (one cluster). What is critical depends only on what a change
+  /// replaces, not on where it moves a vertex: it is kept for the next proposal with the same
+  /// triangles, vertices and change clock (a relocation tries many positions).
+  struct Scratch {
+    std::vector<Triangle> before, after, around;
+    std::vector<std::uint32_t> ids;
+    std::vector<CriticalTriangle> critical;
+    std::vector<Sample> samples;
+    std::vector<std::uint32_t> key_slots, key_removed, key_moved;
+    std::uint32_t key_clock = 0;
+    bool valid = false;
+  };
+  ReferenceGuard(const SurfaceMesh& reference, double distance);
+  /// Whether change `c` keeps the reference as close as ImproveOptions::reference says; `clock`:
+  /// the cluster's change clock (Context::clock).
+  [[nodiscard]] bool allows(const LocalMesh& m, const Change& c, std::uint32_t clock, Scratch& s) const;
+
+ private:
+  const SurfaceMesh& ref_;
+  double distance_, bound2_, spacing_, cell_, reach_ = 0;
+  std::vector<std::uint64_t> keys_;  ///< cell keys, ascending
+  std::vector<std::uint32_t> tris_;  ///< the reference triangle of each key
+  [[nodiscard]] std::uint64_t key(std::int64_t x, std::int64_t y, std::int64_t z) const;
+  void find_critical(const LocalMesh& m, const Change& c, Scratch& s) const;
+  void add_samples(std::uint32_t t, Scratch& s) const;
+};
+
 /// Everything the operations on one cluster of the region share (clusters are independent:
 /// see improve.cpp).
 struct Context {
@@ -167,9 +210,13 @@ struct Context {
   ImproveStats counts;                  ///< flips / relocations / collapses
   std::uint32_t clock = 1;              ///< the cluster's change clock (LocalMesh::changed_at)
   std::vector<std::uint32_t> touched;   ///< triangles apply_change rewrote (the next sweep's candidates)
+  const ReferenceGuard* guard = nullptr;  ///< ImproveOptions::reference, if given
+  ReferenceGuard::Scratch guard_scratch;
 };
 
 // geometry.cpp
+/// Squared distance from p to the triangle abc (closest point by region, exact for any shape).
+[[nodiscard]] double point_triangle_distance2(const Point3& p, const Point3& a, const Point3& b, const Point3& c);
 [[nodiscard]] double ring_max_cos(const LocalMesh& m, std::span<const std::uint32_t> tris);
 [[nodiscard]] Point3 vertex_normal(const LocalMesh& m, std::uint32_t v);
 // project.cpp

@@ -140,4 +140,56 @@ inline mesher::GridMeshOptions opts(double iso, const tablegen::IsoTable& t = te
   return o;
 }
 
+/// A float volume: background `bg` with small noise, and thin structures of value `thin` (every
+/// one of whose vertices snaps when |thin - iso| is small against |bg - iso|), planted at random:
+/// bars and diagonal tubes one voxel across, plates and ribbons one voxel thick, and dumbbells
+/// (two cubes whose centres stay strict) joined by one of them. `bg` < iso < `thin` plants '+'
+/// structures; swapping the roles plants thin '-' gaps in a '+' background.
+inline Volume planted_volume(std::mt19937& rng, std::array<std::int64_t, 3> dims, double bg, double thin) {
+  Volume v;
+  v.dims = dims;
+  const auto [nx, ny, nz] = dims;
+  std::vector<double> f(static_cast<std::size_t>(nx * ny * nz));
+  std::uniform_real_distribution<double> u01(0, 1);
+  for (auto& x : f) x = bg * (0.8 + 0.4 * u01(rng));
+  const auto set = [&](std::int64_t x, std::int64_t y, std::int64_t z, double val) {
+    if (x >= 0 && x < nx && y >= 0 && y < ny && z >= 0 && z < nz) f[static_cast<std::size_t>(x + nx * (y + ny * z))] = val;
+  };
+  const auto pick = [&](std::int64_t hi) { return std::uniform_int_distribution<std::int64_t>(0, std::max<std::int64_t>(hi - 1, 0))(rng); };
+  // a segment of planted voxels from p, `len` steps of `step`, `w` wide along `side`
+  const auto line = [&](std::array<std::int64_t, 3> p, std::array<std::int64_t, 3> step, std::int64_t len, std::array<std::int64_t, 3> side, std::int64_t w,
+                        std::array<std::int64_t, 3> side2, std::int64_t h) {
+    for (std::int64_t s = 0; s <= len; ++s)
+      for (std::int64_t a = 0; a < w; ++a)
+        for (std::int64_t b = 0; b < h; ++b)
+          set(p[0] + s * step[0] + a * side[0] + b * side2[0], p[1] + s * step[1] + a * side[1] + b * side2[1],
+              p[2] + s * step[2] + a * side[2] + b * side2[2], thin * (0.7 + 0.6 * u01(rng)));
+  };
+  const int n = 1 + static_cast<int>(pick(4));
+  for (int i = 0; i < n; ++i) {
+    const int kind = static_cast<int>(pick(6));
+    const int ax = static_cast<int>(pick(3)), bx = (ax + 1 + static_cast<int>(pick(2))) % 3, cx = 3 - ax - bx;
+    std::array<std::int64_t, 3> e{0, 0, 0}, s1{0, 0, 0}, s2{0, 0, 0};
+    e[static_cast<std::size_t>(ax)] = 1;
+    s1[static_cast<std::size_t>(bx)] = 1;
+    s2[static_cast<std::size_t>(cx)] = 1;
+    const std::array<std::int64_t, 3> p{pick(nx), pick(ny), pick(nz)};
+    const std::int64_t len = 2 + pick(std::max<std::int64_t>(dims[static_cast<std::size_t>(ax)] - 2, 1));
+    if (kind == 0) line(p, e, len, s1, 1, s2, 1);                       // bar
+    if (kind == 1) line(p, e, len, s1, 2 + pick(5), s2, 1);             // plate (fin)
+    if (kind == 2) line(p, e, len, s1, 2, s2, 1);                       // ribbon
+    if (kind == 3) line(p, {1, 1, pick(2)}, len, s1, 1, s2, 1);         // diagonal tube, 26-connected
+    if (kind >= 4) {                                                    // dumbbell
+      const std::array<std::int64_t, 3> q{p[0] + len * e[0], p[1] + len * e[1], p[2] + len * e[2]};
+      for (const auto& c : {p, q})
+        for (std::int64_t dz = -1; dz <= 1; ++dz)
+          for (std::int64_t dy = -1; dy <= 1; ++dy)
+            for (std::int64_t dx = -1; dx <= 1; ++dx) set(c[0] + dx, c[1] + dy, c[2] + dz, dx || dy || dz ? thin : 6 * thin);
+      line(p, e, len, s1, kind == 4 ? 1 : 2, s2, 1);
+    }
+  }
+  v.values = std::move(f);
+  return v;
+}
+
 }  // namespace gridtest

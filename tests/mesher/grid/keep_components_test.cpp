@@ -216,58 +216,6 @@ void check(const Volume& v, double iso, double gamma, const std::string& what) {
   }
 }
 
-/// A float volume: background `bg` with small noise, and thin structures of value `thin` (every
-/// one of whose vertices snaps when |thin - iso| is small against |bg - iso|), planted at random:
-/// bars and diagonal tubes one voxel across, plates and ribbons one voxel thick, and dumbbells
-/// (two cubes whose centres stay strict) joined by one of them. `bg` < iso < `thin` plants '+'
-/// structures; swapping the roles plants thin '-' gaps in a '+' background.
-Volume planted_volume(std::mt19937& rng, std::array<i64, 3> dims, double bg, double thin) {
-  Volume v;
-  v.dims = dims;
-  const auto [nx, ny, nz] = dims;
-  std::vector<double> f(static_cast<std::size_t>(nx * ny * nz));
-  std::uniform_real_distribution<double> u01(0, 1);
-  for (auto& x : f) x = bg * (0.8 + 0.4 * u01(rng));
-  const auto set = [&](i64 x, i64 y, i64 z, double val) {
-    if (x >= 0 && x < nx && y >= 0 && y < ny && z >= 0 && z < nz) f[static_cast<std::size_t>(x + nx * (y + ny * z))] = val;
-  };
-  const auto pick = [&](i64 hi) { return std::uniform_int_distribution<i64>(0, std::max<i64>(hi - 1, 0))(rng); };
-  // a segment of planted voxels from p, `len` steps of `step`, `w` wide along `side`
-  const auto line = [&](std::array<i64, 3> p, std::array<i64, 3> step, i64 len, std::array<i64, 3> side, i64 w,
-                        std::array<i64, 3> side2, i64 h) {
-    for (i64 s = 0; s <= len; ++s)
-      for (i64 a = 0; a < w; ++a)
-        for (i64 b = 0; b < h; ++b)
-          set(p[0] + s * step[0] + a * side[0] + b * side2[0], p[1] + s * step[1] + a * side[1] + b * side2[1],
-              p[2] + s * step[2] + a * side[2] + b * side2[2], thin * (0.7 + 0.6 * u01(rng)));
-  };
-  const int n = 1 + static_cast<int>(pick(4));
-  for (int i = 0; i < n; ++i) {
-    const int kind = static_cast<int>(pick(6));
-    const int ax = static_cast<int>(pick(3)), bx = (ax + 1 + static_cast<int>(pick(2))) % 3, cx = 3 - ax - bx;
-    std::array<i64, 3> e{0, 0, 0}, s1{0, 0, 0}, s2{0, 0, 0};
-    e[static_cast<std::size_t>(ax)] = 1;
-    s1[static_cast<std::size_t>(bx)] = 1;
-    s2[static_cast<std::size_t>(cx)] = 1;
-    const std::array<i64, 3> p{pick(nx), pick(ny), pick(nz)};
-    const i64 len = 2 + pick(std::max<i64>(dims[static_cast<std::size_t>(ax)] - 2, 1));
-    if (kind == 0) line(p, e, len, s1, 1, s2, 1);                       // bar
-    if (kind == 1) line(p, e, len, s1, 2 + pick(5), s2, 1);             // plate (fin)
-    if (kind == 2) line(p, e, len, s1, 2, s2, 1);                       // ribbon
-    if (kind == 3) line(p, {1, 1, pick(2)}, len, s1, 1, s2, 1);         // diagonal tube, 26-connected
-    if (kind >= 4) {                                                    // dumbbell
-      const std::array<i64, 3> q{p[0] + len * e[0], p[1] + len * e[1], p[2] + len * e[2]};
-      for (const auto& c : {p, q})
-        for (i64 dz = -1; dz <= 1; ++dz)
-          for (i64 dy = -1; dy <= 1; ++dy)
-            for (i64 dx = -1; dx <= 1; ++dx) set(c[0] + dx, c[1] + dy, c[2] + dz, dx || dy || dz ? thin : 6 * thin);
-      line(p, e, len, s1, kind == 4 ? 1 : 2, s2, 1);
-    }
-  }
-  v.values = std::move(f);
-  return v;
-}
-
 TEST(KeepComponents, MatchesTheOraclesOnRandomTieHeavyVolumes) {
   std::mt19937 rng(20261217);
   std::uniform_int_distribution<i64> dim(2, 9);
@@ -383,7 +331,10 @@ TEST(KeepComponents, KeepsASliverFoldedOntoOneSide) {
 
 /// A single '+' vertex whose six crossings all lie closer than γ to it: plain SnapMC drops it;
 /// keep_components keeps it with its crossings at exactly γ·L from it.
-TEST(KeepComponents, ClampsTheCrossingsOfAKeptVertexToGamma) {
+TEST(KeepComponents, MovesTheCrossingsOfAKeptVertexHalfwayUpToHalfAUnit) {
+  // A lone kept vertex: its crossings (0.09 of each edge from it) move out to the middle of the
+  // edge, but no farther than half a grid unit (the smallest spacing, here 0.5) and never nearer
+  // than γ·L: x (L = 1) to 0.25 -> γ·L = 0.3, y (L = 2) to 0.25 -> 0.6, z (L = 0.5) to 0.25.
   Volume v;
   v.dims = {3, 3, 3};
   std::vector<double> f(27, -1.0);
@@ -394,12 +345,22 @@ TEST(KeepComponents, ClampsTheCrossingsOfAKeptVertexToGamma) {
   const Meshed r = run(v, 0.0, 0.3, true);
   ASSERT_EQ(r.st.protected_components, 1u);
   ASSERT_EQ(r.keys.size(), 6u);
+  const double want[3] = {0.3, 0.6, 0.25};
   for (std::size_t i = 0; i < r.keys.size(); ++i) {
     const int a = key_kind(r.keys[i]) - 1;
     ASSERT_GE(a, 0);
     const double off = r.mesh.points[i][a] - 1.0 * v.spacing[a];  // from the centre vertex
-    EXPECT_NEAR(std::abs(off), 0.3 * v.spacing[a], 1e-12) << "axis " << a;
+    EXPECT_NEAR(std::abs(off), want[a], 1e-12) << "axis " << a;
   }
+  // isotropic: the kept piece is the regular octahedron through the edges' midpoints (60°)
+  v.spacing = {1.0, 1.0, 1.0};
+  const Meshed iso = run(v, 0.0, 0.3, true);
+  ASSERT_EQ(iso.keys.size(), 6u);
+  for (std::size_t i = 0; i < iso.keys.size(); ++i) {
+    const int a = key_kind(iso.keys[i]) - 1;
+    EXPECT_NEAR(std::abs(iso.mesh.points[i][a] - 1.0), 0.5, 1e-12) << "axis " << a;
+  }
+  EXPECT_NEAR(shape(iso.mesh).min_angle, 60.0, 1e-9);
 }
 
 /// A sheet of '=' values with '-' on both sides is a flat duplicate pair in extended MC; with

@@ -19,10 +19,12 @@
 #include <snapmc/mesher/improve.hpp>
 #include <snapmc/mesher/iso_field.hpp>
 #include <snapmc/quality/analyze.hpp>
+#include <snapmc/quality/distance.hpp>
 #include <snapmc/mesher/unstructured_mesher.hpp>
 #include <snapmc/repair/manifold.hpp>
 #include <snapmc/repair/pillows.hpp>
 
+#include "grid_test_util.hpp"
 #include "sliver_meshes.hpp"
 
 namespace {
@@ -237,6 +239,55 @@ TEST(Improve, RandomTieHeavyVolumesKeepEveryInvariant) {
   std::printf("  largest travel of a vertex: %.3f cell sizes\n", totals.max_travel);
 }
 
+// The fidelity guard (ImproveOptions::reference): on SnapMC surfaces that keep thin pieces
+// (keep_components) the pass keeps the unsnapped surface within one grid unit, which it does not
+// without the guard (so the test can fail), and keeps every other invariant.
+TEST(Improve, ReferenceGuardKeepsKeptThinPiecesWithinOneGridUnit) {
+  std::mt19937 rng(20261218);
+  std::uniform_int_distribution<std::int64_t> dim(6, 14);
+  int cases = 0, unguarded_beyond = 0;
+  std::uint64_t refusals = 0;
+  for (int i = 0; i < 120; ++i) {
+    const std::array<std::int64_t, 3> dims{dim(rng), dim(rng), dim(rng)};
+    const bool gaps = i % 3 == 2;  // thin '-' gaps in a '+' background
+    // thin pieces whose crossings lie just inside γ·L of them (the pass's collapses and moves
+    // could take them away), or very close (tiny kept pieces)
+    const double thin = i % 4 == 3 ? 0.02 : 0.4;
+    Volume v = gaps ? gridtest::planted_volume(rng, dims, 1.0, -thin) : gridtest::planted_volume(rng, dims, -1.0, thin);
+    if (i % 5 == 4) v.spacing = {1.0, 1.0, 0.5};
+    const double unit = std::min({v.spacing[0], v.spacing[1], v.spacing[2]});
+    mesher::GridMeshOptions o = gridtest::opts(0.0);
+    o.snap = 0.3;
+    o.keep_components = true;
+    const SurfaceMesh in = repair::make_manifold(mesher::mesh_grid(v, o)).mesh;
+    o.snap = 0;
+    o.keep_components = false;
+    const SurfaceMesh unsnapped = mesher::mesh_grid(v, o);
+    if (in.triangles.empty() || unsnapped.triangles.empty()) continue;
+    ++cases;
+    const std::string what = "planted " + std::to_string(i);
+    quality::DistanceOptions d;
+    d.length_unit = unit;
+    ASSERT_LE(quality::directed_distance(unsnapped, in, d).hausdorff, 1.0 + 1e-9) << what;
+    const auto field = mesher::grid_iso_field(v, 0.0);
+    mesher::ImproveOptions io;
+    unguarded_beyond += quality::directed_distance(unsnapped, mesher::improve_mesh(in, *field, io), d).hausdorff > 1.0;
+    io.reference = &unsnapped;
+    io.reference_distance = unit;
+    refusals += check_pass(in, *field, io, what).reference_refusals;
+    const SurfaceMesh out = mesher::improve_mesh(in, *field, io);
+    const auto dist = quality::directed_distance(unsnapped, out, d);
+    EXPECT_LE(dist.hausdorff, 1.0 + 1e-9) << what << ": farthest unsnapped point (" << dist.farthest_point[0] << ", "
+                                          << dist.farthest_point[1] << ", " << dist.farthest_point[2] << ")";
+    if (HasFatalFailure()) return;
+  }
+  EXPECT_GE(cases, 100);
+  EXPECT_GT(unguarded_beyond, 0) << "no case where the pass alone leaves the unsnapped surface beyond one unit";
+  EXPECT_GT(refusals, 0u);
+  std::printf("  %d cases; without the guard %d beyond one grid unit; %llu proposals refused\n", cases,
+              unguarded_beyond, static_cast<unsigned long long>(refusals));
+}
+
 Volume analytic(std::int64_t n, const std::function<double(double, double, double)>& f) {
   Volume v;
   v.dims = {n, n, n};
@@ -359,3 +410,20 @@ TEST(Improve, RejectsBadOptionsAndIndices) {
 }
 
 }  // namespace
+
+TEST(Improve, ReferenceGuardRejectsABadDistance) {
+  const Volume v = analytic(8, [](double x, double y, double z) { return std::hypot(x - 3.5, y - 3.5, z - 3.5); });
+  const auto field = mesher::grid_iso_field(v, 2.2);
+  const SurfaceMesh in = snapmc_manifold(v, 2.2, 0.3);
+  mesher::ImproveOptions o;
+  o.reference = &in;
+  for (const double bad : {0.0, -1.0, std::nan(""), HUGE_VAL}) {
+    o.reference_distance = bad;
+    EXPECT_THROW((void)mesher::improve_mesh(in, *field, o), std::invalid_argument) << bad;
+  }
+  // the surface itself as the reference, any distance: every proposal keeps it within reach
+  o.reference_distance = 1.0;
+  mesher::ImproveStats st;
+  (void)mesher::improve_mesh(in, *field, o, &st);
+  EXPECT_GE(st.min_angle_after_deg, 20.0);
+}

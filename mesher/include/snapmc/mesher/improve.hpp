@@ -86,6 +86,18 @@ struct ImproveOptions {
   std::vector<std::uint32_t>* source_point = nullptr;
   /// Optional output: for each output triangle the unit normal its fold-over bound refers to.
   std::vector<Point3>* reference_normal = nullptr;
+  /// Optional fidelity guard: a reference surface (the unsnapped extended-MC surface of the same
+  /// volume, in the same world coordinates) and a distance D > 0. The reference is sampled on a
+  /// barycentric grid of spacing D/4 per triangle (its vertices included); a proposal is refused
+  /// if some sample that was within 0.9·D of the surface around it would end up farther than
+  /// 0.9·D, or a sample already farther would get farther still. Both distances are to the
+  /// triangles the proposal changes and the unchanged ones around them. So where the reference is
+  /// within D of the input surface (what `GridMeshOptions::keep_components` guarantees for
+  /// D = one grid unit) the pass keeps it within D at the samples (the 0.1·D margin covers the
+  /// points between samples, up to D/(4√3) from one) — a thin piece the input keeps is not
+  /// collapsed away, and its triangles may stay below the target (counted in reference_refusals).
+  const SurfaceMesh* reference = nullptr;
+  double reference_distance = 0;
 };
 
 struct ImproveStats {
@@ -98,6 +110,7 @@ struct ImproveStats {
   std::uint64_t fixed_vertices = 0;       ///< of those, fixed (copies, boundary, non-manifold)
   std::uint64_t rounds = 0, sweeps = 0;
   std::uint64_t remaining_below_target = 0;  ///< triangles still below target_angle_deg
+  std::uint64_t reference_refusals = 0;   ///< proposals refused by the fidelity guard (ImproveOptions::reference)
   double improve_s = 0;                   ///< wall time of the whole pass, of which:
   double figures_s = 0, region_s = 0, work_s = 0, write_s = 0;  ///< angle passes, region, sweeps, write-back
 };
