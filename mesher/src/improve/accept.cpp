@@ -67,6 +67,7 @@ double accept_move(Context& ctx, Change& c, double must_beat) {
   // Last (the dearest): the reference surface stays as close as it was (ImproveOptions::reference).
   if (ctx.guard && !ctx.guard->allows(m, c, ctx.clock, ctx.guard_scratch)) {
     ++ctx.counts.reference_refusals;
+    if (ctx.guard_budget > 0) --ctx.guard_budget;
     return kRefused;
   }
   return new_worst;

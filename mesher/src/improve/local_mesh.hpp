@@ -212,6 +212,10 @@ struct Context {
   std::vector<std::uint32_t> touched;   ///< triangles apply_change rewrote (the next sweep's candidates)
   const ReferenceGuard* guard = nullptr;  ///< ImproveOptions::reference, if given
   ReferenceGuard::Scratch guard_scratch;
+  /// Refusals by the guard the current search may still take before it gives up (a relocation's
+  /// compass search would otherwise try every step size against a piece the guard holds); < 0:
+  /// no limit.
+  int guard_budget = -1;
 };
 
 // geometry.cpp

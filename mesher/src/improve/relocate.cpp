@@ -68,6 +68,7 @@ struct Best {
 /// Target q, projected onto the isosurface (keeping coordinate `lock` when >= 0) and checked by
 /// accept_move; kept if it beats `best`. Returns whether it did.
 bool consider(Context& ctx, Point3 q, const Point3* plane, Best& best) {
+  if (ctx.guard_budget == 0) return false;  // the fidelity guard holds this vertex: stop searching
   if (!project_to_surface(ctx.field, ctx.opt.iso_tolerance, q, plane)) return false;
   ctx.change.new_pos = q;
   const double w = accept_move(ctx, ctx.change, best.cos);
@@ -80,6 +81,7 @@ bool consider(Context& ctx, Point3 q, const Point3* plane, Best& best) {
 /// only), step h halved after each round without gain: for the stars the fixed candidates leave
 /// below the target.
 constexpr int kSearchSteps = 8;  ///< rounds of the compass search (each: a step in every direction, or the step halved)
+constexpr int kGuardRefusals = 16;  ///< fidelity-guard refusals after which a vertex's search stops
 
 void pattern_search(Context& ctx, const Point3& d1, const Point3& d2, double h, const Point3* plane, Best& best) {
   const bool line = dot(d2, d2) == 0;
@@ -176,8 +178,10 @@ bool relocate_vertex(Context& ctx, std::uint32_t v, std::vector<Point3>& cand) {
     if (w == v) break;
   }
   Best best;
+  ctx.guard_budget = kGuardRefusals;
   if (slider != kNone) slide(ctx, slider, best);
   else move_freely(ctx, v, cand, best);
+  ctx.guard_budget = -1;
   if (!(best.cos < 2)) {
     m.failed_at[v] = ctx.clock;
     return false;
