@@ -438,7 +438,9 @@ void add_mesh_command(CLI::App& app) {
   cmd->add_flag("--keep-components", a->keep_components,
                 "With --snap (regular volumes): snapping never makes a component of the '+' or '-' region vanish "
                 "or split, keeps the unsnapped surface within one grid unit and leaves no collapsed sheet; the "
-                "vertices it keeps hold their crossings snap·L away instead (paper's bounds kept)");
+                "vertices it keeps hold their crossings at the edge middle instead (at most half a grid unit away, "
+                "at least snap·L: paper's bounds kept); with --improve the pass keeps the unsnapped surface within "
+                "that unit too");
   cmd->add_flag("--distances", a->distances,
                 "With --stats/--stats-json: directed Hausdorff distances both ways to the unsnapped extended-MC "
                 "surface (hausdorff_to_unsnapped, hausdorff_from_unsnapped)");

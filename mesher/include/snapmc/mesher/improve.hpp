@@ -50,7 +50,11 @@
 ///    vertex may travel along the surface; the measured distances to the unsnapped surface are
 ///    in the README.) A sliding vertex stays in the plane of its two input boundary edges, bit for
 ///    bit in the coordinate they share when they share one;
-///  - the overall minimum angle never decreases (each operation raises its own local minimum).
+///  - the overall minimum angle never decreases (each operation raises its own local minimum);
+///  - with `reference` (the fidelity guard): no sample of the reference surface near a change
+///    that lay within 0.9·reference_distance of the surface ends farther, and none beyond that
+///    gets farther (tested: the unsnapped surface of `keep_components` output stays within one
+///    grid unit).
 /// Fixed vertices: a vertex with a non-manifold edge, or whose triangles form more than one fan, a
 /// boundary vertex that cannot slide, and every copy of a point one of whose copies is fixed, never
 /// moves (its edges may still be flipped when the flip keeps every invariant). A group of copies
