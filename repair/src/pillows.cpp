@@ -69,8 +69,8 @@ struct Lists {
   template <class Keys>
   Lists(const Tris& T, std::size_t nkeys, Keys&& keys) : first(nkeys + 1, 0) {
     const std::size_t nt = T.size();
-    const std::size_t chunks =
-        std::clamp<std::size_t>(nt / 65536, 1, static_cast<std::size_t>(tbb::this_task_arena::max_concurrency()));
+    const std::size_t chunks =  // at most 8 rows of cursors (memory: chunks × keys)
+        std::clamp<std::size_t>(nt / 65536, 1, std::min<std::size_t>(8, tbb::this_task_arena::max_concurrency()));
     const std::size_t len = (nt + chunks - 1) / chunks;
     std::vector<u32> cursor(chunks * nkeys, 0);  // row ch: chunk ch's count, then its next slot
     tbb::parallel_for(std::size_t{0}, chunks, [&](std::size_t ch) {

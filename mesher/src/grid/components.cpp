@@ -7,9 +7,10 @@
 // Every later protection (keep.cpp) goes through protect_connected, which also protects a shortest
 // path of snapped vertices from the vertex to the rest of its component, so the strict vertices of
 // every original component stay one connected set (in the component's connectivity) to the end.
-// The position pass moves the crossings of protected vertices closer than γ·L out to exactly γ·L
-// (clamped_fraction, crossing.hpp), so every crossing still lies at least γ·L from both ends of its
-// edge: the precondition of the paper's bounds.
+// The position pass moves the crossings of protected vertices closer than γ·L out to the middle of
+// the edge, at most half a grid unit away and never nearer than γ·L (kept_fraction, crossing.hpp),
+// so every crossing still lies at least γ·L from both ends of its edge: the precondition of the
+// paper's bounds.
 //
 // Connectivity: two '+' vertices of one cell always lie in one piece of the positive region (the
 // table's positive region in a cell is the convex hull of its '+' and '=' points), so '+'

@@ -22,11 +22,12 @@
 //      triangle lies within reach of it, or the exact test against the output vertices around
 //      passes; else the cell's snapped corners are protected.
 // Cells whose labels did not change have their unsnapped triangles, corners moved along their
-// edges by less than γ·L (the clamp), so (a)-(e) bound the directed Hausdorff distance from the
-// unsnapped surface to the output by one grid unit, on any grid whose γ·(largest spacing) is at
-// most the smallest spacing. Protected and lifted vertices are in s.protect, so their crossings
-// closer than γ·L are clamped to γ·L (a lifted vertex's crossings lie on it, at 0, and all move
-// out to γ·L): every crossing still lies in [γ, 1-γ] of its edge, the paper's precondition.
+// edges by at most max(γ·L, half a grid unit) (the clamp, kept_fraction in crossing.hpp), so
+// (a)-(e) bound the directed Hausdorff distance from the unsnapped surface to the output by one
+// grid unit, on any grid whose γ·(largest spacing) is at most the smallest spacing. Protected and
+// lifted vertices are in s.protect, so their crossings closer than γ·L move out to kept_fraction
+// of the edge (a lifted vertex's crossings lie on it, at 0, and all move out): every crossing
+// still lies in [γ, 1-γ] of its edge, the paper's precondition.
 // Protection goes through protect_connected, so no component splits (components.cpp).
 //
 // Cost: the first round reads the '=' lanes of each row and the cells whose labels differ from
@@ -413,7 +414,7 @@ void cell_rule(const State& s, const Field<T>& f, i64 x, i64 j, i64 k, const std
       if (r < 0) lifted = true;
       else m |= 1u << r;
     }
-    if (lifted) continue;  // within γ·L of its crossings (see thicken)
+    if (lifted) continue;  // within kept_fraction·L of its crossings (see thicken)
     const int n = std::popcount(m);
     const int r0 = std::countr_zero(m), r1 = n > 1 ? std::countr_zero(m & (m - 1)) : r0;
     if (n == 1) continue;
@@ -459,7 +460,8 @@ void cell_rule(const State& s, const Field<T>& f, i64 x, i64 j, i64 k, const std
 /// '-'), the one whose two in-face coordinates are even if there is one (each face has exactly
 /// one such corner, and it serves all four faces around it, so a collapsed sheet gets about a
 /// quarter of its vertices back rather than nearly all), then the farthest from the isovalue,
-/// then the smallest index. A lifted corner's pyramid over the face lies within γ·L of the sheet.
+/// then the smallest index. A lifted corner's pyramid over the face lies within kept_fraction·L
+/// (at most max(γ·L, half a grid unit)) of the sheet.
 template <class T>
 u64 thicken(State& s, const Field<T>& f, const FlatFace& ff) {
   const Grid& g = s.g;

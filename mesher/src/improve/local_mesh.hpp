@@ -191,9 +191,11 @@ class ReferenceGuard {
  private:
   const SurfaceMesh& ref_;
   double distance_, bound2_, spacing_, cell_, reach_ = 0;
+  Point3 origin_{};                  ///< the reference's lowest corner: cell (0, 0, 0) starts there
   std::vector<std::uint64_t> keys_;  ///< cell keys, ascending
   std::vector<std::uint32_t> tris_;  ///< the reference triangle of each key
   [[nodiscard]] std::uint64_t key(std::int64_t x, std::int64_t y, std::int64_t z) const;
+  [[nodiscard]] std::int64_t cell_of(double x, int axis) const;  ///< clamped to the key's range
   void find_critical(const LocalMesh& m, const Change& c, Scratch& s) const;
   void add_samples(std::uint32_t t, Scratch& s) const;
 };

@@ -5,7 +5,9 @@
 // A check gathers the triangles the proposal replaces (`before`), the unchanged ones in the stars
 // of their vertices (`around`) and the ones it writes (`after`). The reference is sampled on a
 // barycentric grid of spacing D/4 per triangle; a sample within D of the replaced triangles that
-// was within the bound (0.9·D) must stay within it, one already beyond it must not get farther.
+// was within the bound (0.85·D) must stay within it, one already beyond it must not get farther.
+// Every point of a reference triangle lies within D/(4·√3) < 0.15·D of one of its samples, so
+// where the samples stay within the bound the whole reference stays within D.
 // Distance to one triangle is convex, so a reference triangle whose three corners one triangle
 // holds within the bound is held whole and needs no samples: the reference triangles near the
 // change that no `around` triangle holds whole (the critical ones) are found once per set of
@@ -26,7 +28,7 @@ namespace snapmc::mesher::improve_detail {
 
 namespace {
 
-constexpr std::int64_t kKeyBias = std::int64_t{1} << 20;  // cell coordinates in [-2^20, 2^20)
+constexpr std::int64_t kMaxCell = (std::int64_t{1} << 21) - 1;  // cell coordinates in [0, 2^21): 21 bits each
 
 using Triangle = ReferenceGuard::Triangle;
 
@@ -125,17 +127,27 @@ bool same_key(const Change& c, std::uint32_t clock, const ReferenceGuard::Scratc
 }  // namespace
 
 std::uint64_t ReferenceGuard::key(std::int64_t x, std::int64_t y, std::int64_t z) const {
-  return (static_cast<std::uint64_t>(z + kKeyBias) << 42) | (static_cast<std::uint64_t>(y + kKeyBias) << 21) |
-         static_cast<std::uint64_t>(x + kKeyBias);
+  return (static_cast<std::uint64_t>(z) << 42) | (static_cast<std::uint64_t>(y) << 21) | static_cast<std::uint64_t>(x);
+}
+
+std::int64_t ReferenceGuard::cell_of(double x, int k) const {
+  const double f = std::floor((x - origin_[k]) / cell_);  // clamped as a double: a cast of a huge one is undefined
+  return static_cast<std::int64_t>(std::clamp(f, 0.0, static_cast<double>(kMaxCell)));
 }
 
 ReferenceGuard::ReferenceGuard(const SurfaceMesh& reference, double distance)
-    : ref_(reference), distance_(distance), bound2_(0.81 * distance * distance), spacing_(distance / 4),
+    : ref_(reference), distance_(distance), bound2_(0.7225 * distance * distance), spacing_(distance / 4),
       cell_(distance) {
-  if (!(distance > 0) || !std::isfinite(distance))
-    throw std::invalid_argument("improve: reference_distance must be a finite distance > 0");
   const auto& P = reference.points;
   const auto& T = reference.triangles;
+  // Cells of side D from the reference's lowest corner (any world origin), larger if the extent
+  // needs more than 2^21 of them along an axis.
+  Box all;
+  for (const auto& p : P)
+    if (std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2])) all.add(p);
+  origin_ = all.lo[0] <= all.hi[0] ? all.lo : Point3{0, 0, 0};
+  for (int k = 0; k < 3; ++k)
+    if (all.hi[k] >= all.lo[k]) cell_ = std::max(cell_, (all.hi[k] - all.lo[k]) / static_cast<double>(kMaxCell - 1));
   std::vector<std::pair<std::uint64_t, std::uint32_t>> e(T.size());
   std::vector<double> reach(T.size(), 0);
   std::vector<std::uint8_t> bad(T.size(), 0);
@@ -149,13 +161,8 @@ ReferenceGuard::ReferenceGuard(const SurfaceMesh& reference, double distance)
     Point3 c{0, 0, 0};
     for (const auto v : q)
       for (int k = 0; k < 3; ++k) c[k] += P[v][k] / 3;
-    std::int64_t x[3];
-    for (int k = 0; k < 3; ++k) {
-      const double f = std::floor(c[k] / cell_);
-      if (!(f >= -static_cast<double>(kKeyBias) && f < static_cast<double>(kKeyBias))) return;  // non-finite or far out
-      x[k] = static_cast<std::int64_t>(f);
-    }
-    e[t].first = key(x[0], x[1], x[2]);
+    if (!std::isfinite(c[0]) || !std::isfinite(c[1]) || !std::isfinite(c[2])) return;  // not a surface piece
+    e[t].first = key(cell_of(c[0], 0), cell_of(c[1], 1), cell_of(c[2], 2));
     for (const auto v : q) {
       const Point3 d = sub(P[v], c);
       reach[t] = std::max(reach[t], std::sqrt(dot(d, d)));
@@ -180,10 +187,7 @@ void ReferenceGuard::find_critical(const LocalMesh& m, const Change& c, Scratch&
   const Box box = box_of(s.before);  // samples farther than D from it do not depend on the change
   const double grow = distance_ + reach_;
   std::int64_t lo[3], hi[3];
-  for (int k = 0; k < 3; ++k) {
-    lo[k] = static_cast<std::int64_t>(std::floor((box.lo[k] - grow) / cell_));
-    hi[k] = static_cast<std::int64_t>(std::floor((box.hi[k] + grow) / cell_));
-  }
+  for (int k = 0; k < 3; ++k) lo[k] = cell_of(box.lo[k] - grow, k), hi[k] = cell_of(box.hi[k] + grow, k);
   const auto& P = ref_.points;
   for (std::int64_t z = lo[2]; z <= hi[2]; ++z)
     for (std::int64_t y = lo[1]; y <= hi[1]; ++y) {

@@ -330,7 +330,7 @@ TEST(KeepComponents, KeepsASliverFoldedOntoOneSide) {
 }
 
 /// A single '+' vertex whose six crossings all lie closer than γ to it: plain SnapMC drops it;
-/// keep_components keeps it with its crossings at exactly γ·L from it.
+/// keep_components keeps it with its crossings moved out (kept_fraction).
 TEST(KeepComponents, MovesTheCrossingsOfAKeptVertexHalfwayUpToHalfAUnit) {
   // A lone kept vertex: its crossings (0.09 of each edge from it) move out to the middle of the
   // edge, but no farther than half a grid unit (the smallest spacing, here 0.5) and never nearer
@@ -364,7 +364,7 @@ TEST(KeepComponents, MovesTheCrossingsOfAKeptVertexHalfwayUpToHalfAUnit) {
 }
 
 /// A sheet of '=' values with '-' on both sides is a flat duplicate pair in extended MC; with
-/// keep_components it gets lifted corners, so no duplicate is left, and stays within γ·L.
+/// keep_components it gets lifted corners, so no duplicate is left, and stays within one grid unit.
 TEST(KeepComponents, ThickensCollapsedSheets) {
   Volume v;
   v.dims = {9, 9, 7};

@@ -255,6 +255,7 @@ TEST(Improve, ReferenceGuardKeepsKeptThinPiecesWithinOneGridUnit) {
     const double thin = i % 4 == 3 ? 0.02 : 0.4;
     Volume v = gaps ? gridtest::planted_volume(rng, dims, 1.0, -thin) : gridtest::planted_volume(rng, dims, -1.0, thin);
     if (i % 5 == 4) v.spacing = {1.0, 1.0, 0.5};
+    if (i % 2 == 1) v.origin = {4.0e6, -3.0e5, 1.0e6};  // world coordinates far from 0 (UTM-like)
     const double unit = std::min({v.spacing[0], v.spacing[1], v.spacing[2]});
     mesher::GridMeshOptions o = gridtest::opts(0.0);
     o.snap = 0.3;
@@ -409,8 +410,6 @@ TEST(Improve, RejectsBadOptionsAndIndices) {
   EXPECT_THROW((void)mesher::improve_mesh(m, *field, o), std::invalid_argument);
 }
 
-}  // namespace
-
 TEST(Improve, ReferenceGuardRejectsABadDistance) {
   const Volume v = analytic(8, [](double x, double y, double z) { return std::hypot(x - 3.5, y - 3.5, z - 3.5); });
   const auto field = mesher::grid_iso_field(v, 2.2);
@@ -421,9 +420,16 @@ TEST(Improve, ReferenceGuardRejectsABadDistance) {
     o.reference_distance = bad;
     EXPECT_THROW((void)mesher::improve_mesh(in, *field, o), std::invalid_argument) << bad;
   }
-  // the surface itself as the reference, any distance: every proposal keeps it within reach
+  // the surface itself as the reference: no proposal on this smooth sphere moves it a grid unit,
+  // so the guard refuses nothing and the result is the unguarded one
   o.reference_distance = 1.0;
   mesher::ImproveStats st;
-  (void)mesher::improve_mesh(in, *field, o, &st);
+  const SurfaceMesh guarded = mesher::improve_mesh(in, *field, o, &st);
+  EXPECT_EQ(st.reference_refusals, 0u);
   EXPECT_GE(st.min_angle_after_deg, 20.0);
+  const SurfaceMesh plain = mesher::improve_mesh(in, *field, {});
+  EXPECT_EQ(guarded.triangles, plain.triangles);
+  EXPECT_EQ(guarded.points, plain.points);
 }
+
+}  // namespace

@@ -51,10 +51,10 @@
 ///    in the README.) A sliding vertex stays in the plane of its two input boundary edges, bit for
 ///    bit in the coordinate they share when they share one;
 ///  - the overall minimum angle never decreases (each operation raises its own local minimum);
-///  - with `reference` (the fidelity guard): no sample of the reference surface near a change
-///    that lay within 0.9·reference_distance of the surface ends farther, and none beyond that
-///    gets farther (tested: the unsnapped surface of `keep_components` output stays within one
-///    grid unit).
+///  - with `reference` (the fidelity guard): no sample of the reference surface within
+///    reference_distance of a change that lay within 0.85·reference_distance of the surface ends
+///    farther, and none beyond that gets farther (tested: the unsnapped surface of
+///    `keep_components` output stays within one grid unit).
 /// Fixed vertices: a vertex with a non-manifold edge, or whose triangles form more than one fan, a
 /// boundary vertex that cannot slide, and every copy of a point one of whose copies is fixed, never
 /// moves (its edges may still be flipped when the flip keeps every invariant). A group of copies
@@ -93,12 +93,12 @@ struct ImproveOptions {
   /// Optional fidelity guard: a reference surface (the unsnapped extended-MC surface of the same
   /// volume, in the same world coordinates) and a distance D > 0. The reference is sampled on a
   /// barycentric grid of spacing D/4 per triangle (its vertices included); a proposal is refused
-  /// if some sample that was within 0.9·D of the surface around it would end up farther than
-  /// 0.9·D, or a sample already farther would get farther still. Both distances are to the
-  /// triangles the proposal changes and the unchanged ones around them. So where the reference is
-  /// within D of the input surface (what `GridMeshOptions::keep_components` guarantees for
-  /// D = one grid unit) the pass keeps it within D at the samples (the 0.1·D margin covers the
-  /// points between samples, up to D/(4√3) from one) — a thin piece the input keeps is not
+  /// if a sample within D of the triangles it replaces that was within 0.85·D of the surface
+  /// around them would end up farther than 0.85·D, or one already farther would get farther
+  /// still. Every point of the reference lies within D/(4√3) < 0.15·D of a sample, so where the
+  /// reference is within 0.85·D of the input surface at the samples, it stays within D everywhere;
+  /// where it was already farther (`GridMeshOptions::keep_components` guarantees D = one grid
+  /// unit, and can come close), the samples get no farther. A thin piece the input keeps is not
   /// collapsed away, and its triangles may stay below the target (counted in reference_refusals).
   const SurfaceMesh* reference = nullptr;
   double reference_distance = 0;
