@@ -176,6 +176,8 @@ class ReferenceGuard {
   /// triangles, vertices and change clock (a relocation tries many positions).
   struct Scratch {
     std::vector<Triangle> before, after, around;
+    std::vector<std::array<Point3, 2>> after_box, around_box;  ///< each triangle's (lo, hi)
+    std::array<Point3, 2> before_box{};                        ///< of all of `before`
     std::vector<std::uint32_t> ids;
     std::vector<CriticalTriangle> critical;
     std::vector<Sample> samples;

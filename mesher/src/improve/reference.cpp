@@ -62,19 +62,35 @@ Box box_of(const std::vector<Triangle>& tris) {
   return b;
 }
 
+/// Each triangle's box, as (lo, hi).
+void boxes_of(const std::vector<Triangle>& tris, std::vector<std::array<Point3, 2>>& out) {
+  out.clear();
+  for (const auto& t : tris) {
+    Box b;
+    b.add(t[0]), b.add(t[1]), b.add(t[2]);
+    out.push_back({b.lo, b.hi});
+  }
+}
+
+Box as_box(const std::array<Point3, 2>& b) {
+  Box x;
+  x.lo = b[0], x.hi = b[1];
+  return x;
+}
+
 double nearest2(const Point3& p, const std::vector<Triangle>& tris) {
   double best = HUGE_VAL;
   for (const auto& t : tris) best = std::min(best, point_triangle_distance2(p, t[0], t[1], t[2]));
   return best;
 }
 
-/// Whether one triangle of `tris` lies within squared distance r2 of all of a, b, c (box tb).
+/// Whether one triangle of `tris` (boxes `boxes`) lies within squared distance r2 of all of a, b,
+/// c (box tb).
 bool held_whole(const Point3& a, const Point3& b, const Point3& c, const Box& tb, const std::vector<Triangle>& tris,
-                double r2) {
-  for (const auto& t : tris) {
-    Box x;
-    x.add(t[0]), x.add(t[1]), x.add(t[2]);
-    if (x.gap2(tb) > r2) continue;
+                const std::vector<std::array<Point3, 2>>& boxes, double r2) {
+  for (std::size_t i = 0; i < tris.size(); ++i) {
+    const Triangle& t = tris[i];
+    if (as_box(boxes[i]).gap2(tb) > r2) continue;
     if (point_triangle_distance2(a, t[0], t[1], t[2]) <= r2 && point_triangle_distance2(b, t[0], t[1], t[2]) <= r2 &&
         point_triangle_distance2(c, t[0], t[1], t[2]) <= r2)
       return true;
@@ -83,11 +99,11 @@ bool held_whole(const Point3& a, const Point3& b, const Point3& c, const Box& tb
 }
 
 /// Whether some triangle lies within squared distance r2 of p (its box first: most are far).
-bool any_within(const Point3& p, const std::vector<Triangle>& tris, double r2) {
-  for (const auto& t : tris) {
-    Box b;
-    b.add(t[0]), b.add(t[1]), b.add(t[2]);
-    if (b.distance2(p) <= r2 && point_triangle_distance2(p, t[0], t[1], t[2]) <= r2) return true;
+bool any_within(const Point3& p, const std::vector<Triangle>& tris, const std::vector<std::array<Point3, 2>>& boxes,
+                double r2) {
+  for (std::size_t i = 0; i < tris.size(); ++i) {
+    const Triangle& t = tris[i];
+    if (as_box(boxes[i]).distance2(p) <= r2 && point_triangle_distance2(p, t[0], t[1], t[2]) <= r2) return true;
   }
   return false;
 }
@@ -116,6 +132,9 @@ void gather_replaced(const LocalMesh& m, const Change& c, ReferenceGuard::Scratc
     const Tri& q = m.tri[u];  // (no corner of an unchanged triangle moves: it would be rewritten)
     s.around.push_back({m.pos[q[0]], m.pos[q[1]], m.pos[q[2]]});
   }
+  boxes_of(s.around, s.around_box);
+  const Box b = box_of(s.before);
+  s.before_box = {b.lo, b.hi};
 }
 
 /// Whether the scratch's critical samples were found for this change's triangles and vertices.
@@ -184,7 +203,7 @@ void ReferenceGuard::find_critical(const LocalMesh& m, const Change& c, Scratch&
   s.key_slots = c.slots, s.key_removed = c.removed_tris, s.key_moved = c.moved;
   s.valid = true;
   if (s.before.empty()) return;
-  const Box box = box_of(s.before);  // samples farther than D from it do not depend on the change
+  const Box box = as_box(s.before_box);  // samples farther than D from it do not depend on the change
   const double grow = distance_ + reach_;
   std::int64_t lo[3], hi[3];
   for (int k = 0; k < 3; ++k) lo[k] = cell_of(box.lo[k] - grow, k), hi[k] = cell_of(box.hi[k] + grow, k);
@@ -201,7 +220,7 @@ void ReferenceGuard::find_critical(const LocalMesh& m, const Change& c, Scratch&
         if (box.gap2(tb) > distance_ * distance_) continue;
         // Distance to one triangle is convex: when one unchanged triangle holds all three corners
         // within the bound, it holds the whole reference triangle, whatever the change does.
-        if (held_whole(P[q[0]], P[q[1]], P[q[2]], tb, s.around, bound2_)) continue;
+        if (held_whole(P[q[0]], P[q[1]], P[q[2]], tb, s.around, s.around_box, bound2_)) continue;
         add_samples(t, s);
       }
     }
@@ -210,7 +229,7 @@ void ReferenceGuard::find_critical(const LocalMesh& m, const Change& c, Scratch&
 void ReferenceGuard::add_samples(std::uint32_t t, Scratch& s) const {
   const auto& q = ref_.triangles[t];
   const Point3 &a = ref_.points[q[0]], &b = ref_.points[q[1]], &c = ref_.points[q[2]];
-  const Box box = box_of(s.before);
+  const Box box = as_box(s.before_box);
   const double d2max = distance_ * distance_;
   const Point3 ab = sub(b, a), ac = sub(c, a), bc = sub(c, b);
   const double longest = std::sqrt(std::max({dot(ab, ab), dot(ac, ac), dot(bc, bc)}));
@@ -220,11 +239,11 @@ void ReferenceGuard::add_samples(std::uint32_t t, Scratch& s) const {
     for (int j = 0; i + j <= n; ++j) {
       const double u = static_cast<double>(i) / n, w = static_cast<double>(j) / n;
       const Point3 p{a[0] + u * ab[0] + w * ac[0], a[1] + u * ab[1] + w * ac[1], a[2] + u * ab[2] + w * ac[2]};
-      if (box.distance2(p) > d2max || any_within(p, s.around, bound2_)) continue;
+      if (box.distance2(p) > d2max || any_within(p, s.around, s.around_box, bound2_)) continue;
       // A sample can only get farther than max(bound, its distance now) through a replaced
       // triangle that is within D of it and nearer to it than every unchanged one.
       const double was = nearest2(p, s.before);
-      if (was > d2max || (was > bound2_ && any_within(p, s.around, was))) continue;
+      if (was > d2max || (was > bound2_ && any_within(p, s.around, s.around_box, was))) continue;
       s.samples.push_back({p, was, nearest2(p, s.around)});
     }
   const auto last = static_cast<std::uint32_t>(s.samples.size());
@@ -239,12 +258,13 @@ bool ReferenceGuard::allows(const LocalMesh& m, const Change& c, std::uint32_t c
   if (s.critical.empty()) return true;
   s.after.clear();
   for (const auto& q : c.tris) s.after.push_back({after_pos(m, c, q[0]), after_pos(m, c, q[1]), after_pos(m, c, q[2])});
+  boxes_of(s.after, s.after_box);
   const auto& P = ref_.points;
   for (const auto& ct : s.critical) {
     const auto& q = ref_.triangles[ct.t];
     Box tb;
     tb.add(P[q[0]]), tb.add(P[q[1]]), tb.add(P[q[2]]);
-    if (held_whole(P[q[0]], P[q[1]], P[q[2]], tb, s.after, bound2_)) continue;  // one new triangle holds it
+    if (held_whole(P[q[0]], P[q[1]], P[q[2]], tb, s.after, s.after_box, bound2_)) continue;  // one new triangle holds it
     for (std::uint32_t k = ct.first; k < ct.last; ++k) {
       const Sample& x = s.samples[k];
       const double now = nearest2(x.p, s.after);
