@@ -215,11 +215,12 @@ double since(Clock::time_point& t) {
 /// One round: the region around the slots in `bad`, sweeps until nothing changes, the changes
 /// written back; `bad` then holds the slots still below the target (all in the region: the rest
 /// of the surface did not change). Returns whether anything changed.
-bool round(SurfaceMesh& mesh, const IsoField& field, const ImproveOptions& opt, const ReferenceGuard* guard,
+bool round(SurfaceMesh& mesh, const IsoField& field, const ImproveOptions& opt, ReferenceGuard* guard,
            std::vector<std::uint32_t>& bad, Memory& mem, ImproveStats& st) {
   auto t = Clock::now();
   LocalMesh m = build_region(mesh, bad, opt.rings);
   restore(field, mem, m);
+  if (guard) guard->set_surround(mesh, m.slot);
   st.region_s += since(t);
   const auto context = [&] {
     return Context{field, opt, m, cos_deg(opt.target_angle_deg), cos_deg(opt.flip_max_dihedral_deg),

@@ -16,6 +16,7 @@
 #include <snapmc/mesher/improve.hpp>
 #include <snapmc/mesher/iso_field.hpp>
 
+#include "cell_index.hpp"
 #include "vec.hpp"
 
 namespace snapmc::mesher::improve_detail {
@@ -156,12 +157,15 @@ inline double cos_deg(double deg) { return std::cos(deg * 3.14159265358979323846
 inline double deg_of_cos(double c) { return std::acos(std::max(-1.0, std::min(1.0, c))) * 180.0 / 3.14159265358979323846; }
 
 /// The fidelity guard (ImproveOptions::reference; reference.cpp): the reference surface's
-/// triangles bucketed by the cell of their centroid, sampled when a proposal is checked.
+/// triangles bucketed by the cell of their centroid, sampled when a proposal is checked; and,
+/// per round, the output's triangles the round cannot change (the surround), which may hold a
+/// sample whatever the change does.
 class ReferenceGuard {
  public:
   using Triangle = std::array<Point3, 3>;
-  /// A sample no unchanged triangle around a change holds within the bound: its squared distances
-  /// to the replaced triangles (`was`) and to the unchanged ones (`kept`).
+  /// A sample no unchanged triangle holds within the bound: its squared distances to the
+  /// replaced triangles (`was`) and to the unchanged ones (`kept`: those around the change and
+  /// the surround).
   struct Sample {
     Point3 p;
     double was, kept;
@@ -175,7 +179,7 @@ class ReferenceGuard {
   /// replaces, not on where it moves a vertex: it is kept for the next proposal with the same
   /// triangles, vertices and change clock (a relocation tries many positions).
   struct Scratch {
-    std::vector<Triangle> before, after, around;
+    std::vector<Triangle> before, after, around;  ///< around: unchanged triangles near the change, local and surround
     std::vector<std::array<Point3, 2>> after_box, around_box;  ///< each triangle's (lo, hi)
     std::array<Point3, 2> before_box{};                        ///< of all of `before`
     std::vector<std::uint32_t> ids;
@@ -186,20 +190,25 @@ class ReferenceGuard {
     bool valid = false;
   };
   ReferenceGuard(const SurfaceMesh& reference, double distance);
+  /// The surround of a round: the live triangles of `out` (the output as the round starts; read
+  /// while the round runs) except the region's slots `region` (ascending). No vertex of these
+  /// moves during the round: an active vertex has its whole star in the region.
+  void set_surround(const SurfaceMesh& out, const std::vector<std::uint32_t>& region);
   /// Whether change `c` keeps the reference as close as ImproveOptions::reference says; `clock`:
   /// the cluster's change clock (Context::clock).
   [[nodiscard]] bool allows(const LocalMesh& m, const Change& c, std::uint32_t clock, Scratch& s) const;
 
  private:
   const SurfaceMesh& ref_;
-  double distance_, bound2_, spacing_, cell_, reach_ = 0;
-  Point3 origin_{};                  ///< the reference's lowest corner: cell (0, 0, 0) starts there
-  std::vector<std::uint64_t> keys_;  ///< cell keys, ascending
-  std::vector<std::uint32_t> tris_;  ///< the reference triangle of each key
-  [[nodiscard]] std::uint64_t key(std::int64_t x, std::int64_t y, std::int64_t z) const;
-  [[nodiscard]] std::int64_t cell_of(double x, int axis) const;  ///< clamped to the key's range
+  double distance_, bound2_, spacing_;
+  CellIndex index_;                       ///< the reference's triangles
+  const SurfaceMesh* out_ = nullptr;      ///< the surround's mesh (set_surround)
+  CellIndex surround_;                    ///< its triangles outside the round's region
   void find_critical(const LocalMesh& m, const Change& c, Scratch& s) const;
   void add_samples(std::uint32_t t, Scratch& s) const;
+  /// Appends to s.around the surround's triangles that may lie within D of a point within D of
+  /// the replaced triangles.
+  void add_surround(Scratch& s) const;
 };
 
 /// Everything the operations on one cluster of the region share (clusters are independent:

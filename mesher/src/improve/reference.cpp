@@ -13,8 +13,10 @@
 // change that no `around` triangle holds whole (the critical ones) are found once per set of
 // replaced triangles and kept for the next proposal on the same ones (a relocation tries many
 // positions); a proposal samples only those of them that no single `after` triangle holds whole.
-// Distances are to the local triangles only, so a sample whose closest surface lies farther away
-// counts as farther than it is: the guard may refuse more than it must, never less.
+// Distances are to the local triangles and to the surround (the output's triangles outside the
+// round's region, which no change of the round touches); a sample whose closest surface is a
+// region triangle away from the change counts as farther than it is: the guard may refuse more
+// than it must, never less.
 #include "local_mesh.hpp"
 
 #include <algorithm>
@@ -28,32 +30,7 @@ namespace snapmc::mesher::improve_detail {
 
 namespace {
 
-constexpr std::int64_t kMaxCell = (std::int64_t{1} << 21) - 1;  // cell coordinates in [0, 2^21): 21 bits each
-
 using Triangle = ReferenceGuard::Triangle;
-
-struct Box {
-  Point3 lo{HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi{-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
-  void add(const Point3& p) {
-    for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], p[k]), hi[k] = std::max(hi[k], p[k]);
-  }
-  [[nodiscard]] double gap2(const Box& o) const {  // squared distance between the two boxes
-    double d = 0;
-    for (int k = 0; k < 3; ++k) {
-      const double e = std::max({o.lo[k] - hi[k], 0.0, lo[k] - o.hi[k]});
-      d += e * e;
-    }
-    return d;
-  }
-  [[nodiscard]] double distance2(const Point3& p) const {
-    double d = 0;
-    for (int k = 0; k < 3; ++k) {
-      const double e = std::max({lo[k] - p[k], 0.0, p[k] - hi[k]});
-      d += e * e;
-    }
-    return d;
-  }
-};
 
 Box box_of(const std::vector<Triangle>& tris) {
   Box b;
@@ -66,8 +43,7 @@ Box box_of(const std::vector<Triangle>& tris) {
 void boxes_of(const std::vector<Triangle>& tris, std::vector<std::array<Point3, 2>>& out) {
   out.clear();
   for (const auto& t : tris) {
-    Box b;
-    b.add(t[0]), b.add(t[1]), b.add(t[2]);
+    const Box b = Box::of(t[0], t[1], t[2]);
     out.push_back({b.lo, b.hi});
   }
 }
@@ -111,7 +87,8 @@ bool any_within(const Point3& p, const std::vector<Triangle>& tris, const std::v
 /// Where the change leaves a vertex.
 Point3 after_pos(const LocalMesh& m, const Change& c, std::uint32_t v) { return c.moves(v) ? c.new_pos : m.pos[v]; }
 
-/// The triangles `c` replaces and the unchanged live ones in the stars of their active vertices.
+/// The triangles `c` replaces and the unchanged live ones in the stars of their active vertices
+/// (the surround's are added by ReferenceGuard::add_surround).
 void gather_replaced(const LocalMesh& m, const Change& c, ReferenceGuard::Scratch& s) {
   s.before.clear(), s.around.clear(), s.ids.clear();
   const auto old_tri = [&](std::uint32_t t) {
@@ -132,7 +109,6 @@ void gather_replaced(const LocalMesh& m, const Change& c, ReferenceGuard::Scratc
     const Tri& q = m.tri[u];  // (no corner of an unchanged triangle moves: it would be rewritten)
     s.around.push_back({m.pos[q[0]], m.pos[q[1]], m.pos[q[2]]});
   }
-  boxes_of(s.around, s.around_box);
   const Box b = box_of(s.before);
   s.before_box = {b.lo, b.hi};
 }
@@ -143,87 +119,83 @@ bool same_key(const Change& c, std::uint32_t clock, const ReferenceGuard::Scratc
          s.key_moved == c.moved;
 }
 
-}  // namespace
-
-std::uint64_t ReferenceGuard::key(std::int64_t x, std::int64_t y, std::int64_t z) const {
-  return (static_cast<std::uint64_t>(z) << 42) | (static_cast<std::uint64_t>(y) << 21) | static_cast<std::uint64_t>(x);
+/// The centre (centroid) and reach of triangle q of points P; false if it is not a surface piece.
+bool centre_of(const std::vector<Point3>& P, const std::array<std::uint32_t, 3>& q, Point3& c, double& reach) {
+  c = {0, 0, 0};
+  for (const auto v : q)
+    for (int k = 0; k < 3; ++k) c[k] += P[v][k] / 3;
+  if (!std::isfinite(c[0]) || !std::isfinite(c[1]) || !std::isfinite(c[2])) return false;
+  reach = 0;
+  for (const auto v : q) {
+    const Point3 d = sub(P[v], c);
+    reach = std::max(reach, std::sqrt(dot(d, d)));
+  }
+  return true;
 }
 
-std::int64_t ReferenceGuard::cell_of(double x, int k) const {
-  const double f = std::floor((x - origin_[k]) / cell_);  // clamped as a double: a cast of a huge one is undefined
-  return static_cast<std::int64_t>(std::clamp(f, 0.0, static_cast<double>(kMaxCell)));
-}
-
-ReferenceGuard::ReferenceGuard(const SurfaceMesh& reference, double distance)
-    : ref_(reference), distance_(distance), bound2_(0.7225 * distance * distance), spacing_(distance / 4),
-      cell_(distance) {
-  const auto& P = reference.points;
-  const auto& T = reference.triangles;
-  // Cells of side D from the reference's lowest corner (any world origin), larger if the extent
-  // needs more than 2^21 of them along an axis.
+/// A box holding every finite point of P.
+Box finite_box(const std::vector<Point3>& P) {
   Box all;
   for (const auto& p : P)
     if (std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2])) all.add(p);
-  origin_ = all.lo[0] <= all.hi[0] ? all.lo : Point3{0, 0, 0};
-  for (int k = 0; k < 3; ++k)
-    if (all.hi[k] >= all.lo[k]) cell_ = std::max(cell_, (all.hi[k] - all.lo[k]) / static_cast<double>(kMaxCell - 1));
-  std::vector<std::pair<std::uint64_t, std::uint32_t>> e(T.size());
-  std::vector<double> reach(T.size(), 0);
-  std::vector<std::uint8_t> bad(T.size(), 0);
-  tbb::parallel_for(std::size_t{0}, T.size(), [&](std::size_t t) {
-    const auto& q = T[t];
-    e[t] = {~std::uint64_t{0}, static_cast<std::uint32_t>(t)};
-    if (q[0] >= P.size() || q[1] >= P.size() || q[2] >= P.size()) {
-      bad[t] = 1;
-      return;
-    }
-    Point3 c{0, 0, 0};
-    for (const auto v : q)
-      for (int k = 0; k < 3; ++k) c[k] += P[v][k] / 3;
-    if (!std::isfinite(c[0]) || !std::isfinite(c[1]) || !std::isfinite(c[2])) return;  // not a surface piece
-    e[t].first = key(cell_of(c[0], 0), cell_of(c[1], 1), cell_of(c[2], 2));
-    for (const auto v : q) {
-      const Point3 d = sub(P[v], c);
-      reach[t] = std::max(reach[t], std::sqrt(dot(d, d)));
-    }
+  return all;
+}
+
+}  // namespace
+
+ReferenceGuard::ReferenceGuard(const SurfaceMesh& reference, double distance)
+    : ref_(reference), distance_(distance), bound2_(0.7225 * distance * distance), spacing_(distance / 4) {
+  const auto& P = reference.points;
+  const auto& T = reference.triangles;
+  for (const auto& q : T)
+    if (q[0] >= P.size() || q[1] >= P.size() || q[2] >= P.size())
+      throw std::invalid_argument("improve: a reference triangle index is out of range");
+  index_.build(T.size(), finite_box(P), distance,
+               [&](std::size_t t, Point3& c, double& reach) { return centre_of(P, T[t], c, reach); });
+}
+
+void ReferenceGuard::set_surround(const SurfaceMesh& out, const std::vector<std::uint32_t>& region) {
+  out_ = &out;
+  const auto& P = out.points;
+  const auto& T = out.triangles;
+  std::vector<std::uint8_t> in_region(T.size(), 0);
+  for (const auto t : region) in_region[t] = 1;
+  surround_.build(T.size(), finite_box(P), distance_, [&](std::size_t t, Point3& c, double& reach) {
+    return !in_region[t] && T[t][0] != kNone && centre_of(P, T[t], c, reach);
   });
-  if (std::find(bad.begin(), bad.end(), 1) != bad.end())
-    throw std::invalid_argument("improve: a reference triangle index is out of range");
-  tbb::parallel_sort(e.begin(), e.end());
-  while (!e.empty() && e.back().first == ~std::uint64_t{0}) e.pop_back();
-  keys_.resize(e.size());
-  tris_.resize(e.size());
-  for (std::size_t i = 0; i < e.size(); ++i) keys_[i] = e[i].first, tris_[i] = e[i].second;
-  for (const double r : reach) reach_ = std::max(reach_, r);
+}
+
+void ReferenceGuard::add_surround(Scratch& s) const {
+  if (!out_) return;
+  const Box box = as_box(s.before_box);
+  const auto& P = out_->points;
+  // a sample lies within D of the replaced triangles, and only a triangle within D of it counts
+  const double reach2 = 4 * distance_ * distance_;
+  surround_.for_each_near(box, 2 * distance_, [&](std::uint32_t t) {
+    const auto& q = out_->triangles[t];
+    if (box.gap2(Box::of(P[q[0]], P[q[1]], P[q[2]])) <= reach2) s.around.push_back({P[q[0]], P[q[1]], P[q[2]]});
+  });
 }
 
 void ReferenceGuard::find_critical(const LocalMesh& m, const Change& c, Scratch& s) const {
   gather_replaced(m, c, s);
+  add_surround(s);
+  boxes_of(s.around, s.around_box);
   s.critical.clear(), s.samples.clear();
   s.key_slots = c.slots, s.key_removed = c.removed_tris, s.key_moved = c.moved;
   s.valid = true;
   if (s.before.empty()) return;
   const Box box = as_box(s.before_box);  // samples farther than D from it do not depend on the change
-  const double grow = distance_ + reach_;
-  std::int64_t lo[3], hi[3];
-  for (int k = 0; k < 3; ++k) lo[k] = cell_of(box.lo[k] - grow, k), hi[k] = cell_of(box.hi[k] + grow, k);
   const auto& P = ref_.points;
-  for (std::int64_t z = lo[2]; z <= hi[2]; ++z)
-    for (std::int64_t y = lo[1]; y <= hi[1]; ++y) {
-      auto it = std::lower_bound(keys_.begin(), keys_.end(), key(lo[0], y, z));
-      const std::uint64_t last = key(hi[0], y, z);
-      for (; it != keys_.end() && *it <= last; ++it) {
-        const std::uint32_t t = tris_[static_cast<std::size_t>(it - keys_.begin())];
-        const auto& q = ref_.triangles[t];
-        Box tb;
-        tb.add(P[q[0]]), tb.add(P[q[1]]), tb.add(P[q[2]]);
-        if (box.gap2(tb) > distance_ * distance_) continue;
-        // Distance to one triangle is convex: when one unchanged triangle holds all three corners
-        // within the bound, it holds the whole reference triangle, whatever the change does.
-        if (held_whole(P[q[0]], P[q[1]], P[q[2]], tb, s.around, s.around_box, bound2_)) continue;
-        add_samples(t, s);
-      }
-    }
+  index_.for_each_near(box, distance_, [&](std::uint32_t t) {
+    const auto& q = ref_.triangles[t];
+    const Box tb = Box::of(P[q[0]], P[q[1]], P[q[2]]);
+    if (box.gap2(tb) > distance_ * distance_) return;
+    // Distance to one triangle is convex: when one unchanged triangle holds all three corners
+    // within the bound, it holds the whole reference triangle, whatever the change does.
+    if (held_whole(P[q[0]], P[q[1]], P[q[2]], tb, s.around, s.around_box, bound2_)) return;
+    add_samples(t, s);
+  });
 }
 
 void ReferenceGuard::add_samples(std::uint32_t t, Scratch& s) const {

@@ -432,4 +432,50 @@ TEST(Improve, ReferenceGuardRejectsABadDistance) {
   EXPECT_EQ(guarded.points, plain.points);
 }
 
+// The guard counts the whole surface that stays, not only the triangles around a change: a needle
+// (a tip with three triangles of 18°) whose tip a collapse removes, and beside the tip a small
+// closed piece of the surface that no change touches. The reference is that piece: the needle's
+// tip is within D of it, and after the collapse the piece itself still holds it, so the guard must
+// let the collapse through (the result is the unguarded one); without the piece it must refuse.
+TEST(Improve, ReferenceGuardCountsTheSurfaceOutsideTheRegion) {
+  SurfaceMesh needle;
+  const double r = 0.5 / std::sqrt(3.0);  // base: equilateral, side 0.5, at z = 0
+  for (int k = 0; k < 3; ++k) {
+    const double a = 2 * 3.14159265358979323846 * k / 3;
+    needle.points.push_back({r * std::cos(a), r * std::sin(a), 0.0});
+  }
+  needle.points.push_back({0, 0, 1.6});   // 3: the tip
+  needle.points.push_back({0, 0, -0.3});  // 4: the bottom apex
+  needle.triangles = {{0, 1, 3}, {1, 2, 3}, {2, 0, 3}, {1, 0, 4}, {2, 1, 4}, {0, 2, 4}};
+  SurfaceMesh piece;  // a regular tetrahedron of edge 0.3 beside the tip, outward oriented
+  const Point3 c{0.35, 0, 1.6};
+  const double e = 0.3 / (2 * std::sqrt(2.0));
+  for (const Point3 d : {Point3{e, e, e}, Point3{e, -e, -e}, Point3{-e, e, -e}, Point3{-e, -e, e}})
+    piece.points.push_back({c[0] + d[0], c[1] + d[1], c[2] + d[2]});
+  piece.triangles = {{0, 1, 2}, {0, 3, 1}, {0, 2, 3}, {1, 3, 2}};
+  SurfaceMesh both = needle;
+  for (const auto& p : piece.points) both.points.push_back(p);
+  for (const auto& q : piece.triangles) both.triangles.push_back({q[0] + 5, q[1] + 5, q[2] + 5});
+  // only collapses, which keep a vertex where it is: the field is not asked where vertices go
+  const Volume v = analytic(12, [](double x, double y, double z) { return x + y + z; });
+  const auto field = mesher::grid_iso_field(v, 1.0);
+  mesher::ImproveOptions o;
+  o.flips = o.relocations = false;
+  const SurfaceMesh plain = mesher::improve_mesh(both, *field, o);
+  ASSERT_EQ(plain.triangles.size(), 8u);  // the needle became a tetrahedron, the piece is untouched
+  o.reference = &piece;
+  o.reference_distance = 1.0;
+  mesher::ImproveStats st;
+  const SurfaceMesh guarded = mesher::improve_mesh(both, *field, o, &st);
+  EXPECT_EQ(guarded.triangles, plain.triangles);
+  EXPECT_EQ(guarded.points, plain.points);
+  EXPECT_EQ(st.collapses, 1u);
+  EXPECT_GE(st.min_angle_after_deg, 20.0);
+  // the needle alone: nothing else holds the reference when the tip goes, so the tip stays
+  const SurfaceMesh alone = mesher::improve_mesh(needle, *field, o, &st);
+  EXPECT_EQ(alone.triangles, needle.triangles);
+  EXPECT_GT(st.reference_refusals, 0u);
+  EXPECT_EQ(st.collapses, 0u);
+}
+
 }  // namespace
