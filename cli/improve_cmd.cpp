@@ -28,8 +28,8 @@ namespace snapmc::cli {
 namespace {
 
 struct ImproveArgs {
-  std::string in, out, volume, mesh, field, stats_json;
-  double iso = 0, target_angle = 20;
+  std::string in, out, volume, mesh, field, stats_json, reference;
+  double iso = 0, target_angle = 20, reference_distance = 0;
   int threads = 0;
   bool stats = false, ascii = false;
 };
@@ -40,6 +40,11 @@ void run_improve(const ImproveArgs& a) {
     throw std::invalid_argument(fmt::format("--target-angle must be in (0, 60) degrees, got {}", a.target_angle));
   if (a.volume.empty() == a.mesh.empty())
     throw std::invalid_argument("give the field's source: --volume VOL or --mesh GRID (one of them)");
+  if (a.reference.empty() && a.reference_distance != 0)
+    throw std::invalid_argument("--reference-distance needs --reference SURFACE");
+  if (!a.reference.empty() && !(a.reference_distance > 0 && std::isfinite(a.reference_distance)))
+    throw std::invalid_argument(
+        fmt::format("--reference-distance must be a finite distance > 0 with --reference, got {}", a.reference_distance));
   if (lower_extension(a.volume) == ".raw")  // its dims, type, byte order, spacing and origin are not known here
     throw std::invalid_argument(fmt::format("{}: --volume needs a volume with a header (.nhdr, .nrrd, .vtk, .vti); "
                                             "describe a raw file with a detached NRRD header", a.volume));
@@ -48,6 +53,7 @@ void run_improve(const ImproveArgs& a) {
   files.input("input", a.in);
   files.input("--volume", a.volume);
   files.input("--mesh", a.mesh);
+  files.input("--reference", a.reference);
   files.output("-o", a.out);
   files.output("--stats-json", a.stats_json);
   files.validate();
@@ -65,7 +71,13 @@ void run_improve(const ImproveArgs& a) {
     grid = read_unstructured_input(a.mesh);
     field = mesher::unstructured_iso_field(grid, a.field, a.iso);
   }
+  SurfaceMesh reference;
   mesher::ImproveOptions o;
+  if (!a.reference.empty()) {
+    reference = formats::read_surface(a.reference);
+    o.reference = &reference;
+    o.reference_distance = a.reference_distance;
+  }
   o.target_angle_deg = a.target_angle;
   o.threads = a.threads;
   mesher::ImproveStats st;
@@ -88,7 +100,7 @@ void run_improve(const ImproveArgs& a) {
     fmt::print("{:<32} {}\n{:<32} {}\n", "triangles", out.triangles.size(), "vertices", out.points.size());
     for (const auto& [k, v] : figures) fmt::print("{:<32} {}\n", k, v);
   }
-  warn_remaining(st, a.target_angle);
+  warn_remaining(st, a.target_angle, "than --reference-distance from --reference");
 }
 
 }  // namespace
@@ -105,6 +117,11 @@ void add_improve_command(CLI::App& app) {
                   "Or the unstructured mesh it was meshed from (.vtu .msh .vtk): its tetrahedra carry the field");
   cmd->add_option("--iso", a->iso, "The isovalue it was meshed at")->required();
   cmd->add_option("--field", a->field, "Point scalar array of the volume or mesh (default: the first scalar one)");
+  cmd->add_option("--reference", a->reference,
+                  "Surface to keep close (e.g. `snapmc mesh --snap 0` output): no change may take a point of it "
+                  "farther than --reference-distance from the output, or one already farther, farther still");
+  cmd->add_option("--reference-distance", a->reference_distance,
+                  "With --reference: the distance to keep it within, in world units (e.g. one grid spacing)");
   cmd->add_option("--target-angle", a->target_angle, "Smallest angle to reach, degrees (default 20)");
   cmd->add_option("--threads", a->threads, "Worker threads (0 = all)")->check(CLI::Range(0, 1 << 20));
   cmd->add_flag("--stats", a->stats, "Print the pass's figures");

@@ -1,6 +1,7 @@
 #pragma once
 // The quality pass's figures, as the CLI prints them (--stats) and writes them (--stats-json).
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -38,13 +39,13 @@ inline std::vector<std::pair<std::string, std::string>> improve_figures(const me
 }
 
 /// One warning line when triangles remain below the target: the pass never gives up silently.
-inline void warn_remaining(const mesher::ImproveStats& s, double target_deg) {
+/// `guard`: what the fidelity guard keeps, named in the warning when it refused some fixes.
+inline void warn_remaining(const mesher::ImproveStats& s, double target_deg, std::string_view guard) {
   if (s.remaining_below_target > 0)
     fmt::print(stderr, "snapmc: warning: improve: {} triangle{} still below {} deg (min angle {:.2f} deg){}\n",
                s.remaining_below_target, s.remaining_below_target == 1 ? "" : "s", target_deg, s.min_angle_after_deg,
-               s.reference_refusals > 0 ? "; some fixes would have moved the surface farther than one grid unit from "
-                                          "the unsnapped one (--keep-components)"
-                                        : "");
+               s.reference_refusals > 0 ? fmt::format("; some fixes would have moved the surface farther {}", guard)
+                                        : std::string());
 }
 
 }  // namespace snapmc::cli

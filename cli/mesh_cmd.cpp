@@ -224,7 +224,7 @@ void improve_surface(const MeshArgs& a, const mesher::IsoField& field, SurfaceMe
   }
   for (auto& kv : improve_figures(is))
     if (kv.first != "improve_s") r.figures.push_back(std::move(kv));  // the pass's time is a phase here
-  warn_remaining(is, a.target_angle);
+  warn_remaining(is, a.target_angle, "than one grid unit from the unsnapped one (--keep-components)");
 }
 
 void run_mesh(const MeshArgs& a) {

@@ -274,6 +274,31 @@ one_error "improve --volume missing" "nope.nhdr"
   && fail "--improve after --separate accepted"
 one_error "--improve with --separate" "--separate"
 ok "mesh --improve / improve: 20 degrees, deterministic, same result either way"
+
+# improve --reference: the fidelity guard on files, exactly as mesh --keep-components --improve
+# runs it (the unsnapped surface, one grid unit: 0.05 here)
+ml="$data/volumes/marschner_lobb_41x41x41_float32.nhdr"
+"$snapmc" mesh "$ml" --iso 0.5 --snap 0 -o "$tmp/u.ply" >/dev/null || fail "unsnapped"
+"$snapmc" mesh "$ml" --iso 0.5 --snap 0.3 --manifold --keep-components -o "$tmp/k.ply" >/dev/null || fail "keep"
+"$snapmc" mesh "$ml" --iso 0.5 --snap 0.3 --manifold --keep-components --improve --stats-json "$tmp/ki.json" \
+  -o "$tmp/ki.ply" >/dev/null 2>&1 || fail "keep --improve"
+"$snapmc" improve "$tmp/k.ply" --volume "$ml" --iso 0.5 --reference "$tmp/u.ply" --reference-distance 0.05 \
+  -o "$tmp/kr.ply" >/dev/null 2>&1 || fail "improve --reference"
+cmp -s "$tmp/ki.ply" "$tmp/kr.ply" || fail "improve --reference differs from mesh --keep-components --improve"
+python3 -c "import json,sys; assert json.load(open(sys.argv[1]))['improve_reference_refusals'] > 0" "$tmp/ki.json" \
+  || fail "the guard refused nothing on Marschner-Lobb (the comparison above would prove little)"
+rm -f "$tmp/x.ply"
+"$snapmc" improve "$tmp/k.ply" --volume "$ml" --iso 0.5 --reference-distance 0.05 -o "$tmp/x.ply" 2>"$tmp/err" >/dev/null \
+  && fail "--reference-distance without --reference accepted"
+one_error "--reference-distance alone" "needs --reference"
+"$snapmc" improve "$tmp/k.ply" --volume "$ml" --iso 0.5 --reference "$tmp/u.ply" -o "$tmp/x.ply" 2>"$tmp/err" >/dev/null \
+  && fail "--reference without a distance accepted"
+one_error "--reference without --reference-distance" "--reference-distance must be a finite distance > 0"
+"$snapmc" improve "$tmp/k.ply" --volume "$ml" --iso 0.5 --reference "$tmp/nope.ply" --reference-distance 1 -o "$tmp/x.ply" \
+  2>"$tmp/err" >/dev/null && fail "missing --reference accepted"
+one_error "improve --reference missing" "nope.ply"
+[ -e "$tmp/x.ply" ] && fail "an output written for a bad command"
+ok "improve --reference: the guard of mesh --keep-components --improve, on files"
 # --keep-components: a one-voxel '+' blob whose crossings all lie within γ of it vanishes under
 # SnapMC; with --keep-components it stays (one protected component), and --distances reports it
 python3 - "$tmp/blob.raw" <<'PY'
