@@ -4,6 +4,7 @@
 For each volume, alternately (so a change in the host's load hits both alike), `--repeat` times:
 
   snapmc mesh VOL --iso V --snap 0.3                      --threads T --stats-json A -o A.ply
+  snapmc mesh VOL --iso V --snap 0.3 --manifold           --threads T --stats-json M -o M.ply
   snapmc mesh VOL --iso V --snap 0.3 --manifold --improve --threads T --stats-json B -o B.ply
 
 and one row of the best (smallest) of each figure over the repeats:
@@ -12,6 +13,8 @@ and one row of the best (smallest) of each figure over the repeats:
   manifold, pillows, improve   the three steps' own seconds in B (manifold_s, pillows_s, improve_s)
   pipeline    mesh_s of B, the same span as A's
   ratio       pipeline / SnapMC (the issue's mark: <= 2)
+  vs manifold pipeline / mesh_s of M (what the pass adds to the surface it runs on: SnapMC
+              repaired, the input the issue has the pass run after)
   pass ratio  improve / SnapMC (the issue's mark: the pass costs at most SnapMC itself)
   command     whole-process wall clock of B / A (reading the volume and writing a binary PLY
               included: what `time snapmc mesh ...` shows a user)
@@ -52,8 +55,8 @@ def main():
         if n not in VOLUMES:
             sys.exit(f"speed.py: unknown volume '{n}' (known: {', '.join(VOLUMES)})")
     print(f"`snapmc mesh --snap 0.3 --threads {a.threads}`, best of {a.repeat} alternated runs\n")
-    print("| volume | SnapMC | manifold | pillows | improve | pipeline | ratio | pass ratio | command ratio |")
-    print("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
+    print("| volume | SnapMC | manifold | pillows | improve | pipeline | ratio | vs manifold | pass ratio | command ratio |")
+    print("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
     with tempfile.TemporaryDirectory() as work:
         for n in names:
             rel, iso = VOLUMES[n]
@@ -64,6 +67,8 @@ def main():
             for _ in range(a.repeat):
                 s, w = run(base + ["-o", os.path.join(work, "a.ply")], os.path.join(work, "a.json"))
                 keep("snap", s["mesh_s"]), keep("snap_wall", w)
+                s, w = run(base + ["--manifold", "-o", os.path.join(work, "m.ply")], os.path.join(work, "m.json"))
+                keep("repaired", s["mesh_s"])
                 s, w = run(base + ["--manifold", "--improve", "-o", os.path.join(work, "b.ply")],
                            os.path.join(work, "b.json"))
                 for k in ("manifold_s", "pillows_s", "improve_s", "mesh_s"):
@@ -71,6 +76,7 @@ def main():
                 keep("wall", w)
             print(f"| {n} | {best['snap']:.3f} s | {best['manifold_s']:.3f} s | {best['pillows_s']:.3f} s | "
                   f"{best['improve_s']:.3f} s | {best['mesh_s']:.3f} s | {best['mesh_s'] / best['snap']:.2f}× | "
+                  f"{best['mesh_s'] / best['repaired']:.2f}× | "
                   f"{best['improve_s'] / best['snap']:.2f}× | {best['wall'] / best['snap_wall']:.2f}× |")
 
 
