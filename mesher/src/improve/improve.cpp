@@ -215,10 +215,10 @@ double since(Clock::time_point& t) {
 /// One round: the region around the slots in `bad`, sweeps until nothing changes, the changes
 /// written back; `bad` then holds the slots still below the target (all in the region: the rest
 /// of the surface did not change). Returns whether anything changed.
-bool round(SurfaceMesh& mesh, const IsoField& field, const ImproveOptions& opt, ReferenceGuard* guard,
+bool round(SurfaceMesh& mesh, const IsoField& field, const ImproveOptions& opt, int rings, ReferenceGuard* guard,
            std::vector<std::uint32_t>& bad, Memory& mem, ImproveStats& st) {
   auto t = Clock::now();
-  LocalMesh m = build_region(mesh, bad, opt.rings);
+  LocalMesh m = build_region(mesh, bad, rings);
   restore(field, mem, m);
   if (guard) guard->set_surround(mesh, m.slot);
   st.region_s += since(t);
@@ -295,12 +295,12 @@ void run(SurfaceMesh& mesh, const IsoField& field, const ImproveOptions& opt, Im
   Memory mem;
   mem.changed.assign(bad.empty() ? 0 : mesh.triangles.size(), 0);
   // Rounds: an operation may leave a triangle below the target at the edge of its region, where
-  // its vertices could not move; the next round's region is centred on what is left.
+  // its vertices could not move, or one that only its neighbours' moves can fix; the next round's
+  // region is centred on what is left, one ring wider (so an idle round is no reason to stop).
   bool changed = false;
   for (int r = 0; r < opt.rounds && !bad.empty(); ++r) {
     ++st.rounds;
-    if (!round(mesh, field, opt, guard ? &*guard : nullptr, bad, mem, st)) break;
-    changed = true;
+    changed = round(mesh, field, opt, opt.rings + r, guard ? &*guard : nullptr, bad, mem, st) || changed;
   }
   t = Clock::now();
   if (changed) {

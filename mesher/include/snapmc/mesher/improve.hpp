@@ -10,8 +10,9 @@
 /// ring marking, coincident positions) and, by the `&&` overload, not even copied. The local work
 /// is sequential, in the order of the input's triangle slots, so the output does not depend on the
 /// thread count (threads only speed up the linear passes). An operation may leave a triangle
-/// below the target at the edge of its region; up to `rounds` regions are built, each around the
-/// triangles still bad, with the invariants still referring to the input.
+/// below the target at the edge of its region, or one only its neighbours' moves can fix; up to
+/// `rounds` regions are built, each around the triangles still bad and one ring wider than the
+/// last, with the invariants still referring to the input.
 ///
 /// Operations, in this order per bad triangle and repeated in sweeps until nothing changes:
 ///  - *edge flip* of one of its edges: the edge has exactly two triangles, their normals differ by
@@ -78,7 +79,7 @@ struct ImproveOptions {
   double target_angle_deg = 20.0;       ///< triangles below this smallest angle are worked on
   double flip_max_dihedral_deg = 20.0;  ///< a flip needs its two triangles this close to coplanar
   double max_normal_change_deg = 60.0;  ///< bound on each triangle's normal change (vs its input slot)
-  int rings = 0;                        ///< neighbour rings around bad triangles that may move
+  int rings = 0;                        ///< neighbour rings around bad triangles that may move (first round; each later one has one more)
   int max_sweeps = 10;                  ///< sweeps per round (a round stops early when idle)
   int rounds = 3;                       ///< regions rebuilt around what is left (each stops early when idle)
   bool flips = true, relocations = true, collapses = true;
