@@ -30,6 +30,7 @@ namespace {
 struct ImproveArgs {
   std::string in, out, volume, mesh, field, stats_json, reference;
   double iso = 0, target_angle = 20, reference_distance = 0;
+  bool reference_distance_given = false;
   int threads = 0;
   bool stats = false, ascii = false;
 };
@@ -40,8 +41,10 @@ void run_improve(const ImproveArgs& a) {
     throw std::invalid_argument(fmt::format("--target-angle must be in (0, 60) degrees, got {}", a.target_angle));
   if (a.volume.empty() == a.mesh.empty())
     throw std::invalid_argument("give the field's source: --volume VOL or --mesh GRID (one of them)");
-  if (a.reference.empty() && a.reference_distance != 0)
+  if (a.reference.empty() && a.reference_distance_given)
     throw std::invalid_argument("--reference-distance needs --reference SURFACE");
+  if (!a.reference.empty() && !a.reference_distance_given)
+    throw std::invalid_argument("--reference needs --reference-distance L (e.g. one grid spacing)");
   if (!a.reference.empty() && !(a.reference_distance > 0 && std::isfinite(a.reference_distance)))
     throw std::invalid_argument(
         fmt::format("--reference-distance must be a finite distance > 0 with --reference, got {}", a.reference_distance));
@@ -120,14 +123,17 @@ void add_improve_command(CLI::App& app) {
   cmd->add_option("--reference", a->reference,
                   "Surface to keep close (e.g. `snapmc mesh --snap 0` output): no change may take a point of it "
                   "farther than --reference-distance from the output, or one already farther, farther still");
-  cmd->add_option("--reference-distance", a->reference_distance,
+  auto* distance = cmd->add_option("--reference-distance", a->reference_distance,
                   "With --reference: the distance to keep it within, in world units (e.g. one grid spacing)");
   cmd->add_option("--target-angle", a->target_angle, "Smallest angle to reach, degrees (default 20)");
   cmd->add_option("--threads", a->threads, "Worker threads (0 = all)")->check(CLI::Range(0, 1 << 20));
   cmd->add_flag("--stats", a->stats, "Print the pass's figures");
   cmd->add_option("--stats-json", a->stats_json, "Write the figures as JSON to FILE");
   cmd->add_flag("--ascii", a->ascii, "ASCII output (PLY, STL, VTP)");
-  cmd->callback([a] { run_improve(*a); });
+  cmd->callback([a, distance] {
+    a->reference_distance_given = distance->count() > 0;
+    run_improve(*a);
+  });
 }
 
 }  // namespace snapmc::cli

@@ -293,7 +293,13 @@ rm -f "$tmp/x.ply"
 one_error "--reference-distance alone" "needs --reference"
 "$snapmc" improve "$tmp/k.ply" --volume "$ml" --iso 0.5 --reference "$tmp/u.ply" -o "$tmp/x.ply" 2>"$tmp/err" >/dev/null \
   && fail "--reference without a distance accepted"
-one_error "--reference without --reference-distance" "--reference-distance must be a finite distance > 0"
+one_error "--reference without --reference-distance" "--reference needs --reference-distance"
+"$snapmc" improve "$tmp/k.ply" --volume "$ml" --iso 0.5 --reference "$tmp/u.ply" --reference-distance -1 -o "$tmp/x.ply" \
+  2>"$tmp/err" >/dev/null && fail "--reference-distance -1 accepted"
+one_error "--reference-distance -1" "--reference-distance must be a finite distance > 0"
+"$snapmc" improve "$tmp/k.ply" --volume "$ml" --iso 0.5 --reference-distance 0 -o "$tmp/x.ply" 2>"$tmp/err" >/dev/null \
+  && fail "--reference-distance 0 without --reference accepted"
+one_error "--reference-distance 0 alone" "needs --reference"
 "$snapmc" improve "$tmp/k.ply" --volume "$ml" --iso 0.5 --reference "$tmp/nope.ply" --reference-distance 1 -o "$tmp/x.ply" \
   2>"$tmp/err" >/dev/null && fail "missing --reference accepted"
 one_error "improve --reference missing" "nope.ply"

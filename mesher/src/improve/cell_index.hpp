@@ -6,11 +6,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <utility>
+#include <functional>
 #include <vector>
-
-#include <tbb/parallel_for.h>
-#include <tbb/parallel_sort.h>
 
 namespace snapmc::mesher::improve_detail {
 
@@ -44,38 +41,24 @@ struct Box {
 };
 
 /// Items bucketed by the cell (side `cell`, from a fixed origin) of a centre point of theirs, as
-/// sorted 63-bit keys (21 bits per axis, clamped: any world origin); `reach` is the farthest any
+/// sorted 63-bit keys (21 bits per axis, clamped: any world origin). `reach` bounds how far an
 /// item's points lie from its centre, so the items that may meet a box are those whose cells the
-/// box grown by `reach` meets. The order of the items of one cell is their id order.
+/// box grown by `reach` meets. The cell grows to the largest reach, or, if that is more than
+/// twice the cell asked for, to the reach of all but 1 in 10^4 items, whose farther-reaching rest
+/// is kept in a list every query visits: one long item does not widen every query. Items of one
+/// cell come in id order.
 class CellIndex {
  public:
-  /// `centre(i, c, r)`: item i's centre c and reach r, false to leave it out. `all`: a box
-  /// holding every centre; cells grow past `cell` if more than 2^21 are needed along an axis.
-  template <class Centre>
-  void build(std::size_t n, const Box& all, double cell, Centre&& centre) {
-    origin_ = all.lo[0] <= all.hi[0] ? all.lo : Point3{0, 0, 0};
-    cell_ = cell;
-    for (int k = 0; k < 3; ++k)
-      if (all.hi[k] >= all.lo[k]) cell_ = std::max(cell_, (all.hi[k] - all.lo[k]) / static_cast<double>(kMaxCell - 1));
-    std::vector<std::pair<std::uint64_t, std::uint32_t>> e(n);
-    std::vector<double> reach(n, 0);
-    tbb::parallel_for(std::size_t{0}, n, [&](std::size_t i) {
-      Point3 c;
-      e[i] = {kOut, static_cast<std::uint32_t>(i)};
-      if (centre(i, c, reach[i])) e[i].first = key(cell_of(c[0], 0), cell_of(c[1], 1), cell_of(c[2], 2));
-    });
-    tbb::parallel_sort(e.begin(), e.end());
-    while (!e.empty() && e.back().first == kOut) e.pop_back();
-    keys_.resize(e.size());
-    ids_.resize(e.size());
-    for (std::size_t i = 0; i < e.size(); ++i) keys_[i] = e[i].first, ids_[i] = e[i].second;
-    reach_ = 0;
-    for (const double r : reach) reach_ = std::max(reach_, r);
-  }
+  /// centre(i, c, r): item i's centre c and reach r; false leaves it out. `all`: a box holding
+  /// every centre; cells grow past `cell` if more than 2^21 are needed along an axis.
+  using Centre = std::function<bool(std::size_t, Point3&, double&)>;
+  void build(std::size_t n, const Box& all, double cell, const Centre& centre);
 
-  /// fn(id) for every item whose cell the box grown by `grow` (and the reach) meets.
+  /// fn(id) for every item whose cell the box grown by `grow` (and the reach) meets, and for the
+  /// far-reaching ones.
   template <class Fn>
   void for_each_near(const Box& b, double grow, Fn&& fn) const {
+    for (const auto id : wide_) fn(id);
     if (keys_.empty()) return;
     const double g = grow + reach_;
     std::int64_t lo[3], hi[3];
@@ -90,18 +73,20 @@ class CellIndex {
 
  private:
   static constexpr std::int64_t kMaxCell = (std::int64_t{1} << 21) - 1;
-  static constexpr std::uint64_t kOut = ~std::uint64_t{0};
   Point3 origin_{};
   double cell_ = 1, reach_ = 0;
   std::vector<std::uint64_t> keys_;  ///< ascending
   std::vector<std::uint32_t> ids_;   ///< the item of each key
+  std::vector<std::uint32_t> wide_;  ///< items reaching farther than reach_, ascending
 
   [[nodiscard]] static std::uint64_t key(std::int64_t x, std::int64_t y, std::int64_t z) {
     return (static_cast<std::uint64_t>(z) << 42) | (static_cast<std::uint64_t>(y) << 21) | static_cast<std::uint64_t>(x);
   }
+  /// Clamped as a double (a cast of a huge one is undefined); NaN (an empty box grown by an
+  /// infinite reach) is cell 0.
   [[nodiscard]] std::int64_t cell_of(double x, int k) const {
-    const double f = std::floor((x - origin_[k]) / cell_);  // clamped as a double: a cast of a huge one is undefined
-    return static_cast<std::int64_t>(std::clamp(f, 0.0, static_cast<double>(kMaxCell)));
+    const double f = std::floor((x - origin_[k]) / cell_);
+    return f >= 0 ? static_cast<std::int64_t>(std::min(f, static_cast<double>(kMaxCell))) : 0;
   }
 };
 

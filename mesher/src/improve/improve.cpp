@@ -220,7 +220,7 @@ bool round(SurfaceMesh& mesh, const IsoField& field, const ImproveOptions& opt, 
   auto t = Clock::now();
   LocalMesh m = build_region(mesh, bad, rings);
   restore(field, mem, m);
-  if (guard) guard->set_surround(mesh, m.slot);
+  if (guard) guard->set_surround(mesh, m.slot, mem.changed);
   st.region_s += since(t);
   const auto context = [&] {
     return Context{field, opt, m, cos_deg(opt.target_angle_deg), cos_deg(opt.flip_max_dihedral_deg),

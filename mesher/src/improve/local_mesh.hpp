@@ -163,12 +163,11 @@ inline double deg_of_cos(double c) { return std::acos(std::max(-1.0, std::min(1.
 class ReferenceGuard {
  public:
   using Triangle = std::array<Point3, 3>;
-  /// A sample no unchanged triangle holds within the bound: its squared distances to the
-  /// replaced triangles (`was`) and to the unchanged ones (`kept`: those around the change and
-  /// the surround).
+  /// A sample no unchanged triangle around the change holds within max(bound, was): its squared
+  /// distance to the replaced triangles (`was`).
   struct Sample {
     Point3 p;
-    double was, kept;
+    double was;
   };
   /// A reference triangle near a change that no unchanged triangle around it holds whole, with
   /// its critical samples samples[first, last).
@@ -192,8 +191,10 @@ class ReferenceGuard {
   ReferenceGuard(const SurfaceMesh& reference, double distance);
   /// The surround of a round: the live triangles of `out` (the output as the round starts; read
   /// while the round runs) except the region's slots `region` (ascending). No vertex of these
-  /// moves during the round: an active vertex has its whole star in the region.
-  void set_surround(const SurfaceMesh& out, const std::vector<std::uint32_t>& region);
+  /// moves during the round: an active vertex has its whole star in the region. `changed`: the
+  /// slots earlier rounds rewrote (re-indexed where they are now); both must outlive the round.
+  void set_surround(const SurfaceMesh& out, const std::vector<std::uint32_t>& region,
+                    const std::vector<std::uint8_t>& changed);
   /// Whether change `c` keeps the reference as close as ImproveOptions::reference says; `clock`:
   /// the cluster's change clock (Context::clock).
   [[nodiscard]] bool allows(const LocalMesh& m, const Change& c, std::uint32_t clock, Scratch& s) const;
@@ -203,7 +204,12 @@ class ReferenceGuard {
   double distance_, bound2_, spacing_;
   CellIndex index_;                       ///< the reference's triangles
   const SurfaceMesh* out_ = nullptr;      ///< the surround's mesh (set_surround)
-  CellIndex surround_;                    ///< its triangles outside the round's region
+  CellIndex surround_;                    ///< its triangles as the first round found them
+  const std::vector<std::uint8_t>* changed_ = nullptr;  ///< slots earlier rounds rewrote
+  std::vector<std::uint32_t> rewritten_;  ///< those outside the region, ...
+  CellIndex moved_;                       ///< ... indexed where they are now
+  std::vector<std::uint32_t> region_;     ///< the round's region slots
+  std::vector<std::uint8_t> in_region_;   ///< per slot
   void find_critical(const LocalMesh& m, const Change& c, Scratch& s) const;
   void add_samples(std::uint32_t t, Scratch& s) const;
   /// Appends to s.around the surround's triangles that may lie within D of a point within D of

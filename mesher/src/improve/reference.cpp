@@ -1,11 +1,13 @@
 // The fidelity guard (ImproveOptions::reference): the one decision whether a proposal keeps the
 // reference surface (the unsnapped one) as close to the output as it was.
 //
-// The reference's triangles are bucketed by the cell (side D) of their centroid, as sorted keys.
-// A check gathers the triangles the proposal replaces (`before`), the unchanged ones in the stars
-// of their vertices (`around`) and the ones it writes (`after`). The reference is sampled on a
-// barycentric grid of spacing D/4 per triangle; a sample within D of the replaced triangles that
-// was within the bound (0.85·D) must stay within it, one already beyond it must not get farther.
+// The reference's triangles are bucketed by the cell (side D) of their centroid (CellIndex). A
+// check gathers the triangles the proposal replaces (`before`), the unchanged ones near them
+// (`around`: those in the stars of their vertices, and the surround's within 2·D, see below) and
+// the ones it writes (`after`). The reference is sampled on a barycentric grid of spacing D/4 per
+// triangle; a sample within D of the replaced triangles that was within the bound (0.85·D) of the
+// surface before the change (before and around) must be within it after (after and around), one
+// already beyond it must not get farther.
 // Every point of a reference triangle lies within D/(4·√3) < 0.15·D of one of its samples, so
 // where the samples stay within the bound the whole reference stays within D.
 // Distance to one triangle is convex, so a reference triangle whose three corners one triangle
@@ -13,18 +15,17 @@
 // change that no `around` triangle holds whole (the critical ones) are found once per set of
 // replaced triangles and kept for the next proposal on the same ones (a relocation tries many
 // positions); a proposal samples only those of them that no single `after` triangle holds whole.
-// Distances are to the local triangles and to the surround (the output's triangles outside the
-// round's region, which no change of the round touches); a sample whose closest surface is a
-// region triangle away from the change counts as farther than it is: the guard may refuse more
+// The surround: the output's triangles outside the round's region, which no change of the round
+// touches (an active vertex has its whole star in the region). They are indexed once, at the
+// first round, and the slots a round rewrote are indexed again for the next (the first index has
+// them where they were). Distances are to these triangles only; a sample whose closest surface is
+// a region triangle away from the change counts as farther than it is: the guard may refuse more
 // than it must, never less.
 #include "local_mesh.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
-
-#include <tbb/parallel_for.h>
-#include <tbb/parallel_sort.h>
 
 namespace snapmc::mesher::improve_detail {
 
@@ -87,8 +88,7 @@ bool any_within(const Point3& p, const std::vector<Triangle>& tris, const std::v
 /// Where the change leaves a vertex.
 Point3 after_pos(const LocalMesh& m, const Change& c, std::uint32_t v) { return c.moves(v) ? c.new_pos : m.pos[v]; }
 
-/// The triangles `c` replaces and the unchanged live ones in the stars of their active vertices
-/// (the surround's are added by ReferenceGuard::add_surround).
+/// The triangles `c` replaces and the unchanged live ones in the stars of their active vertices.
 void gather_replaced(const LocalMesh& m, const Change& c, ReferenceGuard::Scratch& s) {
   s.before.clear(), s.around.clear(), s.ids.clear();
   const auto old_tri = [&](std::uint32_t t) {
@@ -154,14 +154,28 @@ ReferenceGuard::ReferenceGuard(const SurfaceMesh& reference, double distance)
                [&](std::size_t t, Point3& c, double& reach) { return centre_of(P, T[t], c, reach); });
 }
 
-void ReferenceGuard::set_surround(const SurfaceMesh& out, const std::vector<std::uint32_t>& region) {
-  out_ = &out;
+void ReferenceGuard::set_surround(const SurfaceMesh& out, const std::vector<std::uint32_t>& region,
+                                  const std::vector<std::uint8_t>& changed) {
   const auto& P = out.points;
   const auto& T = out.triangles;
-  std::vector<std::uint8_t> in_region(T.size(), 0);
-  for (const auto t : region) in_region[t] = 1;
-  surround_.build(T.size(), finite_box(P), distance_, [&](std::size_t t, Point3& c, double& reach) {
-    return !in_region[t] && T[t][0] != kNone && centre_of(P, T[t], c, reach);
+  const auto live = [&](std::size_t t) { return T[t][0] != kNone; };
+  if (!out_) {  // the first round: every triangle as the pass found it
+    surround_.build(T.size(), finite_box(P), distance_, [&](std::size_t t, Point3& c, double& reach) {
+      return live(t) && centre_of(P, T[t], c, reach);
+    });
+    in_region_.assign(T.size(), 0);
+  }
+  out_ = &out;
+  changed_ = &changed;
+  for (const auto t : region_) in_region_[t] = 0;
+  region_ = region;
+  for (const auto t : region_) in_region_[t] = 1;
+  // what earlier rounds rewrote, where it is now
+  rewritten_.clear();
+  for (std::size_t t = 0; t < changed.size(); ++t)
+    if (changed[t] && live(t) && !in_region_[t]) rewritten_.push_back(static_cast<std::uint32_t>(t));
+  moved_.build(rewritten_.size(), finite_box(P), distance_, [&](std::size_t i, Point3& c, double& reach) {
+    return centre_of(P, T[rewritten_[i]], c, reach);
   });
 }
 
@@ -169,22 +183,27 @@ void ReferenceGuard::add_surround(Scratch& s) const {
   if (!out_) return;
   const Box box = as_box(s.before_box);
   const auto& P = out_->points;
+  const auto& T = out_->triangles;
   // a sample lies within D of the replaced triangles, and only a triangle within D of it counts
   const double reach2 = 4 * distance_ * distance_;
-  surround_.for_each_near(box, 2 * distance_, [&](std::uint32_t t) {
-    const auto& q = out_->triangles[t];
+  const auto add = [&](std::uint32_t t) {
+    const auto& q = T[t];
     if (box.gap2(Box::of(P[q[0]], P[q[1]], P[q[2]])) <= reach2) s.around.push_back({P[q[0]], P[q[1]], P[q[2]]});
+  };
+  surround_.for_each_near(box, 2 * distance_, [&](std::uint32_t t) {
+    if (!in_region_[t] && T[t][0] != kNone && !(*changed_)[t]) add(t);  // (rewritten ones: below)
   });
+  moved_.for_each_near(box, 2 * distance_, [&](std::uint32_t i) { add(rewritten_[i]); });
 }
 
 void ReferenceGuard::find_critical(const LocalMesh& m, const Change& c, Scratch& s) const {
   gather_replaced(m, c, s);
-  add_surround(s);
-  boxes_of(s.around, s.around_box);
   s.critical.clear(), s.samples.clear();
   s.key_slots = c.slots, s.key_removed = c.removed_tris, s.key_moved = c.moved;
   s.valid = true;
   if (s.before.empty()) return;
+  add_surround(s);
+  boxes_of(s.around, s.around_box);
   const Box box = as_box(s.before_box);  // samples farther than D from it do not depend on the change
   const auto& P = ref_.points;
   index_.for_each_near(box, distance_, [&](std::uint32_t t) {
@@ -216,7 +235,7 @@ void ReferenceGuard::add_samples(std::uint32_t t, Scratch& s) const {
       // triangle that is within D of it and nearer to it than every unchanged one.
       const double was = nearest2(p, s.before);
       if (was > d2max || (was > bound2_ && any_within(p, s.around, s.around_box, was))) continue;
-      s.samples.push_back({p, was, nearest2(p, s.around)});
+      s.samples.push_back({p, was});  // (no triangle around holds it within max(bound, was))
     }
   const auto last = static_cast<std::uint32_t>(s.samples.size());
   if (last > first) s.critical.push_back({t, first, last});
@@ -234,14 +253,12 @@ bool ReferenceGuard::allows(const LocalMesh& m, const Change& c, std::uint32_t c
   const auto& P = ref_.points;
   for (const auto& ct : s.critical) {
     const auto& q = ref_.triangles[ct.t];
-    Box tb;
-    tb.add(P[q[0]]), tb.add(P[q[1]]), tb.add(P[q[2]]);
+    const Box tb = Box::of(P[q[0]], P[q[1]], P[q[2]]);
     if (held_whole(P[q[0]], P[q[1]], P[q[2]], tb, s.after, s.after_box, bound2_)) continue;  // one new triangle holds it
     for (std::uint32_t k = ct.first; k < ct.last; ++k) {
       const Sample& x = s.samples[k];
       const double now = nearest2(x.p, s.after);
       if (now <= bound2_ || now <= x.was) continue;
-      if (std::min(now, x.kept) <= std::max(bound2_, std::min(x.was, x.kept))) continue;
       return false;
     }
   }

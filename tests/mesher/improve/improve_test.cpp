@@ -432,50 +432,101 @@ TEST(Improve, ReferenceGuardRejectsABadDistance) {
   EXPECT_EQ(guarded.points, plain.points);
 }
 
-// The guard counts the whole surface that stays, not only the triangles around a change: a needle
-// (a tip with three triangles of 18°) whose tip a collapse removes, and beside the tip a small
-// closed piece of the surface that no change touches. The reference is that piece: the needle's
-// tip is within D of it, and after the collapse the piece itself still holds it, so the guard must
-// let the collapse through (the result is the unguarded one); without the piece it must refuse.
-TEST(Improve, ReferenceGuardCountsTheSurfaceOutsideTheRegion) {
-  SurfaceMesh needle;
-  const double r = 0.5 / std::sqrt(3.0);  // base: equilateral, side 0.5, at z = 0
+// A needle: a tip (0, 0, 1.6) with three triangles of 18° over an equilateral base of side 0.5
+// at z = 0, closed by a bottom apex; a collapse of the tip into the base fixes it.
+SurfaceMesh needle() {
+  SurfaceMesh m;
+  const double r = 0.5 / std::sqrt(3.0);
   for (int k = 0; k < 3; ++k) {
     const double a = 2 * 3.14159265358979323846 * k / 3;
-    needle.points.push_back({r * std::cos(a), r * std::sin(a), 0.0});
+    m.points.push_back({r * std::cos(a), r * std::sin(a), 0.0});
   }
-  needle.points.push_back({0, 0, 1.6});   // 3: the tip
-  needle.points.push_back({0, 0, -0.3});  // 4: the bottom apex
-  needle.triangles = {{0, 1, 3}, {1, 2, 3}, {2, 0, 3}, {1, 0, 4}, {2, 1, 4}, {0, 2, 4}};
-  SurfaceMesh piece;  // a regular tetrahedron of edge 0.3 beside the tip, outward oriented
-  const Point3 c{0.35, 0, 1.6};
-  const double e = 0.3 / (2 * std::sqrt(2.0));
+  m.points.push_back({0, 0, 1.6});   // 3: the tip
+  m.points.push_back({0, 0, -0.3});  // 4: the bottom apex
+  m.triangles = {{0, 1, 3}, {1, 2, 3}, {2, 0, 3}, {1, 0, 4}, {2, 1, 4}, {0, 2, 4}};
+  return m;
+}
+
+// A regular tetrahedron of edge `edge` centred at c, outward oriented.
+SurfaceMesh tetrahedron(const Point3& c, double edge) {
+  SurfaceMesh m;
+  const double e = edge / (2 * std::sqrt(2.0));
   for (const Point3 d : {Point3{e, e, e}, Point3{e, -e, -e}, Point3{-e, e, -e}, Point3{-e, -e, e}})
-    piece.points.push_back({c[0] + d[0], c[1] + d[1], c[2] + d[2]});
-  piece.triangles = {{0, 1, 2}, {0, 3, 1}, {0, 2, 3}, {1, 3, 2}};
-  SurfaceMesh both = needle;
-  for (const auto& p : piece.points) both.points.push_back(p);
-  for (const auto& q : piece.triangles) both.triangles.push_back({q[0] + 5, q[1] + 5, q[2] + 5});
-  // only collapses, which keep a vertex where it is: the field is not asked where vertices go
+    m.points.push_back({c[0] + d[0], c[1] + d[1], c[2] + d[2]});
+  m.triangles = {{0, 1, 2}, {0, 3, 1}, {0, 2, 3}, {1, 3, 2}};
+  return m;
+}
+
+SurfaceMesh joined(const SurfaceMesh& a, const SurfaceMesh& b) {
+  SurfaceMesh m = a;
+  const auto n = static_cast<std::uint32_t>(a.points.size());
+  m.points.insert(m.points.end(), b.points.begin(), b.points.end());
+  for (const auto& q : b.triangles) m.triangles.push_back({q[0] + n, q[1] + n, q[2] + n});
+  return m;
+}
+
+// The guard counts the whole surface that stays, not only the triangles around a change: a needle
+// whose tip a collapse removes, and near the tip a small closed piece of the surface that no
+// change touches. The reference is held by that piece after the collapse, so the guard must let
+// it through (the result is the unguarded one); without the piece it must refuse. Three ways the
+// piece holds it: (a) the reference is the piece itself (one piece triangle holds each reference
+// triangle whole); (b) a reference triangle through the piece's inside, within 0.85·D of the
+// piece at every sample but of no single piece triangle at all three corners (the per-sample
+// test); (c) a piece more than D but less than 2·D from the tip's triangles, holding a reference
+// triangle between the two.
+TEST(Improve, ReferenceGuardCountsTheSurfaceOutsideTheRegion) {
+  struct Case {
+    const char* what;
+    SurfaceMesh piece, reference;
+    double distance;
+  };
+  std::vector<Case> cases;
+  {
+    SurfaceMesh p = tetrahedron({0.35, 0, 1.6}, 0.3);
+    cases.push_back({"(a) the piece itself", p, p, 1.0});
+  }
+  {
+    // edge 0.6 around the tip: inradius 0.12 < 0.85·D; a mid-edge corner lies 0.24 > 0.85·D from
+    // the face of the other two
+    SurfaceMesh p = tetrahedron({0, 0, 1.6}, 0.6), ref;
+    const auto mid = [&](int i, int j) {
+      return Point3{(p.points[i][0] + p.points[j][0]) / 2, (p.points[i][1] + p.points[j][1]) / 2,
+                    (p.points[i][2] + p.points[j][2]) / 2};
+    };
+    ref.points = {mid(0, 1), mid(2, 3), mid(0, 2)};
+    ref.triangles = {{0, 1, 2}};
+    cases.push_back({"(b) held by several piece triangles", p, ref, 0.2});
+  }
+  {
+    SurfaceMesh p = tetrahedron({1.75, 0, 1.6}, 0.3), ref;  // 1.36 from the tip's triangles' box
+    ref.points = {{0.9, -0.05, 1.5}, {0.9, 0.05, 1.5}, {0.9, 0, 1.6}};
+    ref.triangles = {{0, 1, 2}};
+    cases.push_back({"(c) a piece between D and 2·D away", p, ref, 1.0});
+  }
+  // only collapses: the midpoint options project onto the field's isosurface, which is nowhere
+  // near (the needle lies outside the volume), so a collapse keeps one end where it is
   const Volume v = analytic(12, [](double x, double y, double z) { return x + y + z; });
   const auto field = mesher::grid_iso_field(v, 1.0);
-  mesher::ImproveOptions o;
-  o.flips = o.relocations = false;
-  const SurfaceMesh plain = mesher::improve_mesh(both, *field, o);
-  ASSERT_EQ(plain.triangles.size(), 8u);  // the needle became a tetrahedron, the piece is untouched
-  o.reference = &piece;
-  o.reference_distance = 1.0;
-  mesher::ImproveStats st;
-  const SurfaceMesh guarded = mesher::improve_mesh(both, *field, o, &st);
-  EXPECT_EQ(guarded.triangles, plain.triangles);
-  EXPECT_EQ(guarded.points, plain.points);
-  EXPECT_EQ(st.collapses, 1u);
-  EXPECT_GE(st.min_angle_after_deg, 20.0);
-  // the needle alone: nothing else holds the reference when the tip goes, so the tip stays
-  const SurfaceMesh alone = mesher::improve_mesh(needle, *field, o, &st);
-  EXPECT_EQ(alone.triangles, needle.triangles);
-  EXPECT_GT(st.reference_refusals, 0u);
-  EXPECT_EQ(st.collapses, 0u);
+  for (const auto& c : cases) {
+    const SurfaceMesh both = joined(needle(), c.piece);
+    mesher::ImproveOptions o;
+    o.flips = o.relocations = false;
+    const SurfaceMesh plain = mesher::improve_mesh(both, *field, o);
+    ASSERT_EQ(plain.triangles.size(), 8u) << c.what;  // the needle became a tetrahedron, the piece is untouched
+    o.reference = &c.reference;
+    o.reference_distance = c.distance;
+    mesher::ImproveStats st;
+    const SurfaceMesh guarded = mesher::improve_mesh(both, *field, o, &st);
+    EXPECT_EQ(guarded.triangles, plain.triangles) << c.what;
+    EXPECT_EQ(guarded.points, plain.points) << c.what;
+    EXPECT_EQ(st.collapses, 1u) << c.what;
+    EXPECT_GE(st.min_angle_after_deg, 20.0) << c.what;
+    // the needle alone: nothing else holds the reference when the tip goes, so the tip stays
+    const SurfaceMesh alone = mesher::improve_mesh(needle(), *field, o, &st);
+    EXPECT_EQ(alone.triangles, needle().triangles) << c.what;
+    EXPECT_GT(st.reference_refusals, 0u) << c.what;
+    EXPECT_EQ(st.collapses, 0u) << c.what;
+  }
 }
 
 }  // namespace

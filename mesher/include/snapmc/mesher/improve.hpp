@@ -95,11 +95,12 @@ struct ImproveOptions {
   /// volume, in the same world coordinates) and a distance D > 0. The reference is sampled on a
   /// barycentric grid of spacing D/4 per triangle (its vertices included); a proposal is refused
   /// if a sample within D of the triangles it replaces that was within 0.85·D of the surface
-  /// that stays (the triangles around the change, and every triangle of the surface outside the
-  /// round's region, which no change of the round touches) would end up farther than 0.85·D, or
-  /// one already farther would get farther still. Every point of the reference lies within
-  /// D/(4√3) < 0.15·D of a sample, so where the reference is within 0.85·D of the input surface at
-  /// the samples, it stays within D everywhere; where it was already farther
+  /// before it would end up farther than 0.85·D after it, or one already farther would get
+  /// farther still. "The surface" is the triangles the proposal replaces or writes and those
+  /// that stay near them: the stars around the change and every triangle outside the round's
+  /// region within 2·D (no change of the round touches those). Every point of the reference lies
+  /// within D/(4√3) < 0.15·D of a sample, so where the reference is within 0.85·D of the input
+  /// surface at the samples, it stays within D everywhere; where it was already farther
   /// (`GridMeshOptions::keep_components` guarantees D = one grid unit, and can come close), the
   /// samples get no farther. A thin piece the input keeps is not collapsed away, and its
   /// triangles may stay below the target (counted in reference_refusals).
