@@ -179,8 +179,6 @@ void check_mesh_args(const MeshArgs& a) {
   if (a.keep_components && !(a.snap > 0)) throw std::invalid_argument("--keep-components applies with --snap only");
   if (a.distances && !a.stats && a.stats_json.empty())
     throw std::invalid_argument("--distances is a figure of --stats / --stats-json: give one of them");
-  if (a.improve && a.normals)
-    throw std::invalid_argument("--improve moves vertices, so --normals would be stale; compute normals afterwards");
   if (a.improve && a.separate > 0)
     throw std::invalid_argument("--improve keeps vertices on the isosurface; it cannot follow --separate");
   if (!(a.target_angle > 0 && a.target_angle < 60))

@@ -381,13 +381,37 @@ PY
 "$snapmc" improve "$tmp/t0.ply" --iso 2.2 -o "$tmp/x.ply" 2>"$tmp/err" >/dev/null && fail "improve without a field source"
 one_error "improve without --volume/--mesh" "--volume VOL or --mesh GRID"
 ok "improve on tetrahedral input (mesh --improve and improve --mesh agree)"
-"$snapmc" mesh "$fuel" --iso 80 --snap 0.3 --manifold --improve --normals -o "$tmp/x.ply" 2>"$tmp/err" >/dev/null \
-  && fail "--improve with --normals accepted"
-one_error "--improve with --normals" "stale"
 "$snapmc" improve "$tmp/m.ply" --volume "$tmp/fuel_64x64x64_uint8.raw" --iso 80 -o "$tmp/x.ply" 2>"$tmp/err" >/dev/null \
   && fail "improve --volume on a headerless raw file accepted"
 one_error "improve --volume .raw" "needs a volume with a header"
 ok "improve: combinations it cannot honour are errors"
+# --improve --normals: the vertices it moved get the interpolant's gradient, unit, toward '-' like
+# the mesher's; the others keep theirs
+"$snapmc" mesh "$fuel" --iso 80 --snap 0.3 --manifold --normals --ascii -o "$tmp/n0.ply" >/dev/null || fail "--normals"
+"$snapmc" mesh "$fuel" --iso 80 --snap 0.3 --manifold --improve --normals --ascii -o "$tmp/n1.ply" >/dev/null \
+  || fail "--improve --normals"
+python3 - "$tmp/n0.ply" "$tmp/n1.ply" <<'PY' || fail "--improve --normals: the normals"
+import sys
+def load(fn):
+    lines = open(fn).read().split("\n")
+    nv = int([l for l in lines if l.startswith("element vertex")][0].split()[2])
+    i = lines.index("end_header") + 1
+    return [tuple(map(float, l.split())) for l in lines[i:i + nv]]
+before = {p[:3]: p[3:] for p in load(sys.argv[1])}
+kept = moved = 0
+for p in load(sys.argv[2]):
+    n = p[3:]
+    assert abs(sum(x * x for x in n) - 1) < 1e-5, p
+    if p[:3] in before:
+        kept += 1
+        assert n == before[p[:3]], p
+    else:  # toward '-': the nearest old vertex's normal points the same way
+        moved += 1
+        q = min(before, key=lambda o: sum((a - b) ** 2 for a, b in zip(o, p[:3])))
+        assert sum(a * b for a, b in zip(n, before[q])) > 0.5, (p, q, before[q])
+assert kept > 0 and moved > 0, (kept, moved)
+PY
+ok "--improve --normals: moved vertices take the gradient, the others keep theirs"
 # partitioned .pvtu on one process: the pieces merged (no MPI needed); info, mesh --improve and improve --mesh
 parts="$data/partitioned"
 "$snapmc" info "$parts/mixed.pvtu" | grep -q "partitioned: 4 pieces, ghost level 1" || fail "info .pvtu"

@@ -15,7 +15,7 @@ namespace {
 template <class T>
 class GridIsoField final : public IsoField {
  public:
-  GridIsoField(const Volume& v, const T* data, double iso) : v_(v), data_(data), iso_(iso) {
+  GridIsoField(const VolumeView& v, const T* data, double iso) : v_(v), data_(data), iso_(iso) {
     for (int a = 0; a < 3; ++a) n_[a] = v.dims[a];
   }
 
@@ -110,7 +110,7 @@ class GridIsoField final : public IsoField {
     return true;
   }
 
-  const Volume& v_;
+  VolumeView v_;  ///< (its values are data_)
   const T* data_;
   double iso_;
   std::array<std::int64_t, 3> n_{};
@@ -118,9 +118,9 @@ class GridIsoField final : public IsoField {
 
 }  // namespace
 
-std::unique_ptr<IsoField> grid_iso_field(const Volume& volume, double isovalue) {
+std::unique_ptr<IsoField> grid_iso_field(const VolumeView& volume, double isovalue) {
   if (!std::isfinite(isovalue)) throw std::invalid_argument("grid_iso_field: the isovalue must be finite");
-  if (volume.num_points() < 0 ||
+  if (volume.dims[0] < 0 || volume.dims[1] < 0 || volume.dims[2] < 0 ||
       std::visit([](const auto& a) { return a.size(); }, volume.values) != static_cast<std::size_t>(volume.num_points()))
     throw std::invalid_argument("grid_iso_field: the volume's value count does not match its dimensions");
   for (int a = 0; a < 3; ++a)
@@ -128,10 +128,17 @@ std::unique_ptr<IsoField> grid_iso_field(const Volume& volume, double isovalue) 
       throw std::invalid_argument("grid_iso_field: spacing must be positive and the origin finite");
   return std::visit(
       [&](const auto& a) -> std::unique_ptr<IsoField> {
-        using T = typename std::decay_t<decltype(a)>::value_type;
+        using T = std::remove_const_t<typename std::decay_t<decltype(a)>::element_type>;
         return std::make_unique<GridIsoField<T>>(volume, a.data(), isovalue);
       },
       volume.values);
+}
+
+std::unique_ptr<IsoField> grid_iso_field(const Volume& volume, double isovalue) {
+  if (volume.num_points() < 0 ||
+      std::visit([](const auto& a) { return a.size(); }, volume.values) != static_cast<std::size_t>(volume.num_points()))
+    throw std::invalid_argument("grid_iso_field: the volume's value count does not match its dimensions");
+  return grid_iso_field(view(volume), isovalue);
 }
 
 }  // namespace snapmc::mesher

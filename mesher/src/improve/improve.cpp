@@ -72,6 +72,7 @@ class FlatMap {
     return it != e_.end() && it->first == k ? &it->second : nullptr;
   }
   [[nodiscard]] bool empty() const { return e_.empty(); }
+  [[nodiscard]] const std::vector<std::pair<std::uint32_t, V>>& entries() const { return e_; }
   /// Adds `fresh` (keys distinct among themselves); for a key already present, the value already
   /// there is kept (`keep_old`) or replaced.
   void merge(std::vector<std::pair<std::uint32_t, V>>& fresh, bool keep_old) {
@@ -151,6 +152,29 @@ void write_round(SurfaceMesh& out, const LocalMesh& m, const std::vector<std::ui
   mem.ref_normal.merge(normals, false);
   for (std::uint32_t t = 0; t < m.tri.size(); ++t)
     for (int k = 0; k < 3; ++k) out.triangles[m.slot[t]][k] = m.alive[t] ? m.global[m.tri[t][k]] : kNone;
+}
+
+/// The normals of the vertices the pass moved (SurfaceMesh::normals, if the mesh has them): the
+/// field's gradient where they are now, turned to the side the old normal pointed to (the
+/// mesher's point to '-', against the gradient; a file's may point either way).
+void refresh_normals(SurfaceMesh& out, const IsoField& field, const Memory& mem) {
+  if (out.normals.size() != out.points.size()) return;
+  const auto& moved = mem.input_pos.entries();
+  tbb::parallel_for(std::size_t{0}, moved.size(), [&](std::size_t k) {
+    const std::uint32_t v = moved[k].first;
+    const Point3& p = out.points[v];
+    if (std::isnan(p[0])) return;  // removed by a collapse
+    const std::int64_t cell = field.locate(p, -1);
+    if (cell < 0) return;
+    double value = 0;
+    Point3 g{};
+    field.evaluate(cell, p, value, g);
+    const double l = std::sqrt(dot(g, g));
+    if (!(l > 0)) return;
+    auto& n = out.normals[v];
+    const double s = (n[0] * g[0] + n[1] * g[1] + n[2] * g[2] > 0 ? 1.0 : -1.0) / l;
+    n = {static_cast<float>(s * g[0]), static_cast<float>(s * g[1]), static_cast<float>(s * g[2])};
+  });
 }
 
 /// Drops dead slots and unreferenced removed points (keeping the order of the rest); fills the
@@ -307,6 +331,7 @@ void run(SurfaceMesh& mesh, const IsoField& field, const ImproveOptions& opt, Im
     f = output_figures(mesh, cos_target, blocks, mem.changed);
     st.figures_s += since(t);
   }
+  refresh_normals(mesh, field, mem);
   finish(mesh, mem, opt);
   st.write_s += since(t);
   fill_figures(f, false, mesh.triangles.size(), st);

@@ -66,6 +66,10 @@
 ///
 /// The pass never gives up silently: `ImproveStats::remaining_below_target` counts the triangles
 /// still below the target.
+///
+/// Normals. If the surface has per-point normals, those of the vertices the pass moves become the
+/// field's gradient where they end, unit length, turned to the side the old normal pointed to
+/// (the mesher's point to the '-' side); the others are kept.
 
 #include <cstdint>
 #include <vector>

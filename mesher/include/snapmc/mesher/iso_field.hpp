@@ -53,8 +53,10 @@ class IsoField {
 };
 
 /// The trilinear interpolant of a volume (any scalar type; NaN/Inf cells are not cells of the
-/// field: locate() never returns them). Keeps a reference to `volume`.
+/// field: locate() never returns them). Keeps a reference to `volume`'s values.
 [[nodiscard]] std::unique_ptr<IsoField> grid_iso_field(const Volume& volume, double isovalue);
+/// The same over values someone else owns (e.g. a NumPy array); keeps a reference to them.
+[[nodiscard]] std::unique_ptr<IsoField> grid_iso_field(const VolumeView& volume, double isovalue);
 
 /// The linear interpolant of point field `field` (by name; empty = the first scalar field) over
 /// the tetrahedra of `grid`. Other cell types are not cells of this field (locate() never returns
