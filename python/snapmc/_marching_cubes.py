@@ -28,7 +28,7 @@ _METHODS = {
 
 def marching_cubes(volume, level=None, *, spacing=(1.0, 1.0, 1.0), gradient_direction="descent",
                    step_size=1, allow_degenerate=True, method="extended", mask=None, snap=0.0,
-                   manifold=False, threads=None):
+                   manifold=False, improve=False, target_angle=None, threads=None):
     """Isosurface of a 3-D array, like ``skimage.measure.marching_cubes`` (scikit-image 0.19).
 
     Swap ``from skimage.measure import marching_cubes`` for ``from snapmc import marching_cubes``
@@ -74,6 +74,14 @@ def marching_cubes(volume, level=None, *, spacing=(1.0, 1.0, 1.0), gradient_dire
     manifold : bool
         Unglue what snapping glued into a combinatorial 2-manifold and drop zero-volume pillows
         (``snapmc mesh --manifold``).
+    improve : bool
+        Then the quality pass (``snapmc mesh --improve``): edge flips, vertex moves kept on the
+        data's trilinear interpolant, collapses, until every triangle's smallest angle is at least
+        ``target_angle`` where the pass can do it (``snap=0.3, manifold=True, improve=True`` is
+        the surface for a solver). Not with ``mask``. The normals of moved vertices are the
+        interpolant's gradient at their new place; values follow their vertices.
+    target_angle : float, optional
+        With ``improve``: the smallest angle to reach, degrees in (0, 60); default 20.
     threads : int, optional
         Worker threads; default all cores. The GIL is released while meshing.
 
@@ -120,6 +128,13 @@ def marching_cubes(volume, level=None, *, spacing=(1.0, 1.0, 1.0), gradient_dire
     snap = _number(snap, "snap")
     if not 0.0 <= snap <= 0.5:
         raise ValueError(f"snap must be in [0, 0.5], got {snap}")
+    if target_angle is not None and not improve:
+        raise ValueError("target_angle applies with improve=True only")
+    target_angle = 20.0 if target_angle is None else _number(target_angle, "target_angle")
+    if not 0.0 < target_angle < 60.0:
+        raise ValueError(f"target_angle must be in (0, 60) degrees, got {target_angle}")
+    if improve and mask is not None:
+        raise ValueError("improve cannot be combined with mask (the pass may move a vertex into a cell the mask leaves out)")
     if snap > 0 and isinstance(table, str) and table == "classic":
         raise ValueError("snap needs the extended table ('=' labels); it cannot be combined with "
                          f"method={method!r}")
@@ -170,7 +185,8 @@ def marching_cubes(volume, level=None, *, spacing=(1.0, 1.0, 1.0), gradient_dire
     for v in levels:
         r = _snapmc.mesh_array(values, v, spacing=spacing_used, table=table, snap=snap,
                                cell_mask=cell_mask, normals=True, vertex_values=True,
-                               manifold=bool(manifold), points_dtype=points_dtype,
+                               manifold=bool(manifold), improve=bool(improve), target_angle=target_angle,
+                               points_dtype=points_dtype,
                                faces_toward=faces_toward, threads=threads)
         if len(r["points"]) == 0:
             raise RuntimeError("No surface found at the given iso value.")

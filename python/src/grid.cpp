@@ -23,6 +23,8 @@
 #include <snapmc/core/volume.hpp>
 #include <snapmc/mesher/builtin_tables.hpp>
 #include <snapmc/mesher/grid_mesher.hpp>
+#include <snapmc/mesher/improve.hpp>
+#include <snapmc/mesher/iso_field.hpp>
 #include <snapmc/mesher/value_range.hpp>
 #include <snapmc/mesher/vertex_values.hpp>
 #include <snapmc/repair/manifold.hpp>
@@ -137,16 +139,40 @@ void parallel(std::size_t n, Fn&& fn) {
   });
 }
 
+/// The quality pass on the finished mesh (mesher::improve_mesh against the array's trilinear
+/// interpolant, which also turns the normals of the vertices it moves); vertex values follow
+/// their vertices.
+mesher::ImproveStats improve_in_place(const VolumeView& view, double isovalue, double target_angle, int threads,
+                                      SurfaceMesh& mesh, std::vector<float>* vals) {
+  const auto field = mesher::grid_iso_field(view, isovalue);
+  mesher::ImproveOptions io;
+  io.target_angle_deg = target_angle;
+  io.threads = threads;
+  std::vector<std::uint32_t> src;
+  io.source_point = &src;
+  mesher::ImproveStats is;
+  mesh = mesher::improve_mesh(std::move(mesh), *field, io, &is);
+  if (vals) {
+    std::vector<float> v2(mesh.points.size());
+    for (std::size_t i = 0; i < v2.size(); ++i) v2[i] = (*vals)[src[i]];
+    *vals = std::move(v2);
+  }
+  return is;
+}
+
 py::dict mesh_array(const py::array& values, double isovalue, std::array<double, 3> spacing,
                     std::array<double, 3> origin, const py::object& table, double snap, const py::object& cell_mask,
-                    bool normals, bool vertex_values, bool manifold, bool keep_pillows, const std::string& points_dtype,
-                    const std::string& faces_toward, int threads) {
+                    bool normals, bool vertex_values, bool manifold, bool keep_pillows, bool improve,
+                    double target_angle, const std::string& points_dtype, const std::string& faces_toward,
+                    int threads) {
   if (points_dtype != "float32" && points_dtype != "float64")
     throw py::value_error("points_dtype must be 'float32' or 'float64'");
   if (faces_toward != "negative" && faces_toward != "positive")
     throw py::value_error("faces_toward must be 'negative' or 'positive'");
   if (threads < 0) throw py::value_error("threads must be >= 0 (0 = all cores)");
   const ArrayVolume av = array_volume(values, spacing, origin);
+  if (improve && !cell_mask.is_none())
+    throw py::value_error("improve cannot be combined with a cell mask (the pass may move a vertex into a neighbouring cell)");
   std::vector<std::uint8_t> mask_copy;
   const std::uint8_t* mask = cell_mask.is_none() ? nullptr : cell_mask_of(cell_mask.cast<py::array>(), av, mask_copy);
 
@@ -165,6 +191,7 @@ py::dict mesh_array(const py::array& values, double isovalue, std::array<double,
   py::dict stats;
   repair::ManifoldResult mr;
   repair::PillowRemoval pr;
+  mesher::ImproveStats is;
   {
     py::gil_scoped_release nogil;
     mesh = mesher::mesh_grid(av.view, o, &st);
@@ -187,6 +214,7 @@ py::dict mesh_array(const py::array& values, double isovalue, std::array<double,
         }
       }
     }
+    if (improve) is = improve_in_place(av.view, isovalue, target_angle, threads, mesh, vertex_values ? &vals : nullptr);
   }
   const std::size_t nv = mesh.points.size(), nt = mesh.triangles.size();
   if (nv > 0x7fffffffu) throw py::value_error("more than 2^31 - 1 vertices: indices do not fit int32");
@@ -235,6 +263,21 @@ py::dict mesh_array(const py::array& values, double isovalue, std::array<double,
     stats["manifold_unpaired_triangles"] = mr.unpaired_triangles;
     if (!keep_pillows) stats["pillow_triangles_removed"] = pr.triangles_removed;
   }
+  if (improve) {  // the keys of `snapmc mesh --improve --stats-json`
+    stats["improve_min_angle_before_deg"] = is.min_angle_before_deg;
+    stats["improve_min_angle_after_deg"] = is.min_angle_after_deg;
+    stats["improve_max_angle_before_deg"] = is.max_angle_before_deg;
+    stats["improve_max_angle_after_deg"] = is.max_angle_after_deg;
+    stats["improve_below20_before"] = is.below20_before;
+    stats["improve_below20_after"] = is.below20_after;
+    stats["improve_below30_before"] = is.below30_before;
+    stats["improve_below30_after"] = is.below30_after;
+    stats["improve_flips"] = is.flips;
+    stats["improve_relocations"] = is.relocations;
+    stats["improve_collapses"] = is.collapses;
+    stats["improve_remaining_below_target"] = is.remaining_below_target;
+    stats["improve_s"] = is.improve_s;
+  }
   py::dict out;
   out["points"] = points;
   out["faces"] = faces;
@@ -266,7 +309,8 @@ void bind_grid(py::module_& m) {
         py::arg("spacing") = std::array<double, 3>{1, 1, 1}, py::arg("origin") = std::array<double, 3>{0, 0, 0},
         py::arg("table") = "extended", py::arg("snap") = 0.0, py::arg("cell_mask") = py::none(),
         py::arg("normals") = true, py::arg("vertex_values") = true, py::arg("manifold") = false,
-        py::arg("keep_pillows") = false, py::arg("points_dtype") = "float64", py::arg("faces_toward") = "negative",
+        py::arg("keep_pillows") = false, py::arg("improve") = false, py::arg("target_angle") = 20.0,
+        py::arg("points_dtype") = "float64", py::arg("faces_toward") = "negative",
         py::arg("threads") = 0,
         R"doc(Isosurface of a 3-D NumPy array, meshed in place (C- or Fortran-contiguous, native byte order,
 any of the ten scalar types of snapmc::Volume; no copy) by mesher::mesh_grid.
@@ -277,8 +321,10 @@ spacing and origin are per array axis. table: 'extended' ('-','=','+' cube table
 Returns a dict: points (n, 3) in array-axis order, float32 or float64; faces (m, 3) int32 wound
 (right-hand rule, array frame) toward the 'negative' or 'positive' side, whatever the table's own
 orientation; normals (n, 3) float32 toward '-' or None; values (n,) float32 (mesher::vertex_cell_ranges) or None; stats (counts).
-manifold: repair::make_manifold, then repair::remove_pillows unless keep_pillows. The GIL is
-released while meshing; threads = 0 uses every core.)doc");
+manifold: repair::make_manifold, then repair::remove_pillows unless keep_pillows. improve: then
+mesher::improve_mesh to target_angle degrees against the array's trilinear interpolant (not with
+a cell_mask); values follow their vertices, moved vertices' normals are the interpolant's
+gradient there. The GIL is released while meshing; threads = 0 uses every core.)doc");
 }
 
 }  // namespace snapmc::python

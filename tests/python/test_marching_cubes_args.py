@@ -228,6 +228,50 @@ def test_snap_and_manifold():
     assert len(nm) == len(vm) == len(valm)
 
 
+def trilinear(f, spacing, p):
+    """The trilinear interpolant of array f (axes 0, 1, 2, unit origin 0) at points p (n, 3)."""
+    x = p / np.asarray(spacing)
+    i = np.clip(np.floor(x).astype(int), 0, np.array(f.shape) - 2)
+    t = x - i
+    out = np.zeros(len(p))
+    for c in range(8):
+        d = np.array([(c >> k) & 1 for k in range(3)])
+        w = np.prod(np.where(d, t, 1 - t), axis=1)
+        out += w * f[i[:, 0] + d[0], i[:, 1] + d[1], i[:, 2] + d[2]]
+    return out
+
+
+@pytest.mark.parametrize("seed", [3, 4, 5])
+def test_improve_reaches_the_target_on_the_interpolant(seed):
+    """improve=True: every triangle at 20 degrees or more, every vertex on the data's trilinear
+    interpolant (the pass's invariant; a simple oracle here), a manifold; the vertices it did not
+    move keep their normals and values."""
+    f = smooth_field((30, 28, 26), seed)
+    level = 0.35 * f.max()
+    sp = (1.0, 1.0, 1.5)  # anisotropic, and float64 vertices
+    v, fa, n, val = snapmc.marching_cubes(f, level, spacing=sp, snap=0.3, manifold=True, improve=True)
+    q = snapmc.quality(v, fa)
+    assert q["min_angle_deg"] >= 20.0 - 1e-9
+    assert q["degenerate_triangles"] == 0 and q["non_manifold_edges"] == 0 and q["non_manifold_vertices"] == 0
+    assert np.abs(trilinear(f, sp, v) - level).max() <= 1e-9 * np.abs(f).max()
+    np.testing.assert_allclose(np.linalg.norm(n, axis=1), 1.0, atol=1e-6)
+    v0, f0, n0, val0 = snapmc.marching_cubes(f, level, spacing=sp, snap=0.3, manifold=True)
+    assert snapmc.quality(v0, f0)["min_angle_deg"] < 20.0  # so the pass had work to do
+    before = {tuple(p): i for i, p in enumerate(v0)}
+    kept = [(i, before[tuple(p)]) for i, p in enumerate(v) if tuple(p) in before]
+    assert 0 < len(kept) < len(v)
+    a, b = np.array(kept).T
+    np.testing.assert_array_equal(n[a], n0[b])
+    np.testing.assert_array_equal(val[a], val0[b])
+    # a moved vertex's normal: the interpolant's gradient there, toward the lower values
+    moved = np.setdiff1d(np.arange(len(v)), a)
+    h = 1e-5
+    g = np.stack([(trilinear(f, sp, v[moved] + h * e) - trilinear(f, sp, v[moved] - h * e)) / (2 * h)
+                  for e in np.eye(3)], axis=1)
+    g /= np.linalg.norm(g, axis=1)[:, None]
+    assert (np.einsum("ij,ij->i", n[moved], -g) > 1 - 1e-4).all()
+
+
 def test_threads_do_not_change_the_result(fuel):
     a = snapmc.marching_cubes(fuel, 80, snap=0.2, threads=1)
     for t in (2, 3, None):
@@ -240,7 +284,8 @@ def test_same_as_the_cli(cli, tmp_path):
     src = data("volumes", "marschner_lobb_41x41x41_uint8.nhdr")
     vol, spacing, origin = snapmc.read_volume(src)
     for extra, kw in [([], {}), (["--snap", "0.3"], {"snap": 0.3}), (["--classic"], {"method": "classic"}),
-                      (["--snap", "0.25", "--manifold"], {"snap": 0.25, "manifold": True})]:
+                      (["--snap", "0.25", "--manifold"], {"snap": 0.25, "manifold": True}),
+                      (["--snap", "0.3", "--manifold", "--improve"], {"snap": 0.3, "manifold": True, "improve": True})]:
         out = tmp_path / "m.ply"
         run_cli(cli, "mesh", src, "--iso", "128", "-o", out, *extra)
         cv, cf, _ = snapmc.read_surface(out)
@@ -249,7 +294,8 @@ def test_same_as_the_cli(cli, tmp_path):
         np.testing.assert_array_equal(f, cf)
         # the compiled core in double gives the CLI's coordinates exactly
         r = _snapmc.mesh_array(vol, 128.0, spacing=spacing, origin=origin, table=kw.get("method", "extended"),
-                               snap=kw.get("snap", 0.0), manifold=kw.get("manifold", False))
+                               snap=kw.get("snap", 0.0), manifold=kw.get("manifold", False),
+                               improve=kw.get("improve", False))
         np.testing.assert_array_equal(r["points"], cv)
 
 
@@ -282,6 +328,11 @@ def test_same_as_the_cli(cli, tmp_path):
     ((np.arange(27.0).reshape(3, 3, 3), 3.5), {"threads": -2}, "threads"),
     ((np.arange(27.0).reshape(3, 3, 3), 3.5), {"threads": True}, "threads"),
     ((np.arange(27.0).reshape(3, 3, 3), 3.5), {"threads": 1.5}, "threads"),
+    ((np.arange(27.0).reshape(3, 3, 3), 3.5), {"target_angle": 25}, "improve=True"),
+    ((np.arange(27.0).reshape(3, 3, 3), 3.5), {"improve": True, "target_angle": 60}, "target_angle"),
+    ((np.arange(27.0).reshape(3, 3, 3), 3.5), {"improve": True, "target_angle": 0}, "target_angle"),
+    ((np.arange(27.0).reshape(3, 3, 3), 3.5), {"improve": True, "target_angle": float("nan")}, "target_angle"),
+    ((np.arange(27.0).reshape(3, 3, 3), 3.5), {"improve": True, "mask": np.ones((3, 3, 3), bool)}, "mask"),
 ])
 def test_bad_arguments(args, kwargs, match):
     with pytest.raises(ValueError, match=match):
