@@ -29,7 +29,8 @@ def read_mesh(path):
     return _snapmc.read_unstructured(os.fspath(path))
 
 
-def contour(mesh, level, *, field=None, snap=0.0, manifold=False, threads=None, table_cache=None):
+def contour(mesh, level, *, field=None, snap=0.0, manifold=False, improve=False, target_angle=None, threads=None,
+            table_cache=None):
     """Isosurface of a point field on an unstructured mesh (what ``snapmc mesh FILE`` does).
 
     Parameters
@@ -49,6 +50,12 @@ def contour(mesh, level, *, field=None, snap=0.0, manifold=False, threads=None, 
         SnapMC's γ, a fraction of each edge's own length.
     manifold : bool
         Unglue into a 2-manifold and drop pillows (``snapmc mesh --manifold``).
+    improve : bool
+        Then the quality pass (``snapmc mesh FILE --improve``): flips, moves kept on the field's
+        linear interpolant in each tetrahedron (vertices in other cells stay), collapses, toward
+        ``target_angle`` (on sliver-rich tetrahedral meshes SnapMC alone leaves about 1 degree).
+    target_angle : float, optional
+        With ``improve``: the smallest angle to reach, degrees in (0, 60); default 20.
     threads : int, optional
         Worker threads (default all cores); the GIL is released while meshing.
     table_cache : str, optional
@@ -63,13 +70,19 @@ def contour(mesh, level, *, field=None, snap=0.0, manifold=False, threads=None, 
     """
     grid, name = _as_grid(mesh, field)
     snap = _number(snap, "snap")
+    if target_angle is not None and not improve:
+        raise ValueError("target_angle applies with improve=True only")
+    target_angle = 20.0 if target_angle is None else _number(target_angle, "target_angle")
+    if not 0.0 < target_angle < 60.0:
+        raise ValueError(f"target_angle must be in (0, 60) degrees, got {target_angle}")
     threads = _threads(threads)
     levels = [_number(level, "level")] if np.ndim(level) == 0 else [_number(v, "level") for v in level]
     if not levels:
         raise ValueError("level: an empty sequence of isovalues")
     results = []
     for v in levels:
-        r = grid.contour(v, field=name, snap=snap, manifold=bool(manifold), threads=threads,
+        r = grid.contour(v, field=name, snap=snap, manifold=bool(manifold), improve=bool(improve),
+                         target_angle=target_angle, threads=threads,
                          table_cache=os.fspath(table_cache) if table_cache else "")
         if len(r["faces"]) == 0:
             raise RuntimeError(f"No surface found at the given iso value ({v}).")

@@ -12,6 +12,8 @@
 #include <snapmc/core/unstructured_grid.hpp>
 #include <snapmc/formats/unstructured_io.hpp>
 #include <snapmc/mesher/unstructured_mesher.hpp>
+#include <snapmc/mesher/improve.hpp>
+#include <snapmc/mesher/iso_field.hpp>
 #include <snapmc/repair/manifold.hpp>
 #include <snapmc/repair/pillows.hpp>
 #include <snapmc/tablecache/generating_provider.hpp>
@@ -73,13 +75,15 @@ GridPtr grid_from_vtk(const py::array& points, const py::object& cell_types, con
 }
 
 py::dict contour_grid(const GridPtr& g, double isovalue, const std::string& field, double snap, bool manifold,
-                      bool keep_pillows, int threads, const std::string& table_cache) {
+                      bool keep_pillows, bool improve, double target_angle, int threads,
+                      const std::string& table_cache) {
   if (threads < 0) throw py::value_error("threads must be >= 0 (0 = all cores)");
   mesher::UnstructuredMeshStats st;
   SurfaceMesh mesh;
   std::uint64_t generated = 0;
   repair::ManifoldResult mr;
   repair::PillowRemoval pr;
+  mesher::ImproveStats is;
   {
     py::gil_scoped_release nogil;
     tablecache::GeneratingTableProvider tables(table_cache, threads);
@@ -98,6 +102,12 @@ py::dict contour_grid(const GridPtr& g, double isovalue, const std::string& fiel
         pr = repair::remove_pillows(std::move(mesh));
         mesh = std::move(pr.mesh);
       }
+    }
+    if (improve) {  // against the field's linear interpolant per tetrahedron (other cells' vertices stay)
+      mesher::ImproveOptions io;
+      io.target_angle_deg = target_angle;
+      io.threads = threads;
+      mesh = mesher::improve_mesh(std::move(mesh), *mesher::unstructured_iso_field(*g, field, isovalue), io, &is);
     }
   }
   py::dict stats;
@@ -120,6 +130,13 @@ py::dict contour_grid(const GridPtr& g, double isovalue, const std::string& fiel
     stats["manifold_vertices_split"] = mr.vertices_split;
     stats["manifold_edges_unglued"] = mr.edges_unglued;
     if (!keep_pillows) stats["pillow_triangles_removed"] = pr.triangles_removed;
+  }
+  if (improve) {  // the keys of `snapmc mesh --improve --stats-json`
+    stats["improve_min_angle_before_deg"] = is.min_angle_before_deg;
+    stats["improve_min_angle_after_deg"] = is.min_angle_after_deg;
+    stats["improve_below20_after"] = is.below20_after;
+    stats["improve_remaining_below_target"] = is.remaining_below_target;
+    stats["improve_s"] = is.improve_s;
   }
   py::dict out;
   out["points"] = points_array(mesh.points);
@@ -186,12 +203,15 @@ is read (formats::unstructured_from_vtk). FormatError naming the cell otherwise.
           py::arg("name"), py::arg("values"), "A copy of the grid with one more (scalar) point field.")
       .def_property_readonly("has_polyhedra", [](const UnstructuredGrid& g) { return !g.face_offsets.empty(); })
       .def("contour", &contour_grid, py::arg("isovalue"), py::kw_only(), py::arg("field") = "", py::arg("snap") = 0.0,
-           py::arg("manifold") = false, py::arg("keep_pillows") = false, py::arg("threads") = 0,
+           py::arg("manifold") = false, py::arg("keep_pillows") = false, py::arg("improve") = false,
+           py::arg("target_angle") = 20.0, py::arg("threads") = 0,
            py::arg("table_cache") = "",
            R"doc(Isosurface by mesher::mesh_unstructured (as `snapmc mesh FILE`): field by name ('' = the first
 scalar one), SnapMC snap γ, tables for unusual cells generated on demand (cached as .xit in
-table_cache if given); manifold: make_manifold then remove_pillows unless keep_pillows. Returns a
-dict: points (n, 3) float64, faces (m, 3) int32 facing '-', stats. The GIL is released.)doc");
+table_cache if given); manifold: make_manifold then remove_pillows unless keep_pillows; improve:
+then mesher::improve_mesh to target_angle degrees against the field's linear interpolant per
+tetrahedron (as `snapmc mesh FILE --improve`). Returns a dict: points (n, 3) float64, faces (m, 3)
+int32 facing '-', stats. The GIL is released.)doc");
   m.def("read_unstructured", [](const std::filesystem::path& path) { return std::make_shared<UnstructuredGrid>(formats::read_unstructured(path)); },
         py::arg("path"), "An UnstructuredGrid from .vtu, .vtk (UNSTRUCTURED_GRID) or .msh (formats::read_unstructured).");
 }

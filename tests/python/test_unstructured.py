@@ -43,13 +43,15 @@ def cli_surface(cli, tmp_path, src, *args):
 
 
 @pytest.mark.parametrize("field,level,extra", [("r", 0.55, []), ("w", 0.05, []), ("r", 0.5, ["--snap", "0.3"]),
-                                                ("r", 0.45, ["--snap", "0.2", "--manifold"])])
+                                                ("r", 0.45, ["--snap", "0.2", "--manifold"]),
+                                                ("r", 0.5, ["--snap", "0.3", "--manifold", "--improve"])])
 def test_meshio_read_mesh_and_arrays_equal_the_cli(meshio, cli, tmp_path, mixed_vtu, field, level, extra):
     cv, cf = cli_surface(cli, tmp_path, mixed_vtu, "--iso", level, "--field", field, *extra)
     kw = {}
     if "--snap" in extra:
         kw["snap"] = float(extra[extra.index("--snap") + 1])
     kw["manifold"] = "--manifold" in extra
+    kw["improve"] = "--improve" in extra
     m = meshio.read(mixed_vtu)
     results = {
         "meshio": snapmc.contour(m, level, field=field, **kw),
@@ -120,6 +122,21 @@ def test_quadratic_cells_by_their_corners(meshio):
     a, b = snapmc.contour(mq, 0.5, field="r"), snapmc.contour(ml, 0.5, field="r")
     np.testing.assert_array_equal(a[0], b[0])
     np.testing.assert_array_equal(a[1], b[1])
+
+
+def test_contour_improve():
+    """improve=True: the quality pass on the tetrahedra's linear interpolant (here 16.4 -> 20.7
+    degrees); its arguments checked as marching_cubes checks them."""
+    g = snapmc.read_mesh(MIXED)
+    r = radius_field(np.asarray(g.points))
+    v0, f0 = snapmc.contour(g, 0.5, field=r, snap=0.3, manifold=True)
+    v, f = snapmc.contour(g, 0.5, field=r, snap=0.3, manifold=True, improve=True)
+    q0, q = snapmc.quality(v0, f0), snapmc.quality(v, f)
+    assert q0["min_angle_deg"] < 20 <= q["min_angle_deg"]
+    assert q["degenerate_triangles"] == 0 and q["non_manifold_edges"] == 0
+    for kw, match in [({"target_angle": 25}, "improve=True"), ({"improve": True, "target_angle": 70}, "target_angle")]:
+        with pytest.raises(ValueError, match=match):
+            snapmc.contour(g, 0.5, field=r, **kw)
 
 
 def test_gmsh_wedges_with_their_field(cli, tmp_path):
