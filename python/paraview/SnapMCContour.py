@@ -1,10 +1,12 @@
 """ParaView plugin "SnapMC Contour": isosurfaces of image data and unstructured grids with
-snapmc's extended ('-', '=', '+') table, classic Marching Cubes or SnapMC, and the manifold repair.
+snapmc's extended ('-', '=', '+') table, classic Marching Cubes or SnapMC, the manifold repair and
+the quality pass.
 
 Load it in ParaView (Tools > Manage Plugins > Load New..., or ``LoadPlugin(path, ns=globals())``
 in pvpython / pvbatch; ``snapmc.paraview.load_plugin()`` does both steps below), then Filters >
 Alphabetical > SnapMC Contour. Properties: ContourBy (the point array), Isovalues (one or more),
-Gamma (SnapMC's γ in [0, 0.5], 0 = no snapping), Table (Extended or Classic), Manifold.
+Gamma (SnapMC's γ in [0, 0.5], 0 = no snapping), Table (Extended or Classic), Manifold, Improve
+(the quality pass of ``snapmc mesh --improve``: 20 degrees where it can).
 
 The filter is built on the ``snapmc`` Python package (``snapmc.marching_cubes`` for image data,
 ``snapmc.contour`` for unstructured grids), which must be importable by ParaView's Python
@@ -76,7 +78,7 @@ def _triangles_polydata(points, faces, arrays):
     return out
 
 
-def contour_image(image, array, isovalues, gamma=0.0, table="extended", manifold=False):
+def contour_image(image, array, isovalues, gamma=0.0, table="extended", manifold=False, improve=False):
     """The isosurfaces of a vtkImageData point array: snapmc.marching_cubes on the array's own
     memory (x fastest: a Fortran-ordered (nx, ny, nz) view), in world coordinates.
     Returns (points, faces, {'Isovalue': ..., 'Normals': ...}) for all isovalues together."""
@@ -94,11 +96,12 @@ def contour_image(image, array, isovalues, gamma=0.0, table="extended", manifold
     spacing = image.GetSpacing()
     p0 = np.array(image.GetPoint(0))
     return _collect(lambda v: snapmc.marching_cubes(volume, v, spacing=spacing, gradient_direction="ascent",
-                                                    method=table, snap=gamma, manifold=manifold),
+                                                    method=table, snap=gamma, manifold=manifold,
+                                                    improve=improve),
                     isovalues, (values.min(), values.max()), offset=p0)
 
 
-def contour_unstructured(grid, array, isovalues, gamma=0.0, manifold=False):
+def contour_unstructured(grid, array, isovalues, gamma=0.0, manifold=False, improve=False):
     """The isosurfaces of a vtkUnstructuredGrid point array: snapmc.contour on its cells (VTK's
     cell types, offsets and connectivity, converted as a .vtu file is)."""
     if grid.GetNumberOfCells() == 0:
@@ -115,7 +118,8 @@ def contour_unstructured(grid, array, isovalues, gamma=0.0, manifold=False):
     if values.ndim != 1:
         raise ValueError(f"SnapMC Contour: '{array.GetName()}' has {array.GetNumberOfComponents()} components; "
                          "pick a scalar array")
-    return _collect(lambda v: snapmc.contour(mesh, v, field=values, snap=gamma, manifold=manifold) + (None,),
+    return _collect(lambda v: snapmc.contour(mesh, v, field=values, snap=gamma, manifold=manifold,
+                                             improve=improve) + (None,),
                     isovalues, (values.min(), values.max()))
 
 
@@ -151,7 +155,8 @@ def _collect(mesh_one, isovalues, value_range, offset=None):
 @smproperty.input(name="Input", port_index=0)
 @smdomain.datatype(dataTypes=["vtkImageData", "vtkUnstructuredGrid"], composite_data_supported=False)
 class SnapMCContour(VTKPythonAlgorithmBase):
-    """Isosurfaces with snapmc: extended or classic table, SnapMC snapping, manifold repair."""
+    """Isosurfaces with snapmc: extended or classic table, SnapMC snapping, manifold repair, the
+    quality pass."""
 
     def __init__(self):
         VTKPythonAlgorithmBase.__init__(self, nInputPorts=1, nOutputPorts=1, inputType="vtkDataSet",
@@ -160,6 +165,7 @@ class SnapMCContour(VTKPythonAlgorithmBase):
         self._gamma = 0.0
         self._table = 0
         self._manifold = False
+        self._improve = False
 
     def FillInputPortInformation(self, port, info):
         info.Remove(self.INPUT_REQUIRED_DATA_TYPE())
@@ -226,6 +232,14 @@ class SnapMCContour(VTKPythonAlgorithmBase):
             self._manifold = bool(manifold)
             self.Modified()
 
+    @smproperty.intvector(name="Improve", default_values=0)
+    @smdomain.xml('<BooleanDomain name="bool"/>')
+    def SetImprove(self, improve):
+        """The quality pass (snapmc mesh --improve): smallest angle 20 degrees where it can."""
+        if self._improve != bool(improve):
+            self._improve = bool(improve)
+            self.Modified()
+
     def _array(self, data):
         info = self.GetInputArrayInformation(0)
         name = info.Get(vtkDataObject.FIELD_NAME()) if info is not None and info.Has(vtkDataObject.FIELD_NAME()) else None
@@ -241,12 +255,12 @@ class SnapMCContour(VTKPythonAlgorithmBase):
         output = vtkPolyData.GetData(outInfo)
         if isinstance(data, vtkImageData):
             pts, tris, arrays = contour_image(data, self._array(data), self._isovalues, self._gamma,
-                                              TABLES[self._table], self._manifold)
+                                              TABLES[self._table], self._manifold, self._improve)
         elif isinstance(data, vtkUnstructuredGrid):
             if self._table != 0:
                 raise ValueError("SnapMC Contour: the classic table applies to image data only")
             pts, tris, arrays = contour_unstructured(data, self._array(data), self._isovalues, self._gamma,
-                                                     self._manifold)
+                                                     self._manifold, self._improve)
         else:
             raise ValueError(f"SnapMC Contour: input {type(data).__name__} is neither image data nor an unstructured grid")
         output.ShallowCopy(_triangles_polydata(pts, tris, arrays))

@@ -31,13 +31,14 @@ def check(name, ok, detail=""):
     report["checks"].append({"name": name, "ok": bool(ok), "detail": detail})
 
 
-def apply(reader, array, levels, gamma=0.0, manifold=0, table=None):
+def apply(reader, array, levels, gamma=0.0, manifold=0, table=None, improve=0):
     """The filter on a reader's output, its properties set as a ParaView user sets them."""
     f = SnapMCContour(Input=reader)  # noqa: F821 (defined by load_plugin)
     f.ContourBy = ["POINTS", array]
     f.Isovalues = levels
     f.Gamma = gamma
     f.Manifold = manifold
+    f.Improve = improve
     if table:
         f.Table = table
     f.UpdatePipeline()
@@ -52,15 +53,18 @@ w.SetFileName(os.path.join(tmp, "ml.vti"))
 w.SetInputData(img)
 w.Write()
 reader = XMLImageDataReader(FileName=[os.path.join(tmp, "ml.vti")])
-for levels, gamma, table, manifold in [([128.0], 0.0, "Extended (-, =, +)", 0), ([100.5, 150.5], 0.3, "Extended (-, =, +)", 1),
-                                       ([128.0], 0.0, "Classic (binary)", 0)]:
-    out = apply(reader, "density", levels, gamma, manifold, table)
+for levels, gamma, table, manifold, improve in [([128.0], 0.0, "Extended (-, =, +)", 0, 0),
+                                                ([100.5, 150.5], 0.3, "Extended (-, =, +)", 1, 0),
+                                                ([128.0], 0.0, "Classic (binary)", 0, 0),
+                                                ([100.5], 0.3, "Extended (-, =, +)", 1, 1)]:
+    out = apply(reader, "density", levels, gamma, manifold, table, improve)
     pts, tris, iso = polydata_arrays(out)
     method = "classic" if table.startswith("Classic") else "extended"
     ev, ef = appended(levels, lambda lv: snapmc.marching_cubes(vol, lv, spacing=spacing, gradient_direction="ascent",
-                                                               method=method, snap=gamma, manifold=bool(manifold)))
+                                                               method=method, snap=gamma, manifold=bool(manifold),
+                                                               improve=bool(improve)))
     ev = ev + np.array(origin)
-    name = f"image {levels} gamma={gamma} {method} manifold={manifold}"
+    name = f"image {levels} gamma={gamma} {method} manifold={manifold} improve={improve}"
     check(name + ": points", pts.shape == ev.shape and np.allclose(pts, ev, atol=1e-5), f"{pts.shape} vs {ev.shape}")
     check(name + ": triangles", tris.shape == ef.shape and (tris == ef).all(), f"{tris.shape} vs {ef.shape}")
     check(name + ": isovalue array", sorted(set(iso.tolist())) == sorted(levels))
@@ -91,11 +95,12 @@ w.SetFileName(os.path.join(tmp, "mixed.vtu"))
 w.SetInputData(ug)
 w.Write()
 ureader = XMLUnstructuredGridReader(FileName=[os.path.join(tmp, "mixed.vtu")])
-for levels, gamma, manifold in [([0.5], 0.0, 0), ([0.4, 0.6], 0.3, 1)]:
-    got_pts, got_tris, iso = polydata_arrays(apply(ureader, "r", levels, gamma, manifold))
+for levels, gamma, manifold, improve in [([0.5], 0.0, 0, 0), ([0.4, 0.6], 0.3, 1, 0), ([0.5], 0.3, 1, 1)]:
+    got_pts, got_tris, iso = polydata_arrays(apply(ureader, "r", levels, gamma, manifold, improve=improve))
     direct = snapmc.read_mesh(os.path.join(tmp, "mixed.vtu"))  # the same file, snapmc's reader
-    ev, ef = appended(levels, lambda lv: snapmc.contour(direct, lv, field="r", snap=gamma, manifold=bool(manifold)))
-    name = f"unstructured {levels} gamma={gamma} manifold={manifold}"
+    ev, ef = appended(levels, lambda lv: snapmc.contour(direct, lv, field="r", snap=gamma, manifold=bool(manifold),
+                                                        improve=bool(improve)))
+    name = f"unstructured {levels} gamma={gamma} manifold={manifold} improve={improve}"
     check(name + ": points", got_pts.shape == ev.shape and np.allclose(got_pts, ev, atol=1e-12))
     check(name + ": triangles", got_tris.shape == ef.shape and (got_tris == ef).all(), f"{got_tris.shape} vs {ef.shape}")
 
