@@ -15,6 +15,7 @@
 #include <vector>
 
 #include <snapmc/core/surface_mesh.hpp>
+#include <snapmc/mesher/improve.hpp>
 
 namespace snapmc::python {
 
@@ -33,6 +34,23 @@ py::array_t<T> new_array(std::vector<py::ssize_t> shape) {
 }
 
 /// Points (n, 3) as float64 and triangles (m, 3) as int32, copied (Python owns them).
+/// The quality pass's figures into `stats`, with the keys of `snapmc mesh --improve --stats-json`.
+inline void add_improve_stats(py::dict& stats, const mesher::ImproveStats& is) {
+  stats["improve_min_angle_before_deg"] = is.min_angle_before_deg;
+  stats["improve_min_angle_after_deg"] = is.min_angle_after_deg;
+  stats["improve_max_angle_before_deg"] = is.max_angle_before_deg;
+  stats["improve_max_angle_after_deg"] = is.max_angle_after_deg;
+  stats["improve_below20_before"] = is.below20_before;
+  stats["improve_below20_after"] = is.below20_after;
+  stats["improve_below30_before"] = is.below30_before;
+  stats["improve_below30_after"] = is.below30_after;
+  stats["improve_flips"] = is.flips;
+  stats["improve_relocations"] = is.relocations;
+  stats["improve_collapses"] = is.collapses;
+  stats["improve_remaining_below_target"] = is.remaining_below_target;
+  stats["improve_s"] = is.improve_s;
+}
+
 inline py::array_t<double> points_array(const std::vector<Point3>& pts) {
   auto a = new_array<double>({static_cast<py::ssize_t>(pts.size()), 3});
   if (!pts.empty()) std::memcpy(a.mutable_data(), pts.data(), pts.size() * sizeof(Point3));

@@ -263,21 +263,7 @@ py::dict mesh_array(const py::array& values, double isovalue, std::array<double,
     stats["manifold_unpaired_triangles"] = mr.unpaired_triangles;
     if (!keep_pillows) stats["pillow_triangles_removed"] = pr.triangles_removed;
   }
-  if (improve) {  // the keys of `snapmc mesh --improve --stats-json`
-    stats["improve_min_angle_before_deg"] = is.min_angle_before_deg;
-    stats["improve_min_angle_after_deg"] = is.min_angle_after_deg;
-    stats["improve_max_angle_before_deg"] = is.max_angle_before_deg;
-    stats["improve_max_angle_after_deg"] = is.max_angle_after_deg;
-    stats["improve_below20_before"] = is.below20_before;
-    stats["improve_below20_after"] = is.below20_after;
-    stats["improve_below30_before"] = is.below30_before;
-    stats["improve_below30_after"] = is.below30_after;
-    stats["improve_flips"] = is.flips;
-    stats["improve_relocations"] = is.relocations;
-    stats["improve_collapses"] = is.collapses;
-    stats["improve_remaining_below_target"] = is.remaining_below_target;
-    stats["improve_s"] = is.improve_s;
-  }
+  if (improve) add_improve_stats(stats, is);
   py::dict out;
   out["points"] = points;
   out["faces"] = faces;

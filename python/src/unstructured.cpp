@@ -131,13 +131,7 @@ py::dict contour_grid(const GridPtr& g, double isovalue, const std::string& fiel
     stats["manifold_edges_unglued"] = mr.edges_unglued;
     if (!keep_pillows) stats["pillow_triangles_removed"] = pr.triangles_removed;
   }
-  if (improve) {  // the keys of `snapmc mesh --improve --stats-json`
-    stats["improve_min_angle_before_deg"] = is.min_angle_before_deg;
-    stats["improve_min_angle_after_deg"] = is.min_angle_after_deg;
-    stats["improve_below20_after"] = is.below20_after;
-    stats["improve_remaining_below_target"] = is.remaining_below_target;
-    stats["improve_s"] = is.improve_s;
-  }
+  if (improve) add_improve_stats(stats, is);
   py::dict out;
   out["points"] = points_array(mesh.points);
   out["faces"] = triangles_array(mesh.triangles);
