@@ -42,7 +42,7 @@ const PointField& select_field(const UnstructuredGrid& g, const UnstructuredMesh
   if (!opt.field.empty()) {
     std::string names;
     for (const auto& pf : g.point_fields) {
-      if (pf.name == opt.field) field = &pf;
+      if (pf.name == opt.field && !field) field = &pf;  // the first of that name, as the quality pass's field
       names += (names.empty() ? "" : ", ") + pf.name;
     }
     if (!field)

@@ -6,6 +6,7 @@ scikit-image's conventions (axis order, dtypes, winding).
 """
 
 import numbers
+import warnings
 
 import numpy as np
 
@@ -190,11 +191,21 @@ def marching_cubes(volume, level=None, *, spacing=(1.0, 1.0, 1.0), gradient_dire
                                faces_toward=faces_toward, threads=threads)
         if len(r["points"]) == 0:
             raise RuntimeError("No surface found at the given iso value.")
+        if improve:
+            _warn_remaining(r["stats"], target_angle)
         out = (r["points"], r["faces"], r["normals"], r["values"])
         if not allow_degenerate:
             out = _remove_degenerate_faces(*out)
         results.append(out)
     return results[0] if single else results
+
+
+def _warn_remaining(stats, target_angle):
+    """As ``snapmc mesh --improve`` warns: the pass never gives up silently."""
+    left = stats.get("improve_remaining_below_target", 0)
+    if left:
+        warnings.warn(f"improve: {left} triangle{'' if left == 1 else 's'} still below {target_angle:g} deg "
+                      f"(min angle {stats['improve_min_angle_after_deg']:.2f} deg)", RuntimeWarning, stacklevel=3)
 
 
 def _table(method):

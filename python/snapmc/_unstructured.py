@@ -10,7 +10,7 @@ import os
 import numpy as np
 
 from . import _snapmc
-from ._marching_cubes import _number, _threads
+from ._marching_cubes import _number, _threads, _warn_remaining
 
 __all__ = ["contour", "read_mesh", "to_meshio", "grid_to_meshio", "UnstructuredGrid"]
 
@@ -86,6 +86,8 @@ def contour(mesh, level, *, field=None, snap=0.0, manifold=False, improve=False,
                          table_cache=os.fspath(table_cache) if table_cache else "")
         if len(r["faces"]) == 0:
             raise RuntimeError(f"No surface found at the given iso value ({v}).")
+        if improve:
+            _warn_remaining(r["stats"], target_angle)
         results.append((r["points"], r["faces"]))
     return results[0] if np.ndim(level) == 0 else results
 

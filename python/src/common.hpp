@@ -33,8 +33,8 @@ py::array_t<T> new_array(std::vector<py::ssize_t> shape) {
   return py::array_t<T>(std::move(shape));
 }
 
-/// Points (n, 3) as float64 and triangles (m, 3) as int32, copied (Python owns them).
-/// The quality pass's figures into `stats`, with the keys of `snapmc mesh --improve --stats-json`.
+/// The quality pass's figures into `stats`, named as `snapmc mesh --improve --stats-json` names them
+/// (its angle figures, operation counts, what is left, the time).
 inline void add_improve_stats(py::dict& stats, const mesher::ImproveStats& is) {
   stats["improve_min_angle_before_deg"] = is.min_angle_before_deg;
   stats["improve_min_angle_after_deg"] = is.min_angle_after_deg;
@@ -51,6 +51,7 @@ inline void add_improve_stats(py::dict& stats, const mesher::ImproveStats& is) {
   stats["improve_s"] = is.improve_s;
 }
 
+/// Points (n, 3) as float64 and triangles (m, 3) as int32, copied (Python owns them).
 inline py::array_t<double> points_array(const std::vector<Point3>& pts) {
   auto a = new_array<double>({static_cast<py::ssize_t>(pts.size()), 3});
   if (!pts.empty()) std::memcpy(a.mutable_data(), pts.data(), pts.size() * sizeof(Point3));

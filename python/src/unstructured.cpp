@@ -191,10 +191,11 @@ is read (formats::unstructured_from_vtk). FormatError naming the cell otherwise.
               throw py::value_error("field: expected " + std::to_string(g.points.size()) +
                                     " values (one per point)");
             auto out = std::make_shared<UnstructuredGrid>(g);
+            std::erase_if(out->point_fields, [&](const PointField& f) { return f.name == name; });  // replaced
             out->point_fields.push_back(PointField{name, 1, std::vector<double>(a.data(), a.data() + a.size())});
             return out;
           },
-          py::arg("name"), py::arg("values"), "A copy of the grid with one more (scalar) point field.")
+          py::arg("name"), py::arg("values"), "A copy of the grid with one more (scalar) point field (replacing one of that name).")
       .def_property_readonly("has_polyhedra", [](const UnstructuredGrid& g) { return !g.face_offsets.empty(); })
       .def("contour", &contour_grid, py::arg("isovalue"), py::kw_only(), py::arg("field") = "", py::arg("snap") = 0.0,
            py::arg("manifold") = false, py::arg("keep_pillows") = false, py::arg("improve") = false,

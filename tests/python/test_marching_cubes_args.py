@@ -263,13 +263,60 @@ def test_improve_reaches_the_target_on_the_interpolant(seed):
     a, b = np.array(kept).T
     np.testing.assert_array_equal(n[a], n0[b])
     np.testing.assert_array_equal(val[a], val0[b])
-    # a moved vertex's normal: the interpolant's gradient there, toward the lower values
     moved = np.setdiff1d(np.arange(len(v)), a)
-    h = 1e-5
-    g = np.stack([(trilinear(f, sp, v[moved] + h * e) - trilinear(f, sp, v[moved] - h * e)) / (2 * h)
-                  for e in np.eye(3)], axis=1)
+    assert_normals_follow_the_gradient(f, sp, v[moved], n[moved])
+
+
+def trilinear_gradient(f, spacing, p):
+    """The gradient of the trilinear interpolant at points p, inside the cell floor(p) picks."""
+    x = p / np.asarray(spacing)
+    i = np.clip(np.floor(x).astype(int), 0, np.array(f.shape) - 2)
+    t = x - i
+    g = np.zeros((len(p), 3))
+    for c in range(8):
+        d = np.array([(c >> k) & 1 for k in range(3)])
+        val = f[i[:, 0] + d[0], i[:, 1] + d[1], i[:, 2] + d[2]]
+        for a in range(3):
+            w = np.prod([np.where(d[k], t[:, k], 1 - t[:, k]) if k != a else (1.0 if d[k] else -1.0) * np.ones(len(p))
+                         for k in range(3)], axis=0)
+            g[:, a] += w * val / spacing[a]
+    return g
+
+
+def assert_normals_follow_the_gradient(f, spacing, points, normals):
+    """Unit normals along the interpolant's gradient toward the lower values (away from grid
+    planes, where the gradient jumps and either cell's is right)."""
+    x = points / np.asarray(spacing)
+    inside = (np.abs(x - np.round(x)) > 1e-7).all(axis=1)
+    assert inside.sum() > 0
+    g = trilinear_gradient(f, spacing, points[inside])
     g /= np.linalg.norm(g, axis=1)[:, None]
-    assert (np.einsum("ij,ij->i", n[moved], -g) > 1 - 1e-4).all()
+    np.testing.assert_allclose(np.linalg.norm(normals, axis=1), 1.0, atol=1e-6)
+    assert (np.einsum("ij,ij->i", normals[inside], -g) > 1 - 1e-5).all()
+
+
+def test_improve_normals_on_a_fast_varying_volume():
+    """Marschner-Lobb (uint8, sampled near its Nyquist rate): the gradient turns within a cell, so
+    a moved vertex's normal must take its side from where the vertex was, not where it is."""
+    ml = raw_volume("ml8").astype(np.float64)
+    sp = (1.0, 1.0, 1.0 + 1e-12)  # float64 vertices
+    checked = 0
+    for snap in (0.2, 0.3, 0.5):
+        for level in (60.5, 100.5, 128.0):
+            v0, _, _, _ = snapmc.marching_cubes(ml, level, spacing=sp, snap=snap, manifold=True)
+            v, fa, n, _ = snapmc.marching_cubes(ml, level, spacing=sp, snap=snap, manifold=True, improve=True)
+            old = {tuple(p) for p in v0}
+            moved = np.array([tuple(p) not in old for p in v])
+            if moved.any():
+                assert_normals_follow_the_gradient(ml, sp, v[moved], n[moved])
+                checked += moved.sum()
+    assert checked > 1000
+
+
+def test_improve_warns_when_it_falls_short():
+    f = smooth_field((20, 20, 20), 3)
+    with pytest.warns(RuntimeWarning, match="still below 59 deg"):
+        snapmc.marching_cubes(f, 0.35 * f.max(), snap=0.3, manifold=True, improve=True, target_angle=59)
 
 
 def test_threads_do_not_change_the_result(fuel):

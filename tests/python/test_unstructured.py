@@ -137,6 +137,12 @@ def test_contour_improve():
     for kw, match in [({"target_angle": 25}, "improve=True"), ({"improve": True, "target_angle": 70}, "target_angle")]:
         with pytest.raises(ValueError, match=match):
             snapmc.contour(g, 0.5, field=r, **kw)
+    # a field given again under a name the grid has replaces it: the mesher and the pass see the same
+    g2 = g.with_field("f", 3 * r).with_field("f", r)
+    assert list(g2.point_data).count("f") == 1
+    vf, ff = snapmc.contour(g2, 0.5, field="f", snap=0.3, manifold=True, improve=True)
+    np.testing.assert_array_equal(vf, v)
+    np.testing.assert_array_equal(ff, f)
 
 
 def test_gmsh_wedges_with_their_field(cli, tmp_path):

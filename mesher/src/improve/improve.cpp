@@ -6,12 +6,15 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <optional>
 #include <stdexcept>
 
 #include <snapmc/core/threads.hpp>
 
+#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
 
 namespace snapmc::mesher {
 
@@ -154,26 +157,48 @@ void write_round(SurfaceMesh& out, const LocalMesh& m, const std::vector<std::ui
     for (int k = 0; k < 3; ++k) out.triangles[m.slot[t]][k] = m.alive[t] ? m.global[m.tri[t][k]] : kNone;
 }
 
+/// The gradient of `field` at p (unnormalised), or false where p lies in none of its cells.
+bool gradient_at(const IsoField& field, const Point3& p, Point3& g) {
+  const std::int64_t cell = field.locate(p, -1);
+  if (cell < 0) return false;
+  double value = 0;
+  field.evaluate(cell, p, value, g);
+  return dot(g, g) > 0;
+}
+
 /// The normals of the vertices the pass moved (SurfaceMesh::normals, if the mesh has them): the
-/// field's gradient where they are now, turned to the side the old normal pointed to (the
-/// mesher's point to '-', against the gradient; a file's may point either way).
+/// field's gradient where they are now, unit, on the side of the surface the normals point to.
+/// Which side that is (along the gradient or against it: the mesher's point to the side its
+/// table's orientation names, a file's either way) is one vote over the moved vertices, each old
+/// normal against the gradient where it was made: a single normal from another estimator (the
+/// mesher's central differences) can be more than 90° off the interpolant's gradient where the
+/// field turns within a cell, the convention cannot.
 void refresh_normals(SurfaceMesh& out, const IsoField& field, const Memory& mem) {
   if (out.normals.size() != out.points.size()) return;
   const auto& moved = mem.input_pos.entries();
+  const auto live = [&](std::size_t k) {
+    const Point3& p = out.points[moved[k].first];
+    return !std::isnan(p[0]) && p != moved[k].second;  // not removed by a collapse, nor back where it was
+  };
+  const std::int64_t votes = tbb::parallel_reduce(
+      tbb::blocked_range<std::size_t>(0, moved.size()), std::int64_t{0},
+      [&](const tbb::blocked_range<std::size_t>& r, std::int64_t sum) {
+        for (std::size_t k = r.begin(); k != r.end(); ++k) {
+          Point3 g0{};
+          if (!live(k) || !gradient_at(field, moved[k].second, g0)) continue;
+          const auto& n = out.normals[moved[k].first];
+          const double d = n[0] * g0[0] + n[1] * g0[1] + n[2] * g0[2];
+          sum += d > 0 ? 1 : (d < 0 ? -1 : 0);
+        }
+        return sum;
+      },
+      std::plus<>());
+  const double side = votes > 0 ? 1.0 : -1.0;  // (no vote: against the gradient, toward '-')
   tbb::parallel_for(std::size_t{0}, moved.size(), [&](std::size_t k) {
-    const std::uint32_t v = moved[k].first;
-    const Point3& p = out.points[v];
-    if (std::isnan(p[0])) return;  // removed by a collapse
-    const std::int64_t cell = field.locate(p, -1);
-    if (cell < 0) return;
-    double value = 0;
     Point3 g{};
-    field.evaluate(cell, p, value, g);
-    const double l = std::sqrt(dot(g, g));
-    if (!(l > 0)) return;
-    auto& n = out.normals[v];
-    const double s = (n[0] * g[0] + n[1] * g[1] + n[2] * g[2] > 0 ? 1.0 : -1.0) / l;
-    n = {static_cast<float>(s * g[0]), static_cast<float>(s * g[1]), static_cast<float>(s * g[2])};
+    if (!live(k) || !gradient_at(field, out.points[moved[k].first], g)) return;
+    const double s = side / std::sqrt(dot(g, g));
+    out.normals[moved[k].first] = {static_cast<float>(s * g[0]), static_cast<float>(s * g[1]), static_cast<float>(s * g[2])};
   });
 }
 

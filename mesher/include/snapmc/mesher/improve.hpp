@@ -68,8 +68,9 @@
 /// still below the target.
 ///
 /// Normals. If the surface has per-point normals, those of the vertices the pass moves become the
-/// field's gradient where they end, unit length, turned to the side the old normal pointed to
-/// (the mesher's point to the '-' side); the others are kept.
+/// field's gradient where they end, unit length, on the side of the surface the normals point to
+/// (along or against the gradient: a vote of the moved vertices' old normals against the
+/// gradient where they were); the others are kept.
 
 #include <cstdint>
 #include <vector>
