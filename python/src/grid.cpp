@@ -139,6 +139,13 @@ void parallel(std::size_t n, Fn&& fn) {
   });
 }
 
+/// Per-point values after a step that renumbered the points: new point i was old point src[i].
+void follow_points(std::vector<float>& vals, const std::vector<std::uint32_t>& src) {
+  std::vector<float> v2(src.size());
+  for (std::size_t i = 0; i < v2.size(); ++i) v2[i] = vals[src[i]];
+  vals = std::move(v2);
+}
+
 /// The quality pass on the finished mesh (mesher::improve_mesh against the array's trilinear
 /// interpolant, which also turns the normals of the vertices it moves); vertex values follow
 /// their vertices.
@@ -152,11 +159,7 @@ mesher::ImproveStats improve_in_place(const VolumeView& view, double isovalue, d
   io.source_point = &src;
   mesher::ImproveStats is;
   mesh = mesher::improve_mesh(std::move(mesh), *field, io, &is);
-  if (vals) {
-    std::vector<float> v2(mesh.points.size());
-    for (std::size_t i = 0; i < v2.size(); ++i) v2[i] = (*vals)[src[i]];
-    *vals = std::move(v2);
-  }
+  if (vals) follow_points(*vals, src);
   return is;
 }
 
@@ -199,19 +202,11 @@ py::dict mesh_array(const py::array& values, double isovalue, std::array<double,
     if (manifold) {
       mr = with_threads(threads, [&] { return repair::make_manifold(std::move(mesh)); });
       mesh = std::move(mr.mesh);
-      if (vertex_values) {
-        std::vector<float> v2(mesh.points.size());
-        for (std::size_t i = 0; i < v2.size(); ++i) v2[i] = vals[mr.source_point[i]];
-        vals = std::move(v2);
-      }
+      if (vertex_values) follow_points(vals, mr.source_point);
       if (!keep_pillows) {
         pr = repair::remove_pillows(std::move(mesh));
         mesh = std::move(pr.mesh);
-        if (vertex_values) {
-          std::vector<float> v2(mesh.points.size());
-          for (std::size_t i = 0; i < v2.size(); ++i) v2[i] = vals[pr.kept_points[i]];
-          vals = std::move(v2);
-        }
+        if (vertex_values) follow_points(vals, pr.kept_points);
       }
     }
     if (improve) is = improve_in_place(av.view, isovalue, target_angle, threads, mesh, vertex_values ? &vals : nullptr);

@@ -135,10 +135,7 @@ std::unique_ptr<IsoField> grid_iso_field(const VolumeView& volume, double isoval
 }
 
 std::unique_ptr<IsoField> grid_iso_field(const Volume& volume, double isovalue) {
-  if (volume.num_points() < 0 ||
-      std::visit([](const auto& a) { return a.size(); }, volume.values) != static_cast<std::size_t>(volume.num_points()))
-    throw std::invalid_argument("grid_iso_field: the volume's value count does not match its dimensions");
-  return grid_iso_field(view(volume), isovalue);
+  return grid_iso_field(view(volume), isovalue);  // (the view's checks are the volume's)
 }
 
 }  // namespace snapmc::mesher
