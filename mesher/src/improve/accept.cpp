@@ -98,8 +98,9 @@ void apply_change(Context& ctx, const Change& c) {
   // Only active vertices' stars are kept (no operation reads another's), so a cluster writes
   // only its own.
   const auto active = [&](std::uint32_t v) { return (m.flags[v] & kActive) != 0; };
-  for (const auto t : c.removed_tris) {
+  for (const auto t : c.removed_tris) {  // (touched too: the figures of its block are measured again)
     m.alive[t] = 0;
+    ctx.touched.push_back(t);
     for (const auto v : m.tri[t])
       if (active(v)) m.star.erase(v, t);
   }

@@ -2,6 +2,7 @@
 #include "local_mesh.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace snapmc::mesher::improve_detail {
 
@@ -135,10 +136,59 @@ bool collapse_boundary_edge(Context& ctx, std::uint32_t b, std::uint32_t e) {
   std::set_intersection(nb.begin(), nb.end(), ne.begin(), ne.end(), std::back_inserter(common));
   if (common.size() != 1 || common[0] != c) return false;
   const std::uint32_t tris[2] = {t0, t0};
-  propose_collapse(ctx, e, b, tris, m.pos[e]);
+  // Options: e stays where it is, or (e free to slide) both meet at the edge's midpoint, which lies
+  // on the edge, so on the surface and in e's slide plane.
+  const Point3 mid{(m.pos[b][0] + m.pos[e][0]) / 2, (m.pos[b][1] + m.pos[e][1]) / 2, (m.pos[b][2] + m.pos[e][2]) / 2};
+  const bool e_slides = (m.flags[e] & kSlides) && !(m.flags[e] & kFixed);
+  double best = std::numeric_limits<double>::infinity();
+  int pick = -1;
+  for (int i = 0; i < (e_slides ? 2 : 1); ++i) {
+    propose_collapse(ctx, e, b, tris, i == 0 ? m.pos[e] : mid);
+    ctx.change.removed_tris = {t0};
+    const double w = accept_move(ctx, ctx.change, best);
+    if (w < best) best = w, pick = i;
+  }
+  if (pick < 0) return false;
+  propose_collapse(ctx, e, b, tris, pick == 0 ? m.pos[e] : mid);
   ctx.change.removed_tris = {t0};
-  if (std::isnan(accept_move(ctx, ctx.change))) return false;
   apply_change(ctx, ctx.change);
+  ++ctx.counts.collapses;
+  return true;
+}
+
+/// The removal of an ear: boundary vertex b with one triangle (b, e1, e2) whose third edge has one
+/// other triangle. The triangle goes, and {e1, e2} becomes the boundary in place of b's two edges.
+/// Only a flat ear goes: b no farther from {e1, e2} than the apex of the isosceles triangle over
+/// it with base angles of kEarBaseAngleDeg, so at most tan(30°) · |e1 e2| / 2 of surface is lost.
+/// (Where a curved, faceted domain boundary cuts the surface, its boundary curve bends at such
+/// ears; a vertex with one triangle has no room to slide, and a boundary collapse needs two.)
+bool remove_ear(Context& ctx, std::uint32_t b) {
+  const LocalMesh& m = ctx.m;
+  std::uint32_t ends[2];
+  if (!(m.flags[b] & kActive) || !(m.flags[b] & kBoundary) || (m.flags[b] & kRemoved) || m.star[b].size() != 1 ||
+      fan_of(m, b, ends) != Fan::kOpen)
+    return false;
+  const std::uint32_t t0 = m.star[b][0];
+  const Tri r = rotate_to(m.tri[t0], b);
+  const std::uint32_t e1 = r[1], e2 = r[2];
+  // the third edge's other triangle, found in an active end's (complete) star
+  const std::uint32_t w = (m.flags[e1] & kActive) ? e1 : ((m.flags[e2] & kActive) ? e2 : kNone);
+  if (w == kNone || (m.flags[e1] & kRemoved) || (m.flags[e2] & kRemoved)) return false;
+  std::size_t on_edge = 0;
+  for (const auto t : m.star[w]) on_edge += has(m.tri[t], e1) && has(m.tri[t], e2);
+  if (on_edge != 2) return false;
+  const Point3 &a = m.pos[e1], &c = m.pos[e2], &p = m.pos[b];
+  const Point3 base{c[0] - a[0], c[1] - a[1], c[2] - a[2]}, ap{p[0] - a[0], p[1] - a[1], p[2] - a[2]};
+  const Point3 h = cross(base, ap);  // |h| = |base| · height
+  constexpr double kEarBaseAngleDeg = 30;
+  const double base2 = length2(a, c), half_tan = std::tan(kEarBaseAngleDeg * 3.14159265358979323846 / 180) / 2;
+  if (!(dot(h, h) <= half_tan * half_tan * base2 * base2)) return false;
+  Change& ch = ctx.change;
+  ch.clear();
+  ch.removed_tris = {t0};
+  ch.removed_vertex = b;
+  if (std::isnan(accept_move(ctx, ch))) return false;
+  apply_change(ctx, ch);
   ++ctx.counts.collapses;
   return true;
 }
@@ -146,7 +196,7 @@ bool collapse_boundary_edge(Context& ctx, std::uint32_t b, std::uint32_t e) {
 }  // namespace
 
 /// The edges of t from the shortest: the first that collapses (the shortest one often cannot, e.g.
-/// the base of a needle whose tip has three triangles).
+/// the base of a needle whose tip has three triangles); else a flat ear of t goes whole.
 bool try_collapse(Context& ctx, std::uint32_t t) {
   const LocalMesh& m = ctx.m;
   const Tri q = m.tri[t];
@@ -157,6 +207,8 @@ bool try_collapse(Context& ctx, std::uint32_t t) {
     const auto u = q[e], v = q[(e + 1) % 3];
     if (collapse_edge(ctx, u, v) || collapse_boundary_edge(ctx, u, v) || collapse_boundary_edge(ctx, v, u)) return true;
   }
+  for (const auto v : q)
+    if (remove_ear(ctx, v)) return true;
   return false;
 }
 

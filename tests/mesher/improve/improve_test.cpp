@@ -384,6 +384,92 @@ TEST(Improve, SliverTetMeshesReachFifteenDegrees) {
   std::printf("  largest travel of a vertex: %.3f cell sizes\n", totals.max_travel);
 }
 
+TEST(Improve, SliverTetMeshesOfCurvedDomainsReachFifteenDegrees) {
+  // The same on curved, faceted domains (a ball, an L with a curved outside, a ball with a ball
+  // cavity: convex and concave boundaries where no two faces are coplanar, as in a tetgen mesh
+  // of a curved part), with fields whose isosurfaces the boundary cuts: there the surface's
+  // boundary curve bends at each boundary face it crosses, and flat ears (a boundary vertex
+  // with one triangle) can only go. 54 cases; one is known to stay short, where SnapMC's
+  // surface folds over itself inside slivers (L, seed 5, gyroid -0.45: 10.96 deg; the pass
+  // keeps each triangle's normal near its input normal, so a fold stays), and it is reported
+  // (check_pass: remaining_below_target counts it). Before ears could go, three were short.
+  using test_meshes::Domain;
+  Totals totals;
+  std::vector<std::string> short_cases;
+  for (const auto dom : {Domain::Box, Domain::LShape, Domain::Hollow})
+    for (const unsigned seed : {1u, 2u, 3u, 4u, 5u, 6u}) {
+      test_meshes::SliverOptions so;
+      so.domain = dom, so.n = 10, so.seed = seed, so.curved = true;
+      const UnstructuredGrid g = test_meshes::sliver_mesh(so);
+      for (const auto& [field, iso] : {std::pair{"gyroid", 0.2}, std::pair{"gyroid", -0.45}, std::pair{"linear", 31.0}}) {
+        mesher::UnstructuredMeshOptions mo;
+        mo.field = field, mo.isovalue = iso, mo.snap = 0.3;
+        const SurfaceMesh in = repair::remove_pillows(repair::make_manifold(mesher::mesh_unstructured(g, mo)).mesh).mesh;
+        ASSERT_GT(in.num_triangles(), 50u);
+        ASSERT_GT(quality::analyze(in).boundary_edges, 10u) << "expected a surface the domain boundary cuts";
+        const auto f = mesher::unstructured_iso_field(g, field, mo.isovalue);
+        const std::string what = std::string(field) + " " + std::to_string(iso) + " curved domain " +
+                                 std::to_string(static_cast<int>(dom)) + " seed " + std::to_string(seed);
+        const auto st = check_pass(in, *f, {}, what, &totals);
+        EXPECT_LT(st.min_angle_before_deg, 5.0) << what << ": expected bad SnapMC triangles";
+        if (st.min_angle_after_deg < 15.0) short_cases.push_back(what + ": " + std::to_string(st.min_angle_after_deg));
+      }
+    }
+  for (const auto& s : short_cases) std::printf("  short of 15 deg: %s\n", s.c_str());
+  EXPECT_LE(short_cases.size(), 1u);
+  EXPECT_GT(totals.slid, 0u);
+  EXPECT_GT(totals.collapses, 0u);
+  std::printf("  largest travel of a vertex: %.3f cell sizes\n", totals.max_travel);
+}
+
+/// A strip of triangles in the plane x + y + z = 10.5 (the isosurface of f = x + y + z), drawn
+/// in plane coordinates (u, w): bottom P0..P4 at w = 1, top Q0, Q1, Q3, Q4 and an ear
+/// (Q1, Q3, b) over the chord Q1 Q3 = (2, 2) (4, 2) (b = (bu, 2 + h), the last point). Q0, Q1, b and
+/// Q4, Q3, b are collinear, so no boundary collapse applies at Q1 or Q3 (a straight boundary
+/// has no slide plane), and the plane is no axis plane (which every boundary would share).
+SurfaceMesh strip_with_ear(double bu, double h) {
+  const double r2 = std::sqrt(2.0), r6 = std::sqrt(6.0);
+  const auto at = [&](double u, double w) {
+    const double a = u - 3, b = w - 1.5;
+    return Point3{3.5 + a / r2 + b / r6, 3.5 - a / r2 + b / r6, 3.5 - 2 * b / r6};
+  };
+  SurfaceMesh m;
+  for (double u : {1.5, 2.0, 3.0, 4.0, 4.5}) m.points.push_back(at(u, 1));  // P0..P4: 0..4
+  m.points.push_back(at(2 - (bu - 2) / 2, 2 - h / 2));  // Q0: 5 (on the line b Q1)
+  m.points.push_back(at(2, 2));                         // Q1: 6
+  m.points.push_back(at(4, 2));                         // Q3: 7
+  m.points.push_back(at(4 + (4 - bu) / 2, 2 - h / 2));  // Q4: 8 (on the line b Q3)
+  m.points.push_back(at(bu, 2 + h));                    // b: 9
+  m.triangles = {{0, 1, 6}, {0, 6, 5}, {1, 2, 6}, {2, 7, 6}, {2, 3, 7}, {3, 4, 8}, {3, 8, 7}, {6, 7, 9}};
+  return m;
+}
+
+TEST(Improve, FlatEarsOnTheBoundaryGo) {
+  const Volume v = analytic(8, [](double x, double y, double z) { return x + y + z; });
+  const auto field = mesher::grid_iso_field(v, 10.5);
+  mesher::ImproveOptions o;
+  o.flips = o.relocations = false;  // collapses only
+  // apex 163 deg, base angles 8.5 deg, b 0.15 over the chord: b goes with its triangle, and
+  // nothing else changes
+  const SurfaceMesh in = strip_with_ear(3, 0.15);
+  const auto st = check_pass(in, *field, o, "flat ear");
+  const SurfaceMesh out = mesher::improve_mesh(in, *field, o);
+  EXPECT_EQ(st.collapses, 1u);
+  EXPECT_GE(st.min_angle_after_deg, 20.0);
+  EXPECT_EQ(out.points, std::vector<Point3>(in.points.begin(), in.points.end() - 1));
+  const std::vector<std::array<std::uint32_t, 3>> first7(in.triangles.begin(), in.triangles.end() - 1);
+  EXPECT_EQ(out.triangles, first7);
+  // what went lies within its height (0.15) of what is left
+  EXPECT_LE(quality::directed_distance(in, out).hausdorff, 0.15 + 1e-9);
+  // a lone triangle is no ear: removing it would take a piece of surface
+  SurfaceMesh lone;
+  lone.points = {in.points[6], in.points[7], in.points[9]};
+  lone.triangles = {{0, 1, 2}};
+  const auto st1 = check_pass(lone, *field, o, "lone triangle");
+  EXPECT_EQ(st1.collapses, 0u);
+  EXPECT_EQ(st1.remaining_below_target, 1u);
+}
+
 TEST(Improve, NothingToDoIsTheIdentity) {
   const Volume v = analytic(12, [](double x, double y, double z) { return x + 0.1 * y + 0.05 * z; });
   const SurfaceMesh in = snapmc_manifold(v, 5.5, 0.3);

@@ -7,6 +7,12 @@
 ///  1. a lattice of n³ cubes of side h in a domain: the box, an L (the quarter i, j ≥ n/2 of
 ///     every layer removed: non-convex) or a hollow box (a central cavity [n/4, 3n/4)³ removed:
 ///     an inner boundary);
+///     With `curved`, every lattice point is then moved along its ray from the box centre c to
+///     c + (p − c)·|p − c|∞ / |p − c|₂, which takes the box onto the ball of the same half-side:
+///     the outer boundary becomes a faceted sphere (convex, but no two of its faces in one
+///     plane, as in a tetgen mesh of a curved part), the hollow box's cavity a faceted ball
+///     (a concave boundary), and the L's two inner faces stay planar (a non-convex domain with
+///     curved and flat boundary);
 ///  2. each cube split into the 6 Kuhn (Freudenthal) tetrahedra along its 0→7 diagonal, the same
 ///     for every cube, so the split is conforming; corners ordered for positive VTK volume
 ///     ((p1−p0)×(p2−p0)·(p3−p0) > 0);
@@ -48,6 +54,7 @@ struct SliverOptions {
   double sliver_points = 0.3;  ///< share of interior points pushed
   double min_keep = 3e-3, max_keep = 3e-2;  ///< floor of 6V/h³ for the tets a push flattens
   Point3 origin{0, 0, 0};
+  bool curved = false;  ///< the box mapped onto a ball (step 1)
   unsigned seed = 1;
 };
 
@@ -73,6 +80,18 @@ inline bool cube_in_domain(const SliverOptions& o, int i, int j, int k) {
   return true;
 }
 
+/// Step 1's map of the box onto the ball of the same half-side (identity at the centre).
+inline Point3 onto_ball(const SliverOptions& o, const Point3& p) {
+  const double half = o.n * o.h / 2;
+  const Point3 c{o.origin[0] + half, o.origin[1] + half, o.origin[2] + half};
+  const Point3 q{p[0] - c[0], p[1] - c[1], p[2] - c[2]};
+  const double inf = std::max({std::abs(q[0]), std::abs(q[1]), std::abs(q[2])});
+  const double two = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]);
+  if (!(two > 0)) return p;
+  const double s = inf / two;
+  return {c[0] + s * q[0], c[1] + s * q[1], c[2] + s * q[2]};
+}
+
 struct Tets {
   std::vector<std::array<std::int64_t, 4>> tets;
   std::vector<std::vector<std::int64_t>> of_point;  // point → incident tets
@@ -95,6 +114,7 @@ inline Tets lattice(const SliverOptions& o, std::vector<Point3>& P, std::vector<
         if (cubes == 0) continue;
         id[at(i, j, k)] = static_cast<std::int64_t>(P.size());
         P.push_back({o.origin[0] + i * o.h, o.origin[1] + j * o.h, o.origin[2] + k * o.h});
+        if (o.curved) P.back() = onto_ball(o, P.back());
         movable.push_back(cubes == 8 ? 1 : 0);
       }
   static constexpr std::array<std::array<int, 3>, 6> kPerms = {

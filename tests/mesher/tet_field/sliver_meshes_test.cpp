@@ -5,6 +5,7 @@
 
 #include <cstdio>
 #include <map>
+#include <numbers>
 
 #include <snapmc/mesher/unstructured_mesher.hpp>
 
@@ -45,6 +46,53 @@ TEST(SliverMeshes, AreValidConformingTriangulationsOfTheirDomain) {
     const double cubes = dom == Domain::Box ? 512 : dom == Domain::LShape ? 512 - 128 : 512 - 64;
     EXPECT_NEAR(vol, cubes, 1e-9 * cubes) << name(dom);
     EXPECT_EQ(g.num_cells(), static_cast<std::size_t>(6 * cubes));
+  }
+}
+
+TEST(SliverMeshes, CurvedDomainsAreValidAndTheirOuterBoundaryIsAFacetedSphere) {
+  for (auto dom : {Domain::Box, Domain::LShape, Domain::Hollow}) {
+    SliverOptions o;
+    o.domain = dom, o.n = 8, o.curved = true;
+    const UnstructuredGrid g = test_meshes::sliver_mesh(o);
+    EXPECT_EQ(test_meshes::tet_shape(g).nonpositive, 0u) << name(dom);
+    std::map<std::array<std::int64_t, 3>, int> faces;
+    double vol = 0;
+    for (std::size_t c = 0; c < g.num_cells(); ++c) {
+      const auto* v = &g.connectivity[g.offsets[c]];
+      vol += test_meshes::detail::vol6(g.points[v[0]], g.points[v[1]], g.points[v[2]], g.points[v[3]]) / 6;
+      for (int k = 0; k < 4; ++k) {
+        std::array<std::int64_t, 3> f{};
+        for (int j = 0, n = 0; j < 4; ++j)
+          if (j != k) f[n++] = v[j];
+        std::sort(f.begin(), f.end());
+        ++faces[f];
+      }
+    }
+    // boundary faces: on the sphere of radius n·h/2 (all three corners), on the cavity's sphere
+    // (hollow), or in one of the L's two inner planes x = c or y = c
+    const double R = o.n * o.h / 2;
+    std::size_t on_sphere = 0;
+    for (const auto& [f, n] : faces) {
+      EXPECT_LE(n, 2);
+      if (n != 1) continue;
+      int outer = 0, inner = 0, plane_x = 0, plane_y = 0;
+      for (auto v : f) {
+        const Point3& p = g.points[v];
+        const double r = std::hypot(p[0] - R, p[1] - R, p[2] - R);
+        outer += std::abs(r - R) < 1e-12 * R, inner += std::abs(r - R / 2) < 1e-12 * R;
+        plane_x += p[0] == R, plane_y += p[1] == R;
+      }
+      on_sphere += outer == 3;
+      EXPECT_TRUE(outer == 3 || (dom == Domain::Hollow && inner == 3) ||
+                  (dom == Domain::LShape && (plane_x == 3 || plane_y == 3)))
+          << name(dom) << ": a boundary face neither on the sphere nor on the domain's other boundary";
+    }
+    EXPECT_GT(on_sphere, 100u) << name(dom);
+    const double ball = 4.0 / 3 * std::numbers::pi * R * R * R;  // the faceted ball is a little smaller
+    if (dom == Domain::Box) {
+      EXPECT_GT(vol, 0.9 * ball);
+      EXPECT_LT(vol, ball);
+    }
   }
 }
 
