@@ -5,8 +5,10 @@ the quality pass.
 Load it in ParaView (Tools > Manage Plugins > Load New..., or ``LoadPlugin(path, ns=globals())``
 in pvpython / pvbatch; ``snapmc.paraview.load_plugin()`` does both steps below), then Filters >
 Alphabetical > SnapMC Contour. Properties: ContourBy (the point array), Isovalues (one or more),
-Gamma (SnapMC's γ in [0, 0.5], 0 = no snapping), Table (Extended or Classic), Manifold, Improve
-(the quality pass of ``snapmc mesh --improve``: 20 degrees where it can).
+Gamma (SnapMC's γ in [0, 0.5], 0 = no snapping), Table (Extended or Classic), Manifold,
+KeepComponents (image data, Gamma > 0: snapping loses no piece of the surface, ``snapmc mesh
+--keep-components``), Improve (the quality pass of ``snapmc mesh --improve``: 20 degrees where it
+can).
 
 The filter is built on the ``snapmc`` Python package (``snapmc.marching_cubes`` for image data,
 ``snapmc.contour`` for unstructured grids), which must be importable by ParaView's Python
@@ -78,7 +80,8 @@ def _triangles_polydata(points, faces, arrays):
     return out
 
 
-def contour_image(image, array, isovalues, gamma=0.0, table="extended", manifold=False, improve=False):
+def contour_image(image, array, isovalues, gamma=0.0, table="extended", manifold=False, improve=False,
+                  keep_components=False):
     """The isosurfaces of a vtkImageData point array: snapmc.marching_cubes on the array's own
     memory (x fastest: a Fortran-ordered (nx, ny, nz) view), in world coordinates.
     Returns (points, faces, {'Isovalue': ..., 'Normals': ...}) for all isovalues together."""
@@ -97,7 +100,7 @@ def contour_image(image, array, isovalues, gamma=0.0, table="extended", manifold
     p0 = np.array(image.GetPoint(0))
     return _collect(lambda v: snapmc.marching_cubes(volume, v, spacing=spacing, gradient_direction="ascent",
                                                     method=table, snap=gamma, manifold=manifold,
-                                                    improve=improve),
+                                                    keep_components=keep_components, improve=improve),
                     isovalues, (values.min(), values.max()), offset=p0)
 
 
@@ -165,6 +168,7 @@ class SnapMCContour(VTKPythonAlgorithmBase):
         self._gamma = 0.0
         self._table = 0
         self._manifold = False
+        self._keep_components = False
         self._improve = False
 
     def FillInputPortInformation(self, port, info):
@@ -232,6 +236,15 @@ class SnapMCContour(VTKPythonAlgorithmBase):
             self._manifold = bool(manifold)
             self.Modified()
 
+    @smproperty.intvector(name="KeepComponents", label="Keep Components", default_values=0)
+    @smdomain.xml('<BooleanDomain name="bool"/>')
+    def SetKeepComponents(self, keep):
+        """Image data with Gamma > 0 (snapmc mesh --keep-components): snapping never makes a piece
+        of either side vanish or split; the unsnapped surface stays within one voxel."""
+        if self._keep_components != bool(keep):
+            self._keep_components = bool(keep)
+            self.Modified()
+
     @smproperty.intvector(name="Improve", default_values=0)
     @smdomain.xml('<BooleanDomain name="bool"/>')
     def SetImprove(self, improve):
@@ -255,10 +268,13 @@ class SnapMCContour(VTKPythonAlgorithmBase):
         output = vtkPolyData.GetData(outInfo)
         if isinstance(data, vtkImageData):
             pts, tris, arrays = contour_image(data, self._array(data), self._isovalues, self._gamma,
-                                              TABLES[self._table], self._manifold, self._improve)
+                                              TABLES[self._table], self._manifold, self._improve,
+                                              self._keep_components)
         elif isinstance(data, vtkUnstructuredGrid):
             if self._table != 0:
                 raise ValueError("SnapMC Contour: the classic table applies to image data only")
+            if self._keep_components:
+                raise ValueError("SnapMC Contour: Keep Components applies to image data only")
             pts, tris, arrays = contour_unstructured(data, self._array(data), self._isovalues, self._gamma,
                                                      self._manifold, self._improve)
         else:

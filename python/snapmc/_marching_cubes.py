@@ -29,7 +29,7 @@ _METHODS = {
 
 def marching_cubes(volume, level=None, *, spacing=(1.0, 1.0, 1.0), gradient_direction="descent",
                    step_size=1, allow_degenerate=True, method="extended", mask=None, snap=0.0,
-                   manifold=False, improve=False, target_angle=None, threads=None):
+                   manifold=False, keep_components=False, improve=False, target_angle=None, threads=None):
     """Isosurface of a 3-D array, like ``skimage.measure.marching_cubes`` (scikit-image 0.19).
 
     Swap ``from skimage.measure import marching_cubes`` for ``from snapmc import marching_cubes``
@@ -75,6 +75,13 @@ def marching_cubes(volume, level=None, *, spacing=(1.0, 1.0, 1.0), gradient_dire
     manifold : bool
         Unglue what snapping glued into a combinatorial 2-manifold and drop zero-volume pillows
         (``snapmc mesh --manifold``).
+    keep_components : bool
+        With ``snap > 0``: snapping never makes a component of the region above the level (or
+        of the one below) vanish or split (``snapmc mesh --keep-components``). SnapMC alone
+        drops every piece thinner than about ``2 * snap`` voxels; with this the unsnapped
+        surface stays within one voxel (the smallest spacing) of the output, and the paper's
+        angle bounds hold. With ``improve`` the pass keeps it within that voxel too. Not with
+        ``mask``.
     improve : bool
         Then the quality pass (``snapmc mesh --improve``): edge flips, vertex moves kept on the
         data's trilinear interpolant, collapses, until every triangle's smallest angle is at least
@@ -136,6 +143,10 @@ def marching_cubes(volume, level=None, *, spacing=(1.0, 1.0, 1.0), gradient_dire
         raise ValueError(f"target_angle must be in (0, 60) degrees, got {target_angle}")
     if improve and mask is not None:
         raise ValueError("improve cannot be combined with mask (the pass may move a vertex into a cell the mask leaves out)")
+    if keep_components and not snap > 0:
+        raise ValueError("keep_components applies with snap > 0 only (without snapping no component is lost)")
+    if keep_components and mask is not None:
+        raise ValueError("keep_components cannot be combined with mask (it needs the whole grid)")
     if snap > 0 and isinstance(table, str) and table == "classic":
         raise ValueError("snap needs the extended table ('=' labels); it cannot be combined with "
                          f"method={method!r}")
@@ -186,7 +197,8 @@ def marching_cubes(volume, level=None, *, spacing=(1.0, 1.0, 1.0), gradient_dire
     for v in levels:
         r = _snapmc.mesh_array(values, v, spacing=spacing_used, table=table, snap=snap,
                                cell_mask=cell_mask, normals=True, vertex_values=True,
-                               manifold=bool(manifold), improve=bool(improve), target_angle=target_angle,
+                               manifold=bool(manifold), keep_components=bool(keep_components),
+                               improve=bool(improve), target_angle=target_angle,
                                points_dtype=points_dtype,
                                faces_toward=faces_toward, threads=threads)
         if len(r["points"]) == 0:

@@ -148,13 +148,17 @@ void follow_points(std::vector<float>& vals, const std::vector<std::uint32_t>& s
 
 /// The quality pass on the finished mesh (mesher::improve_mesh against the array's trilinear
 /// interpolant, which also turns the normals of the vertices it moves); vertex values follow
-/// their vertices.
+/// their vertices. With `reference` (keep_components: the unsnapped surface) the pass keeps it
+/// within `reference_distance` of the output, as `snapmc mesh --keep-components --improve`.
 mesher::ImproveStats improve_in_place(const VolumeView& view, double isovalue, double target_angle, int threads,
-                                      SurfaceMesh& mesh, std::vector<float>* vals) {
+                                      SurfaceMesh& mesh, std::vector<float>* vals, const SurfaceMesh* reference,
+                                      double reference_distance) {
   const auto field = mesher::grid_iso_field(view, isovalue);
   mesher::ImproveOptions io;
   io.target_angle_deg = target_angle;
   io.threads = threads;
+  io.reference = reference;
+  io.reference_distance = reference_distance;
   std::vector<std::uint32_t> src;
   io.source_point = &src;
   mesher::ImproveStats is;
@@ -165,9 +169,9 @@ mesher::ImproveStats improve_in_place(const VolumeView& view, double isovalue, d
 
 py::dict mesh_array(const py::array& values, double isovalue, std::array<double, 3> spacing,
                     std::array<double, 3> origin, const py::object& table, double snap, const py::object& cell_mask,
-                    bool normals, bool vertex_values, bool manifold, bool keep_pillows, bool improve,
-                    double target_angle, const std::string& points_dtype, const std::string& faces_toward,
-                    int threads) {
+                    bool normals, bool vertex_values, bool manifold, bool keep_pillows, bool keep_components,
+                    bool improve, double target_angle, const std::string& points_dtype,
+                    const std::string& faces_toward, int threads) {
   if (points_dtype != "float32" && points_dtype != "float64")
     throw py::value_error("points_dtype must be 'float32' or 'float64'");
   if (faces_toward != "negative" && faces_toward != "positive")
@@ -176,6 +180,9 @@ py::dict mesh_array(const py::array& values, double isovalue, std::array<double,
   const ArrayVolume av = array_volume(values, spacing, origin);
   if (improve && !cell_mask.is_none())
     throw py::value_error("improve cannot be combined with a cell mask (the pass may move a vertex into a neighbouring cell)");
+  if (keep_components && !(snap > 0)) throw py::value_error("keep_components applies with snap > 0 only");
+  if (keep_components && !cell_mask.is_none())
+    throw py::value_error("keep_components cannot be combined with a cell mask (it needs the whole grid)");
   std::vector<std::uint8_t> mask_copy;
   const std::uint8_t* mask = cell_mask.is_none() ? nullptr : cell_mask_of(cell_mask.cast<py::array>(), av, mask_copy);
 
@@ -185,6 +192,7 @@ py::dict mesh_array(const py::array& values, double isovalue, std::array<double,
   o.table = &table_of(table);
   o.normals = normals;
   o.cell_mask = mask;
+  o.keep_components = keep_components;
   o.threads = threads;
   std::vector<std::uint64_t> keys;
   if (vertex_values) o.vertex_keys = &keys;
@@ -195,9 +203,15 @@ py::dict mesh_array(const py::array& values, double isovalue, std::array<double,
   repair::ManifoldResult mr;
   repair::PillowRemoval pr;
   mesher::ImproveStats is;
+  std::optional<SurfaceMesh> unsnapped;  // keep_components + improve: what the pass keeps within one grid unit
   {
     py::gil_scoped_release nogil;
     mesh = mesher::mesh_grid(av.view, o, &st);
+    if (keep_components && improve) {
+      mesher::GridMeshOptions ref = o;
+      ref.snap = 0, ref.keep_components = false, ref.normals = false;
+      unsnapped = mesher::mesh_grid(av.view, ref);
+    }
     if (vertex_values) vals = mesher::vertex_cell_ranges(av.view, keys, isovalue, mask, threads);
     if (manifold) {
       mr = with_threads(threads, [&] { return repair::make_manifold(std::move(mesh)); });
@@ -209,7 +223,9 @@ py::dict mesh_array(const py::array& values, double isovalue, std::array<double,
         if (vertex_values) follow_points(vals, pr.kept_points);
       }
     }
-    if (improve) is = improve_in_place(av.view, isovalue, target_angle, threads, mesh, vertex_values ? &vals : nullptr);
+    if (improve)
+      is = improve_in_place(av.view, isovalue, target_angle, threads, mesh, vertex_values ? &vals : nullptr,
+                            unsnapped ? &*unsnapped : nullptr, std::min({spacing[0], spacing[1], spacing[2]}));
   }
   const std::size_t nv = mesh.points.size(), nt = mesh.triangles.size();
   if (nv > 0x7fffffffu) throw py::value_error("more than 2^31 - 1 vertices: indices do not fit int32");
@@ -252,6 +268,12 @@ py::dict mesh_array(const py::array& values, double isovalue, std::array<double,
   stats["boundary_triangles"] = st.boundary_triangles;
   stats["duplicate_pairs"] = st.duplicate_pairs;
   stats["mesh_s"] = st.mesh_s;
+  if (keep_components) {
+    stats["protected_components"] = st.protected_components;
+    stats["reconnected_components"] = st.reconnected_components;
+    stats["protected_vertices"] = st.protected_vertices;
+    stats["lifted_vertices"] = st.lifted_vertices;
+  }
   if (manifold) {
     stats["manifold_vertices_split"] = mr.vertices_split;
     stats["manifold_edges_unglued"] = mr.edges_unglued;
@@ -290,7 +312,8 @@ void bind_grid(py::module_& m) {
         py::arg("spacing") = std::array<double, 3>{1, 1, 1}, py::arg("origin") = std::array<double, 3>{0, 0, 0},
         py::arg("table") = "extended", py::arg("snap") = 0.0, py::arg("cell_mask") = py::none(),
         py::arg("normals") = true, py::arg("vertex_values") = true, py::arg("manifold") = false,
-        py::arg("keep_pillows") = false, py::arg("improve") = false, py::arg("target_angle") = 20.0,
+        py::arg("keep_pillows") = false, py::arg("keep_components") = false, py::arg("improve") = false,
+        py::arg("target_angle") = 20.0,
         py::arg("points_dtype") = "float64", py::arg("faces_toward") = "negative",
         py::arg("threads") = 0,
         R"doc(Isosurface of a 3-D NumPy array, meshed in place (C- or Fortran-contiguous, native byte order,
@@ -302,9 +325,12 @@ spacing and origin are per array axis. table: 'extended' ('-','=','+' cube table
 Returns a dict: points (n, 3) in array-axis order, float32 or float64; faces (m, 3) int32 wound
 (right-hand rule, array frame) toward the 'negative' or 'positive' side, whatever the table's own
 orientation; normals (n, 3) float32 toward '-' or None; values (n,) float32 (mesher::vertex_cell_ranges) or None; stats (counts).
-manifold: repair::make_manifold, then repair::remove_pillows unless keep_pillows. improve: then
-mesher::improve_mesh to target_angle degrees against the array's trilinear interpolant (not with
-a cell_mask); values follow their vertices, moved vertices' normals are the interpolant's
+manifold: repair::make_manifold, then repair::remove_pillows unless keep_pillows. keep_components
+(with snap > 0, not with a cell_mask): GridMeshOptions::keep_components, snapping never makes a
+component of either side vanish or split. improve: then mesher::improve_mesh to target_angle
+degrees against the array's trilinear interpolant (not with a cell_mask; with keep_components
+it keeps the unsnapped surface within the smallest spacing, as `snapmc mesh --keep-components
+--improve`); values follow their vertices, moved vertices' normals are the interpolant's
 gradient there. The GIL is released while meshing; threads = 0 uses every core.)doc");
 }
 

@@ -31,7 +31,7 @@ def check(name, ok, detail=""):
     report["checks"].append({"name": name, "ok": bool(ok), "detail": detail})
 
 
-def apply(reader, array, levels, gamma=0.0, manifold=0, table=None, improve=0):
+def apply(reader, array, levels, gamma=0.0, manifold=0, table=None, improve=0, keep=0):
     """The filter on a reader's output, its properties set as a ParaView user sets them."""
     f = SnapMCContour(Input=reader)  # noqa: F821 (defined by load_plugin)
     f.ContourBy = ["POINTS", array]
@@ -39,6 +39,7 @@ def apply(reader, array, levels, gamma=0.0, manifold=0, table=None, improve=0):
     f.Gamma = gamma
     f.Manifold = manifold
     f.Improve = improve
+    f.KeepComponents = keep
     if table:
         f.Table = table
     f.UpdatePipeline()
@@ -53,18 +54,19 @@ w.SetFileName(os.path.join(tmp, "ml.vti"))
 w.SetInputData(img)
 w.Write()
 reader = XMLImageDataReader(FileName=[os.path.join(tmp, "ml.vti")])
-for levels, gamma, table, manifold, improve in [([128.0], 0.0, "Extended (-, =, +)", 0, 0),
-                                                ([100.5, 150.5], 0.3, "Extended (-, =, +)", 1, 0),
-                                                ([128.0], 0.0, "Classic (binary)", 0, 0),
-                                                ([100.5], 0.3, "Extended (-, =, +)", 1, 1)]:
-    out = apply(reader, "density", levels, gamma, manifold, table, improve)
+for levels, gamma, table, manifold, improve, keep in [([128.0], 0.0, "Extended (-, =, +)", 0, 0, 0),
+                                                      ([100.5, 150.5], 0.3, "Extended (-, =, +)", 1, 0, 0),
+                                                      ([128.0], 0.0, "Classic (binary)", 0, 0, 0),
+                                                      ([100.5], 0.3, "Extended (-, =, +)", 1, 1, 0),
+                                                      ([100.5], 0.3, "Extended (-, =, +)", 1, 1, 1)]:
+    out = apply(reader, "density", levels, gamma, manifold, table, improve, keep)
     pts, tris, iso = polydata_arrays(out)
     method = "classic" if table.startswith("Classic") else "extended"
     ev, ef = appended(levels, lambda lv: snapmc.marching_cubes(vol, lv, spacing=spacing, gradient_direction="ascent",
                                                                method=method, snap=gamma, manifold=bool(manifold),
-                                                               improve=bool(improve)))
+                                                               improve=bool(improve), keep_components=bool(keep)))
     ev = ev + np.array(origin)
-    name = f"image {levels} gamma={gamma} {method} manifold={manifold} improve={improve}"
+    name = f"image {levels} gamma={gamma} {method} manifold={manifold} improve={improve} keep_components={keep}"
     check(name + ": points", pts.shape == ev.shape and np.allclose(pts, ev, atol=1e-5), f"{pts.shape} vs {ev.shape}")
     check(name + ": triangles", tris.shape == ef.shape and (tris == ef).all(), f"{tris.shape} vs {ef.shape}")
     check(name + ": isovalue array", sorted(set(iso.tolist())) == sorted(levels))

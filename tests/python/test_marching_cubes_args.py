@@ -4,6 +4,8 @@ zero-copy input, and agreement with the CLI (`snapmc mesh`) on the same volume."
 import os
 import tracemalloc
 
+import warnings
+
 import numpy as np
 import pytest
 
@@ -267,6 +269,41 @@ def test_improve_reaches_the_target_on_the_interpolant(seed):
     assert_normals_follow_the_gradient(f, sp, v[moved], n[moved])
 
 
+def thin_pieces(seed):
+    """A smooth field with small, thin bumps beside a big one: at the level, pieces a voxel or
+    less across, which SnapMC (gamma 0.3) snaps away."""
+    rng = np.random.default_rng(seed)
+    x = np.stack(np.meshgrid(*[np.arange(n, dtype=float) for n in (32, 30, 28)], indexing="ij"), -1)
+    f = np.exp(-((x - (16, 15, 14)) ** 2).sum(-1) / (2 * 6.0 ** 2))
+    for _ in range(40):
+        c, s = rng.uniform(2, 26, 3), rng.uniform(0.5, 1.0)
+        f += rng.uniform(0.45, 0.6) * np.exp(-((x - c) ** 2).sum(-1) / (2 * s * s))
+    return f
+
+
+@pytest.mark.parametrize("seed", [1, 2])
+def test_keep_components_keeps_the_unsnapped_surface_within_a_voxel(seed):
+    """keep_components=True (snapmc mesh --keep-components): SnapMC alone drops the thin pieces
+    (the unsnapped surface far from its output); with it the unsnapped surface is within one
+    voxel of the output, also after the quality pass, which still reaches 20 degrees or says so;
+    the output stays a manifold without degenerate triangles."""
+    f = thin_pieces(seed)
+    level = 0.4
+    uv, uf, _, _ = snapmc.marching_cubes(f, level)
+    sv, sf, _, _ = snapmc.marching_cubes(f, level, snap=0.3, manifold=True)
+    assert snapmc.quality(sv, sf, ref=(uv, uf))["reference"]["from_reference"]["hausdorff"] > 1.5  # pieces lost
+    for improve in (False, True):
+        with warnings.catch_warnings(record=True) as w:
+            warnings.simplefilter("always")
+            kv, kf, _, _ = snapmc.marching_cubes(f, level, snap=0.3, manifold=True, keep_components=True, improve=improve)
+        q = snapmc.quality(kv, kf, ref=(uv, uf))
+        assert q["reference"]["from_reference"]["hausdorff"] <= 1.0
+        assert q["degenerate_triangles"] == 0 and q["non_manifold_edges"] == 0 and q["non_manifold_vertices"] == 0
+        assert q["min_angle_deg"] >= 12.7  # the paper's bound at gamma 0.3
+        if improve:
+            assert q["min_angle_deg"] >= 20.0 - 1e-9 or any("still below" in str(x.message) for x in w)
+
+
 def trilinear_gradient(f, spacing, p):
     """The gradient of the trilinear interpolant at points p, inside the cell floor(p) picks."""
     x = p / np.asarray(spacing)
@@ -332,17 +369,24 @@ def test_same_as_the_cli(cli, tmp_path):
     vol, spacing, origin = snapmc.read_volume(src)
     for extra, kw in [([], {}), (["--snap", "0.3"], {"snap": 0.3}), (["--classic"], {"method": "classic"}),
                       (["--snap", "0.25", "--manifold"], {"snap": 0.25, "manifold": True}),
-                      (["--snap", "0.3", "--manifold", "--improve"], {"snap": 0.3, "manifold": True, "improve": True})]:
+                      (["--snap", "0.3", "--manifold", "--improve"], {"snap": 0.3, "manifold": True, "improve": True}),
+                      (["--snap", "0.3", "--keep-components"], {"snap": 0.3, "keep_components": True}),
+                      (["--snap", "0.3", "--manifold", "--keep-components", "--improve"],
+                       {"snap": 0.3, "manifold": True, "keep_components": True, "improve": True})]:
         out = tmp_path / "m.ply"
         run_cli(cli, "mesh", src, "--iso", "128", "-o", out, *extra)
         cv, cf, _ = snapmc.read_surface(out)
         v, f, _, _ = snapmc.marching_cubes(vol, 128, spacing=spacing, gradient_direction="ascent", **kw)
-        np.testing.assert_allclose(v + np.array(origin), cv, atol=1e-6)
         np.testing.assert_array_equal(f, cf)
+        if not kw.get("keep_components") or not kw.get("improve"):
+            # (marching_cubes has no origin; with the fidelity guard a few of the pass's
+            # floating-point decisions, where a vertex goes, differ between the shifted and
+            # unshifted coordinates)
+            np.testing.assert_allclose(v + np.array(origin), cv, atol=1e-6)
         # the compiled core in double gives the CLI's coordinates exactly
         r = _snapmc.mesh_array(vol, 128.0, spacing=spacing, origin=origin, table=kw.get("method", "extended"),
                                snap=kw.get("snap", 0.0), manifold=kw.get("manifold", False),
-                               improve=kw.get("improve", False))
+                               keep_components=kw.get("keep_components", False), improve=kw.get("improve", False))
         np.testing.assert_array_equal(r["points"], cv)
 
 
@@ -380,6 +424,9 @@ def test_same_as_the_cli(cli, tmp_path):
     ((np.arange(27.0).reshape(3, 3, 3), 3.5), {"improve": True, "target_angle": 0}, "target_angle"),
     ((np.arange(27.0).reshape(3, 3, 3), 3.5), {"improve": True, "target_angle": float("nan")}, "target_angle"),
     ((np.arange(27.0).reshape(3, 3, 3), 3.5), {"improve": True, "mask": np.ones((3, 3, 3), bool)}, "mask"),
+    ((np.arange(27.0).reshape(3, 3, 3), 3.5), {"keep_components": True}, "snap > 0"),
+    ((np.arange(27.0).reshape(3, 3, 3), 3.5), {"keep_components": True, "snap": 0.3, "mask": np.ones((3, 3, 3), bool)},
+     "mask"),
 ])
 def test_bad_arguments(args, kwargs, match):
     with pytest.raises(ValueError, match=match):
