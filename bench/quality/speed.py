@@ -18,6 +18,11 @@ and one row of the best (smallest) of each figure over the repeats:
   pass ratio  improve / SnapMC (the issue's mark: the pass costs at most SnapMC itself)
   command     whole-process wall clock of B / A (reading the volume and writing a binary PLY
               included: what `time snapmc mesh ...` shows a user)
+  FE          vtkFlyingEdges3D's plain MC, one Update with 2 threads in a fresh Python process
+              (bench/grid/vtk_bench.py --cold: the same one-shot conditions as mesh_s, fresh
+              output pages included; at the volume's half-integer isovalue), best of the repeats,
+              alternated with the runs above; empty without /usr/bin/python3's vtk module
+  vs FE       pipeline / FE (the issue's mark: <= 2)
 
 usage: bench/quality/speed.py [--build BUILD] [--data DIR] [--repeat N] [--threads T] [--only a,b]
 """
@@ -40,6 +45,22 @@ def run(cmd, js):
         return json.load(f), wall
 
 
+def flying_edges(here, data, name):
+    """vtkFlyingEdges3D's cold Update time (s) on volume `name`, or None without VTK."""
+    r = subprocess.run(["/usr/bin/python3", os.path.join(here, "..", "grid", "vtk_bench.py"), data, "--cold", name],
+                       capture_output=True, text=True)
+    parts = r.stdout.split()
+    return float(parts[3]) if r.returncode == 0 and len(parts) >= 4 else None
+
+
+def vtk_description():
+    """`VTK <version>, SMP backend <name>` of /usr/bin/python3's vtk module, or None."""
+    r = subprocess.run(["/usr/bin/python3", "-c", "import vtk; print(vtk.vtkVersion.GetVTKVersion(), "
+                        "vtk.vtkSMPTools().GetBackend())"], capture_output=True, text=True)
+    parts = r.stdout.split()
+    return f"VTK {parts[0]}, SMP backend {parts[1]}" if r.returncode == 0 and len(parts) == 2 else None
+
+
 def main():
     here = os.path.dirname(os.path.abspath(__file__))
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -54,9 +75,12 @@ def main():
     for n in names:
         if n not in VOLUMES:
             sys.exit(f"speed.py: unknown volume '{n}' (known: {', '.join(VOLUMES)})")
-    print(f"`snapmc mesh --snap 0.3 --threads {a.threads}`, best of {a.repeat} alternated runs\n")
-    print("| volume | SnapMC | manifold | pillows | improve | pipeline | ratio | vs manifold | pass ratio | command ratio |")
-    print("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
+    fe = vtk_description()
+    print(f"`snapmc mesh --snap 0.3 --threads {a.threads}`, best of {a.repeat} alternated runs; FE: "
+          f"{fe or 'no vtk module'} (always 2 threads asked)\n")
+    print("| volume | SnapMC | manifold | pillows | improve | pipeline | ratio | vs manifold | pass ratio | command ratio "
+          "| FE | vs FE |")
+    print("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
     with tempfile.TemporaryDirectory() as work:
         for n in names:
             rel, iso = VOLUMES[n]
@@ -74,10 +98,14 @@ def main():
                 for k in ("manifold_s", "pillows_s", "improve_s", "mesh_s"):
                     keep(k, s[k])
                 keep("wall", w)
+                fe = flying_edges(here, a.data, n)
+                if fe is not None:
+                    keep("fe", fe)
             print(f"| {n} | {best['snap']:.3f} s | {best['manifold_s']:.3f} s | {best['pillows_s']:.3f} s | "
                   f"{best['improve_s']:.3f} s | {best['mesh_s']:.3f} s | {best['mesh_s'] / best['snap']:.2f}× | "
                   f"{best['mesh_s'] / best['repaired']:.2f}× | "
-                  f"{best['improve_s'] / best['snap']:.2f}× | {best['wall'] / best['snap_wall']:.2f}× |")
+                  f"{best['improve_s'] / best['snap']:.2f}× | {best['wall'] / best['snap_wall']:.2f}× | " +
+                  (f"{best['fe']:.3f} s | {best['mesh_s'] / best['fe']:.2f}× |" if "fe" in best else " | |"))
 
 
 if __name__ == "__main__":

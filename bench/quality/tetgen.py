@@ -248,7 +248,8 @@ def main():
                         short = []
                         if s["min_angle_deg"] < 15:
                             short.append("angle")
-                        if s["degenerate_triangles"] or s["duplicate_triangles"] or s["non_manifold_edges"]:
+                        nmv = s.get("quality", {}).get("non_manifold_vertices", s.get("non_manifold_vertices", 0))
+                        if s["degenerate_triangles"] or s["duplicate_triangles"] or s["non_manifold_edges"] or nmv:
                             short.append("invariants")
                         if to[1] > 0.5:
                             short.append("H/h" + (" (SnapMC's own)" if to[0] > 0.5 else ""))

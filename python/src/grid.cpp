@@ -208,8 +208,10 @@ py::dict mesh_array(const py::array& values, double isovalue, std::array<double,
     py::gil_scoped_release nogil;
     mesh = mesher::mesh_grid(av.view, o, &st);
     if (keep_components && improve) {
-      mesher::GridMeshOptions ref = o;
+      mesher::GridMeshOptions ref = o;  // (without this mesh's outputs: keys, progress)
       ref.snap = 0, ref.keep_components = false, ref.normals = false;
+      ref.vertex_keys = nullptr;
+      ref.progress = {};
       unsnapped = mesher::mesh_grid(av.view, ref);
     }
     if (vertex_values) vals = mesher::vertex_cell_ranges(av.view, keys, isovalue, mask, threads);

@@ -292,16 +292,24 @@ def test_keep_components_keeps_the_unsnapped_surface_within_a_voxel(seed):
     uv, uf, _, _ = snapmc.marching_cubes(f, level)
     sv, sf, _, _ = snapmc.marching_cubes(f, level, snap=0.3, manifold=True)
     assert snapmc.quality(sv, sf, ref=(uv, uf))["reference"]["from_reference"]["hausdorff"] > 1.5  # pieces lost
+    out = {}
     for improve in (False, True):
         with warnings.catch_warnings(record=True) as w:
             warnings.simplefilter("always")
-            kv, kf, _, _ = snapmc.marching_cubes(f, level, snap=0.3, manifold=True, keep_components=True, improve=improve)
+            kv, kf, _, kval = out[improve] = snapmc.marching_cubes(f, level, snap=0.3, manifold=True,
+                                                                   keep_components=True, improve=improve)
         q = snapmc.quality(kv, kf, ref=(uv, uf))
         assert q["reference"]["from_reference"]["hausdorff"] <= 1.0
         assert q["degenerate_triangles"] == 0 and q["non_manifold_edges"] == 0 and q["non_manifold_vertices"] == 0
         assert q["min_angle_deg"] >= 12.7  # the paper's bound at gamma 0.3
         if improve:
             assert q["min_angle_deg"] >= 20.0 - 1e-9 or any("still below" in str(x.message) for x in w)
+    # the vertices the pass did not move keep their values (the unsnapped surface the pass is
+    # handed is meshed separately and must not touch this mesh's vertex keys)
+    before = {tuple(p): x for p, x in zip(out[False][0], out[False][3])}
+    kept = [(x, before[tuple(p)]) for p, x in zip(out[True][0], out[True][3]) if tuple(p) in before]
+    assert len(kept) > len(out[True][0]) // 2
+    np.testing.assert_array_equal(*np.array(kept).T)
 
 
 def trilinear_gradient(f, spacing, p):

@@ -88,16 +88,17 @@ void unlink_twin(LocalMesh& m, std::uint32_t v) {
 
 void apply_change(Context& ctx, const Change& c) {
   LocalMesh& m = ctx.m;
-  const std::uint32_t stamp = ++ctx.clock;
-  for (const auto t : c.slots)
-    for (const auto v : m.tri[t]) m.changed_at[v] = stamp;
-  for (const auto t : c.removed_tris)
-    for (const auto v : m.tri[t]) m.changed_at[v] = stamp;
-  for (const auto& q : c.tris)
-    for (const auto v : q) m.changed_at[v] = stamp;
-  // Only active vertices' stars are kept (no operation reads another's), so a cluster writes
-  // only its own.
+  // Only active vertices' stars and stamps are kept (no operation reads another's), so a cluster
+  // writes only its own (an inactive vertex can border two clusters).
   const auto active = [&](std::uint32_t v) { return (m.flags[v] & kActive) != 0; };
+  const std::uint32_t stamp = ++ctx.clock;
+  const auto stamp_corners = [&](const Tri& q) {
+    for (const auto v : q)
+      if (active(v)) m.changed_at[v] = stamp;
+  };
+  for (const auto t : c.slots) stamp_corners(m.tri[t]);
+  for (const auto t : c.removed_tris) stamp_corners(m.tri[t]);
+  for (const auto& q : c.tris) stamp_corners(q);
   for (const auto t : c.removed_tris) {  // (touched too: the figures of its block are measured again)
     m.alive[t] = 0;
     ctx.touched.push_back(t);

@@ -14,6 +14,22 @@ double length2(const Point3& a, const Point3& b) {
 
 bool has(const Tri& q, std::uint32_t v) { return q[0] == v || q[1] == v || q[2] == v; }
 
+/// Whether ear (a, b, c) at boundary vertex b is flat enough to go: b inside the isosceles
+/// triangle over {a, c} with base angles of 30° (both angles at a and c at most 30°), so the new
+/// boundary edge {a, c} passes within tan(30°) · |a c| / 2 of the surface it gives up. (Boundary
+/// collapses keep the surface and move its boundary inside its slide plane; bounding their corner
+/// the same way left 2-4 triangles below 20° on 2 of 8 unseen volumes, box faces needing sharper
+/// cuts, and was no better on tetgen meshes.)
+bool flat_ear(const Point3& a, const Point3& b, const Point3& c) {
+  static const double cos2 = std::cos(30 * 3.14159265358979323846 / 180) * std::cos(30 * 3.14159265358979323846 / 180);
+  const auto flat_at = [](const Point3& o, const Point3& x, const Point3& y) {
+    const Point3 u{x[0] - o[0], x[1] - o[1], x[2] - o[2]}, w{y[0] - o[0], y[1] - o[1], y[2] - o[2]};
+    const double d = dot(u, w);
+    return d > 0 && d * d >= cos2 * dot(u, u) * dot(w, w);
+  };
+  return flat_at(a, c, b) && flat_at(c, a, b);
+}
+
 /// Whether w's star has a triangle with corners c and d.
 bool star_has(const LocalMesh& m, std::uint32_t w, std::uint32_t c, std::uint32_t d) {
   return std::any_of(m.star[w].begin(), m.star[w].end(), [&](std::uint32_t t) { return has(m.tri[t], c) && has(m.tri[t], d); });
@@ -135,11 +151,17 @@ bool collapse_boundary_edge(Context& ctx, std::uint32_t b, std::uint32_t e) {
   common.clear();
   std::set_intersection(nb.begin(), nb.end(), ne.begin(), ne.end(), std::back_inserter(common));
   if (common.size() != 1 || common[0] != c) return false;
+  // b's other boundary neighbour a gets e as its neighbour: it must be active, so that the slide
+  // plane it keeps from now on is the one of its input boundary edges (taken this round)
+  const std::uint32_t a = ends[0] == e ? ends[1] : ends[0];
+  if (!(m.flags[a] & kActive)) return false;
   const std::uint32_t tris[2] = {t0, t0};
-  // Options: e stays where it is, or (e free to slide) both meet at the edge's midpoint, which lies
-  // on the edge, so on the surface and in e's slide plane.
-  const Point3 mid{(m.pos[b][0] + m.pos[e][0]) / 2, (m.pos[b][1] + m.pos[e][1]) / 2, (m.pos[b][2] + m.pos[e][2]) / 2};
-  const bool e_slides = (m.flags[e] & kSlides) && !(m.flags[e] & kFixed);
+  // Options: e stays where it is, or (e free to slide, the edge in its slide plane) both meet at
+  // the edge's midpoint, projected onto the surface in that plane.
+  Point3 mid{(m.pos[b][0] + m.pos[e][0]) / 2, (m.pos[b][1] + m.pos[e][1]) / 2, (m.pos[b][2] + m.pos[e][2]) / 2};
+  const bool e_slides = (m.flags[e] & kSlides) && !(m.flags[e] & kFixed) && in_slide_plane(m, e, m.pos[b]) &&
+                        in_slide_plane(m, e, mid) &&
+                        project_to_surface(ctx.field, ctx.opt.iso_tolerance, mid, &m.slide_normal[e]);
   double best = std::numeric_limits<double>::infinity();
   int pick = -1;
   for (int i = 0; i < (e_slides ? 2 : 1); ++i) {
@@ -158,10 +180,11 @@ bool collapse_boundary_edge(Context& ctx, std::uint32_t b, std::uint32_t e) {
 
 /// The removal of an ear: boundary vertex b with one triangle (b, e1, e2) whose third edge has one
 /// other triangle. The triangle goes, and {e1, e2} becomes the boundary in place of b's two edges.
-/// Only a flat ear goes: b no farther from {e1, e2} than the apex of the isosceles triangle over
-/// it with base angles of kEarBaseAngleDeg, so at most tan(30°) · |e1 e2| / 2 of surface is lost.
-/// (Where a curved, faceted domain boundary cuts the surface, its boundary curve bends at such
-/// ears; a vertex with one triangle has no room to slide, and a boundary collapse needs two.)
+/// Only a flat ear goes: both its angles at e1 and e2 at most kEarBaseAngleDeg, so the triangle
+/// lies inside the 30-30-120 triangle over {e1, e2} and at most tan(30°) · |e1 e2| / 2 of surface
+/// is lost. (Where a curved, faceted domain boundary cuts the surface, its boundary curve bends
+/// at such ears; b's slide plane is its own triangle's, where no move raises those angles, and a
+/// boundary collapse needs two triangles.)
 bool remove_ear(Context& ctx, std::uint32_t b) {
   const LocalMesh& m = ctx.m;
   std::uint32_t ends[2];
@@ -171,18 +194,14 @@ bool remove_ear(Context& ctx, std::uint32_t b) {
   const std::uint32_t t0 = m.star[b][0];
   const Tri r = rotate_to(m.tri[t0], b);
   const std::uint32_t e1 = r[1], e2 = r[2];
-  // the third edge's other triangle, found in an active end's (complete) star
-  const std::uint32_t w = (m.flags[e1] & kActive) ? e1 : ((m.flags[e2] & kActive) ? e2 : kNone);
-  if (w == kNone || (m.flags[e1] & kRemoved) || (m.flags[e2] & kRemoved)) return false;
-  std::size_t on_edge = 0;
-  for (const auto t : m.star[w]) on_edge += has(m.tri[t], e1) && has(m.tri[t], e2);
+  // e1 and e2 become each other's boundary neighbours: both active (their stars complete, and the
+  // slide planes they keep from now on those of their input boundary edges, taken this round)
+  if (!(m.flags[e1] & kActive) || !(m.flags[e2] & kActive) || (m.flags[e1] & kRemoved) || (m.flags[e2] & kRemoved))
+    return false;
+  std::size_t on_edge = 0;  // the third edge's triangles
+  for (const auto t : m.star[e1]) on_edge += has(m.tri[t], e2);
   if (on_edge != 2) return false;
-  const Point3 &a = m.pos[e1], &c = m.pos[e2], &p = m.pos[b];
-  const Point3 base{c[0] - a[0], c[1] - a[1], c[2] - a[2]}, ap{p[0] - a[0], p[1] - a[1], p[2] - a[2]};
-  const Point3 h = cross(base, ap);  // |h| = |base| · height
-  constexpr double kEarBaseAngleDeg = 30;
-  const double base2 = length2(a, c), half_tan = std::tan(kEarBaseAngleDeg * 3.14159265358979323846 / 180) / 2;
-  if (!(dot(h, h) <= half_tan * half_tan * base2 * base2)) return false;
+  if (!flat_ear(m.pos[e1], m.pos[b], m.pos[e2])) return false;
   Change& ch = ctx.change;
   ch.clear();
   ch.removed_tris = {t0};

@@ -434,12 +434,12 @@ SurfaceMesh strip_with_ear(double bu, double h) {
     return Point3{3.5 + a / r2 + b / r6, 3.5 - a / r2 + b / r6, 3.5 - 2 * b / r6};
   };
   SurfaceMesh m;
-  for (double u : {1.5, 2.0, 3.0, 4.0, 4.5}) m.points.push_back(at(u, 1));  // P0..P4: 0..4
-  m.points.push_back(at(2 - (bu - 2) / 2, 2 - h / 2));  // Q0: 5 (on the line b Q1)
-  m.points.push_back(at(2, 2));                         // Q1: 6
-  m.points.push_back(at(4, 2));                         // Q3: 7
-  m.points.push_back(at(4 + (4 - bu) / 2, 2 - h / 2));  // Q4: 8 (on the line b Q3)
-  m.points.push_back(at(bu, 2 + h));                    // b: 9
+  for (double u = 1; u <= 5; ++u) m.points.push_back(at(u, 1));  // P0..P4: 0..4
+  m.points.push_back(at(4 - bu, 2 - h));  // Q0: 5 (Q1 + (Q1 - b))
+  m.points.push_back(at(2, 2));           // Q1: 6
+  m.points.push_back(at(4, 2));           // Q3: 7
+  m.points.push_back(at(8 - bu, 2 - h));  // Q4: 8 (Q3 + (Q3 - b))
+  m.points.push_back(at(bu, 2 + h));      // b: 9
   m.triangles = {{0, 1, 6}, {0, 6, 5}, {1, 2, 6}, {2, 7, 6}, {2, 3, 7}, {3, 4, 8}, {3, 8, 7}, {6, 7, 9}};
   return m;
 }
@@ -461,6 +461,18 @@ TEST(Improve, FlatEarsOnTheBoundaryGo) {
   EXPECT_EQ(out.triangles, first7);
   // what went lies within its height (0.15) of what is left
   EXPECT_LE(quality::directed_distance(in, out).hausdorff, 0.15 + 1e-9);
+  // an ear with angles 15 and 40 deg at Q1 and Q3 is not flat (its corner at Q3 is over 30 deg,
+  // though b is only 0.41 over the chord): it stays, reported; no other operation here can remove
+  // a point (every other boundary vertex lies on a straight boundary)
+  {
+    const double d = 2 * std::sin(40 * M_PI / 180) / std::sin(125 * M_PI / 180);
+    const SurfaceMesh tall = strip_with_ear(2 + d * std::cos(15 * M_PI / 180), d * std::sin(15 * M_PI / 180));
+    const auto st2 = check_pass(tall, *field, o, "tall ear");
+    const SurfaceMesh out2 = mesher::improve_mesh(tall, *field, o);
+    EXPECT_EQ(out2.points.size(), tall.points.size());
+    EXPECT_EQ(std::count(out2.points.begin(), out2.points.end(), tall.points[9]), 1);
+    EXPECT_GE(st2.remaining_below_target, 1u);
+  }
   // a lone triangle is no ear: removing it would take a piece of surface
   SurfaceMesh lone;
   lone.points = {in.points[6], in.points[7], in.points[9]};

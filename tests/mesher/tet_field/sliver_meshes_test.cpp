@@ -19,6 +19,24 @@ namespace {
 
 const char* name(Domain d) { return d == Domain::Box ? "box" : d == Domain::LShape ? "L" : "hollow"; }
 
+/// How many tets use each face (sorted corner ids); `volume` gets the tets' total volume.
+std::map<std::array<std::int64_t, 3>, int> tet_faces(const UnstructuredGrid& g, double& volume) {
+  std::map<std::array<std::int64_t, 3>, int> faces;
+  volume = 0;
+  for (std::size_t c = 0; c < g.num_cells(); ++c) {
+    const auto* v = &g.connectivity[g.offsets[c]];
+    volume += test_meshes::detail::vol6(g.points[v[0]], g.points[v[1]], g.points[v[2]], g.points[v[3]]) / 6;
+    for (int k = 0; k < 4; ++k) {
+      std::array<std::int64_t, 3> f{};
+      for (int j = 0, n = 0; j < 4; ++j)
+        if (j != k) f[n++] = v[j];
+      std::sort(f.begin(), f.end());
+      ++faces[f];
+    }
+  }
+  return faces;
+}
+
 TEST(SliverMeshes, AreValidConformingTriangulationsOfTheirDomain) {
   for (auto dom : {Domain::Box, Domain::LShape, Domain::Hollow}) {
     SliverOptions o;
@@ -29,19 +47,8 @@ TEST(SliverMeshes, AreValidConformingTriangulationsOfTheirDomain) {
     EXPECT_EQ(s.nonpositive, 0u);
     EXPECT_GT(s.min_vol6_ratio, 0.0);
     // Conforming: every face in one or two tets; volumes add up to the domain's.
-    std::map<std::array<std::int64_t, 3>, int> faces;
     double vol = 0;
-    for (std::size_t c = 0; c < g.num_cells(); ++c) {
-      const auto* v = &g.connectivity[g.offsets[c]];
-      vol += test_meshes::detail::vol6(g.points[v[0]], g.points[v[1]], g.points[v[2]], g.points[v[3]]) / 6;
-      for (int k = 0; k < 4; ++k) {
-        std::array<std::int64_t, 3> f{};
-        for (int j = 0, n = 0; j < 4; ++j)
-          if (j != k) f[n++] = v[j];
-        std::sort(f.begin(), f.end());
-        ++faces[f];
-      }
-    }
+    const auto faces = tet_faces(g, vol);
     for (const auto& [f, n] : faces) EXPECT_LE(n, 2);
     const double cubes = dom == Domain::Box ? 512 : dom == Domain::LShape ? 512 - 128 : 512 - 64;
     EXPECT_NEAR(vol, cubes, 1e-9 * cubes) << name(dom);
@@ -55,19 +62,8 @@ TEST(SliverMeshes, CurvedDomainsAreValidAndTheirOuterBoundaryIsAFacetedSphere) {
     o.domain = dom, o.n = 8, o.curved = true;
     const UnstructuredGrid g = test_meshes::sliver_mesh(o);
     EXPECT_EQ(test_meshes::tet_shape(g).nonpositive, 0u) << name(dom);
-    std::map<std::array<std::int64_t, 3>, int> faces;
     double vol = 0;
-    for (std::size_t c = 0; c < g.num_cells(); ++c) {
-      const auto* v = &g.connectivity[g.offsets[c]];
-      vol += test_meshes::detail::vol6(g.points[v[0]], g.points[v[1]], g.points[v[2]], g.points[v[3]]) / 6;
-      for (int k = 0; k < 4; ++k) {
-        std::array<std::int64_t, 3> f{};
-        for (int j = 0, n = 0; j < 4; ++j)
-          if (j != k) f[n++] = v[j];
-        std::sort(f.begin(), f.end());
-        ++faces[f];
-      }
-    }
+    const auto faces = tet_faces(g, vol);
     // boundary faces: on the sphere of radius n·h/2 (all three corners), on the cavity's sphere
     // (hollow), or in one of the L's two inner planes x = c or y = c
     const double R = o.n * o.h / 2;

@@ -32,14 +32,25 @@
 ///    interior and without copies, the link condition holds (the ends' common neighbours are
 ///    exactly the two opposite vertices, and they do not span a triangle with both ends: no
 ///    tetrahedron folds into two coincident triangles), the kept vertex stays, moves to the
-///    removed one's position, or to the projected midpoint.
+///    removed one's position, or to the projected midpoint. A *boundary collapse* removes a
+///    boundary vertex b with one open fan and a slide plane into its boundary neighbour e (which
+///    stays, or, when it slides and the edge lies in its slide plane, moves to the edge's midpoint
+///    projected in that plane); b's other boundary neighbour must be active (so the slide plane it
+///    keeps is that of its input boundary edges);
+///  - *ear removal*, last: a boundary vertex with one triangle whose third edge has another
+///    triangle, both ends active, goes with its triangle when the ear is flat: both its angles at
+///    the third edge at most 30° (the boundary curve of a surface a curved, faceted domain
+///    boundary cuts bends at such ears; no slide or boundary collapse fixes one). It gives up the
+///    ear's area, at most tan 30° / 2 of the third edge from the surface left.
 /// Each proposal is checked by one function (accept_move in src/improve) against every invariant
 /// below, and taken only if it strictly raises the smallest angle of the triangles it changes.
 ///
 /// Invariants (each tested):
 ///  - no degenerate triangle is created and no index repeats; orientation is kept (flips and
 ///    collapses rewrite triangles with their input's orientation);
-///  - a manifold input stays manifold: no new non-manifold edge or vertex, no new boundary edge;
+///  - a manifold input stays manifold: no new non-manifold edge or vertex, no more boundary edges
+///    (a boundary collapse or an ear removal replaces two boundary edges by one, in the corner
+///    they cut);
 ///  - no fold-over: every output triangle's normal is within `max_normal_change_deg` of its
 ///    reference normal (`reference_normal`): the normal its triangle slot had in the input
 ///    (`source_triangle`), or, for a triangle a collapse rewrote, the area-weighted normal of the
@@ -61,8 +72,8 @@
 /// moves (its edges may still be flipped when the flip keeps every invariant). A group of copies
 /// with one boundary vertex slides with it, in its plane. A collapse may remove an interior copy
 /// into a neighbour that stays where it is (its sheet lets go of the point the copies share; the
-/// others stay), and may keep a boundary vertex or a copy where it is; it never removes a boundary
-/// vertex.
+/// others stay), and may keep a boundary vertex or a copy where it is; a boundary vertex goes only
+/// by a boundary collapse or an ear removal.
 ///
 /// The pass never gives up silently: `ImproveStats::remaining_below_target` counts the triangles
 /// still below the target.
