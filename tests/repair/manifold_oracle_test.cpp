@@ -192,3 +192,4 @@ TEST(ManifoldOracle, MatchesTheStraightforwardMethodByteForByte) {
   EXPECT_GT(tally.detached, 0u);
   EXPECT_GT(tally.ambiguous, 0u);
 }
+

@@ -80,6 +80,34 @@ quality::MeshQuality check_repair(const SurfaceMesh& in, const repair::ManifoldR
   return qo;
 }
 
+TEST(Manifold, ADetachedCornerOpensItsEdgeAtBothEnds) {
+  // Cut out of SnapMC on a tetgen mesh (a blob, -pa2, gyroid field): vertex 3 with the unglued
+  // edge {1, 3} (three triangles); step 4 detaches a corner of a triangle there at one end of an
+  // edge, so that triangle no longer shares the edge, and the other end must not join its fans
+  // through it either. Before, vertex 3 kept a closed fan and an open one on one copy: a
+  // non-manifold vertex in the output (tests/repair/reference_manifold.cpp had the same rule).
+  SurfaceMesh in;
+  in.points = {{13.897694067602007, 11.031292632602668, 14.912885706067145},
+      {14.816182434484013, 11.00250447321679, 14.375170126034819},
+      {13.935488959353197, 11.314073848354715, 15},
+      {14.294683354135076, 11.233160260938094, 14.57665459577059},
+      {14.749037225486955, 10.750090697544822, 14.458801101559013},
+      {14.435543163001256, 11.002369452120444, 14.510648754620236},
+      {14.507264226317162, 10.79059639602481, 14.49945433136461},
+      {14.599393797388201, 11.250615691154566, 14.307918775870288},
+      {14.640699677312961, 11.022451793650683, 14.379933922530793},
+      {14.29967824896397, 11.945674125783746, 14.175040520850981},
+      {14.144557630439902, 11.834580997507601, 14.36581783572105},
+      {14.474065999116183, 11.797680498762107, 14.096889970565822}};
+  in.triangles = {{1, 8, 7}, {4, 5, 6}, {0, 2, 3}, {0, 3, 2}, {3, 7, 8}, {1, 3, 5}, {1, 5, 4}, {0, 3, 5}, {0, 5, 3}, {2, 10, 3}, {1, 4, 3}, {3, 6, 5}, {3, 11, 7}, {3, 9, 11}, {3, 10, 9}, {1, 3, 8}, {3, 4, 6}};
+  const auto r = make_manifold(in);
+  EXPECT_GE(r.corners_detached, 1u);
+  const auto q = quality::analyze(r.mesh);
+  EXPECT_EQ(q.non_manifold_vertices, 0u);
+  EXPECT_EQ(q.non_manifold_edges, 0u);
+  EXPECT_EQ(q.inconsistent_edges, 0u);
+}
+
 }  // namespace
 
 TEST(Manifold, ManifoldInputUnchanged) {

@@ -170,9 +170,13 @@ repair::ManifoldResult reference_manifold(const SurfaceMesh& in, const repair::M
       const u32 ra = find(a), rb = find(b);
       root[std::max(ra, rb)] = std::min(ra, rb);
     };
+    // A triangle detached at either end of the edge no longer shares it: neither end links.
     auto link_edge = [&](std::pair<u32, u32> uv, u32 t1, u32 t2) {
-      link(corner_of(t1, uv.first), corner_of(t2, uv.first));
-      link(corner_of(t1, uv.second), corner_of(t2, uv.second));
+      const u32 a1 = corner_of(t1, uv.first), a2 = corner_of(t2, uv.first);
+      const u32 b1 = corner_of(t1, uv.second), b2 = corner_of(t2, uv.second);
+      if (cut[a1] || cut[a2] || cut[b1] || cut[b2]) return;
+      link(a1, a2);
+      link(b1, b2);
     };
     for (auto& [uv, hs] : he)
       if (hs.size() == 2 && T[hs[0] / 3][hs[0] % 3] != T[hs[1] / 3][hs[1] % 3]) link_edge(uv, hs[0] / 3, hs[1] / 3);

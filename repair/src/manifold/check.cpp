@@ -166,11 +166,11 @@ std::uint64_t exchange_partners(State& st, Check& ck) {
 // at both corners so the loop must end). Returns the number of corners detached.
 std::uint64_t detach_corners(State& st, Check& ck) {
   std::uint64_t detached = 0;
-  auto detach = [&](std::uint32_t c) {
+  auto detach = [&](std::uint32_t c) {  // (the triangle's other corners link through its edges at c too)
     if (st.cut[c]) return;
     st.cut[c] = 1;
     ++detached;
-    ck.dirty.push_back(st.vertex_of(c));
+    for (std::uint32_t k = 0; k < 3; ++k) ck.dirty.push_back(st.T[c / 3][k]);
   };
   for (const Bad& bg : ck.bad) {
     std::uint32_t* hs = ck.bad_h.data() + bg.off;

@@ -90,6 +90,14 @@ void gather(const State& st, std::uint32_t v, std::vector<Entry>& ent) {
   std::sort(ent.begin(), ent.end(), [](const Entry& x, const Entry& y) { return x.w != y.w ? x.w < y.w : x.h < y.h; });
 }
 
+// Whether triangle t's corner at vertex w is detached (t then no longer shares its edges at w,
+// so neither end of such an edge links through t).
+bool cut_at(const State& st, std::uint32_t t, std::uint32_t w) {
+  if (st.cut.empty()) return false;
+  const auto& x = st.T[t];
+  return st.is_cut(3 * t + (x[0] == w ? 0 : x[1] == w ? 1 : 2));
+}
+
 // Links the corners of v around the edge {v, w} (its half-edges ent[i, j)) after its pairing.
 template <class Link>
 void link_pairs(const State& st, std::uint32_t v, std::uint32_t w, const Entry* ent, std::size_t i, std::size_t j,
@@ -104,7 +112,7 @@ void link_pairs(const State& st, std::uint32_t v, std::uint32_t w, const Entry* 
       if (ent[m].h / 3 == pairs[p].second) m2 = m;
     }
     assert(m1 < j && m2 < j);
-    link(ent[m1].i, ent[m2].i);
+    if (!cut_at(st, pairs[p].first, w) && !cut_at(st, pairs[p].second, w)) link(ent[m1].i, ent[m2].i);
   }
 }
 
@@ -142,7 +150,7 @@ std::uint32_t fans_from(const State& st, std::uint32_t v, const Entry* ent, std:
     while (j < ne && ent[j].w == w) ++j;
     const std::size_t k = j - i;
     if (k == 2 && leaves(i) != leaves(i + 1)) {
-      link(ent[i].i, ent[i + 1].i);
+      if (!cut_at(st, ent[i].h / 3, w) && !cut_at(st, ent[i + 1].h / 3, w)) link(ent[i].i, ent[i + 1].i);
     } else if (k >= 2) {
       if (rec && w > v) {
         rec->recs.push_back({v, w, static_cast<std::uint32_t>(rec->hs.size()), static_cast<std::uint32_t>(k)});

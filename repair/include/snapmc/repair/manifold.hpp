@@ -46,7 +46,10 @@
 ///     that keeps the matching non-crossing. Every triangle stays paired, so no edge opens, and
 ///     the fans at both ends split in two; step 3 is redone. Only if an edge still has more
 ///     than two triangles that no exchange can separate (an unpaired triangle among them) are
-///     the extra triangles' corners detached (`corners_detached`, which opens boundary).
+///     the extra triangles' corners detached (`corners_detached`, which opens boundary). A
+///     triangle detached at one end of an edge no longer shares that edge, so the fans at the
+///     other end are not joined through it either (else that end could keep two fans on one
+///     copy).
 /// Boundary edges of the input stay boundary; a closed, consistently oriented input whose sheets
 /// are glued (SnapMC output) stays closed. An input edge used by k triangles in one direction and
 /// m in the other needs at least |k-m| boundary edges in any output that keeps the triangles (a
