@@ -180,7 +180,7 @@ bool collapse_boundary_edge(Context& ctx, std::uint32_t b, std::uint32_t e) {
 
 /// The removal of an ear: boundary vertex b with one triangle (b, e1, e2) whose third edge has one
 /// other triangle. The triangle goes, and {e1, e2} becomes the boundary in place of b's two edges.
-/// Only a flat ear goes: both its angles at e1 and e2 at most kEarBaseAngleDeg, so the triangle
+/// Only a flat ear goes (flat_ear: both its angles at e1 and e2 at most 30°), so the triangle
 /// lies inside the 30-30-120 triangle over {e1, e2} and at most tan(30°) · |e1 e2| / 2 of surface
 /// is lost. (Where a curved, faceted domain boundary cuts the surface, its boundary curve bends
 /// at such ears; b's slide plane is its own triangle's, where no move raises those angles, and a
