@@ -1,16 +1,18 @@
 // remove_pillows: closed components made only of reverse-twin triangle pairs. See pillows.hpp.
 //
 // How it runs (tests/repair/reference_pillows.cpp is the straightforward method, a full vertex ->
-// triangle table; the tests compare the two). Pillows are a few per cent of a surface, so only
-// their neighbourhood is ever indexed:
+// triangle table with a union-find over the components; the tests compare the two). A pillow is
+// always one pair: a triangle's reverse twin uses all three of its edges, so where each edge has
+// exactly two triangles those two are the whole component. Pillows are a few per cent of a
+// surface, so only their neighbourhood is ever indexed:
 //  - twins: a triangle's reverse twin has its smallest vertex, so triangles are bucketed by their
 //    smallest vertex (one entry per triangle) and twins found inside a bucket;
-//  - the edges of the twin triangles: a vertex -> triangle table of the twins' vertices only;
-//  - components: union-find over the twins' edges with exactly two triangles, both twins;
-//  - the output compacted in place (the mesh is taken by value: no copy when nothing goes).
-// Buckets and tables are filled in parallel by counts, prefix sums and writes over chunks of
-// triangles, so every list is in triangle order whatever the thread count (and the questions
-// asked of them — how many triangles share these vertices, which one when there is exactly one —
+//  - a pair is kept if any other triangle uses one of its edges: one pass over the triangles,
+//    asking only those with two of the pairs' vertices;
+//  - the output compacted in place (the mesh is taken by value: no copy when nothing goes), by
+//    counts, prefix sums and writes over blocks.
+// Buckets are filled in parallel by counts, prefix sums and writes over chunks of triangles, so
+// every list is in triangle order whatever the thread count (and the questions asked of them
 // would not depend on the order anyway).
 #include <snapmc/repair/pillows.hpp>
 
@@ -43,23 +45,8 @@ void par(std::size_t n, F&& fn, std::size_t grain = 8192) {
                     [&](const tbb::blocked_range<std::size_t>& r) { fn(r.begin(), r.end()); });
 }
 
-u32 find_root(std::vector<u32>& parent, u32 x) {
-  while (parent[x] != x) {
-    parent[x] = parent[parent[x]];
-    x = parent[x];
-  }
-  return x;
-}
-
 bool proper(const Tri& t) { return t[0] != t[1] && t[1] != t[2] && t[0] != t[2]; }
 bool has(const Tri& t, u32 v) { return t[0] == v || t[1] == v || t[2] == v; }
-/// Does t use the edge a->b (in this direction)?
-bool uses(const Tri& t, u32 a, u32 b) {
-  for (int k = 0; k < 3; ++k)
-    if (t[k] == a && t[(k + 1) % 3] == b) return true;
-  return false;
-}
-
 /// Lists of triangles by key (CSR): list k is items[first[k], first[k + 1]), ascending.
 /// `keys(t, emit)` calls emit(k) for each key of triangle t (each key of a triangle at most once).
 /// Counts, prefix sums, writes: each chunk of triangles counts into its own row of cursors, so
@@ -124,6 +111,15 @@ std::vector<std::uint8_t> validate(const SurfaceMesh& mesh) {
   return used;
 }
 
+/// t's two other vertices in its cyclic order from its smallest one, packed: the triangles on the
+/// same three vertices have this key (same orientation) or its halves exchanged (the other).
+std::uint64_t from_min(const Tri& t) {
+  const int m = t[0] < t[1] ? (t[0] < t[2] ? 0 : 2) : (t[1] < t[2] ? 1 : 2);
+  return (std::uint64_t{t[(m + 1) % 3]} << 32) | t[(m + 2) % 3];
+}
+
+std::uint64_t exchanged(std::uint64_t k) { return (k << 32) | (k >> 32); }
+
 /// Reverse twins: the only other triangle on the same three vertices, used the other way (kNone:
 /// none). Such a triangle has the same smallest vertex.
 std::vector<u32> reverse_twins(const Tris& T, std::size_t np) {
@@ -132,97 +128,127 @@ std::vector<u32> reverse_twins(const Tris& T, std::size_t np) {
   });
   std::vector<u32> twin(T.size(), kNone);
   par(np, [&](std::size_t b, std::size_t e) {
+    std::vector<std::uint64_t> key;
     for (std::size_t m = b; m < e; ++m) {
       const u32* first = by_min.begin(static_cast<u32>(m));
-      const u32* last = by_min.end(static_cast<u32>(m));
-      if (last - first < 2) continue;
-      for (const u32* p = first; p != last; ++p) {
-        const Tri& t = T[*p];
+      const std::size_t k = static_cast<std::size_t>(by_min.end(static_cast<u32>(m)) - first);
+      if (k < 2) continue;
+      key.resize(k);
+      for (std::size_t i = 0; i < k; ++i) key[i] = from_min(T[first[i]]);
+      for (std::size_t i = 0; i < k; ++i) {
+        const std::uint64_t other_way = exchanged(key[i]);
         u32 found = kNone, same = 0;
-        for (const u32* q = first; q != last; ++q) {
-          if (q == p || !has(T[*q], t[0]) || !has(T[*q], t[1]) || !has(T[*q], t[2])) continue;
+        for (std::size_t j = 0; j < k; ++j) {
+          if (j == i || (key[j] != key[i] && key[j] != other_way)) continue;
           ++same;
-          if (uses(T[*q], t[1], t[0])) found = *q;
+          if (key[j] == other_way) found = first[j];
         }
-        if (same == 1 && found != kNone) twin[*p] = found;
+        if (same == 1 && found != kNone) twin[first[i]] = found;
       }
     }
   });
   return twin;
 }
 
-/// Marks the triangles of the pillows (drop[t] = 1) and counts the pillows. D: the triangles with
-/// a reverse twin, ascending. Components of twin triangles through edges with exactly two
-/// triangles, both twins. An edge with one triangle or three or more, or shared with a triangle
-/// that is no twin, attaches its component to something else: kept.
-std::uint64_t mark_pillows(const Tris& T, std::size_t np, const std::vector<u32>& twin, const std::vector<u32>& D,
+/// Marks the triangles of the pillows (drop[t] = 1) and counts them. pairs: each triangle with a
+/// reverse twin, the smaller of the two, ascending. A pair is kept if a triangle other than the
+/// two uses two of its vertices (one of its edges, the pair's edges then having three or more
+/// triangles, or a degenerate one).
+std::uint64_t mark_pillows(const Tris& T, std::size_t np, const std::vector<u32>& twin, const std::vector<u32>& pairs,
                            std::vector<std::uint8_t>& drop) {
-  std::vector<std::uint8_t> near(np, 0);  // the twins' vertices: the only ones asked about
-  for (u32 t : D)
-    for (u32 v : T[t]) near[v] = 1;
-  const Lists around(T, np, [&](const Tri& t, auto emit) {
-    for (u32 v : t)
-      if (near[v]) emit(v);  // a proper twin's vertices are distinct; an improper triangle's may repeat
-  });
-  // union-find over the twins, by their place in D (ascending)
-  const auto rank = [&](u32 t) { return static_cast<u32>(std::lower_bound(D.begin(), D.end(), t) - D.begin()); };
-  std::vector<u32> parent(D.size());
-  std::iota(parent.begin(), parent.end(), u32{0});
-  std::vector<std::uint8_t> attached(D.size(), 0);
-  for (u32 i = 0; i < D.size(); ++i)
-    for (int k = 0; k < 3; ++k) {
-      const u32 t = D[i], a = T[t][k], b = T[t][(k + 1) % 3];
-      u32 n = 0, other = kNone;
-      for (const u32* p = around.begin(a); p != around.end(a); ++p)
-        if (*p != t && has(T[*p], b)) {  // (an improper triangle is listed, and counted, per corner)
-          ++n;
-          other = *p;
-        }
-      if (n != 1 || twin[other] == kNone) {
-        attached[i] = 1;
-      } else {
-        const u32 x = find_root(parent, i), y = find_root(parent, rank(other));
-        if (x != y) parent[std::max(x, y)] = std::min(x, y);
+  // (vertex, pair) for the three vertices of every pair, by vertex
+  std::vector<std::pair<u32, u32>> at;
+  at.reserve(3 * pairs.size());
+  std::vector<std::uint8_t> near(np, 0);
+  for (u32 i = 0; i < pairs.size(); ++i)
+    for (u32 v : T[pairs[i]]) {
+      at.emplace_back(v, i);
+      near[v] = 1;
+    }
+  std::sort(at.begin(), at.end());
+  std::vector<std::uint8_t> kept(pairs.size(), 0);
+  // q attaches every pair with both ends of its edge a-b, unless q is one of its two triangles
+  const auto attach = [&](u32 q, u32 a, u32 b) {
+    auto it = std::lower_bound(at.begin(), at.end(), std::pair<u32, u32>{a, 0});
+    for (; it != at.end() && it->first == a; ++it) {
+      const u32 t = pairs[it->second];
+      if (q != t && q != twin[t] && has(T[t], b)) std::atomic_ref<std::uint8_t>(kept[it->second]).store(1, std::memory_order_relaxed);
+    }
+  };
+  par(T.size(), [&](std::size_t b, std::size_t e) {
+    for (std::size_t q = b; q < e; ++q) {
+      const Tri& x = T[q];
+      if (near[x[0]] + near[x[1]] + near[x[2]] < 2) continue;
+      for (int k = 0; k < 3; ++k) {
+        const u32 a = x[k], c = x[(k + 1) % 3];
+        if (a != c && near[a] && near[c]) attach(static_cast<u32>(q), a, c);
       }
     }
-  std::vector<std::uint8_t> keep_root(D.size(), 0);
-  for (u32 i = 0; i < D.size(); ++i)
-    if (attached[i]) keep_root[find_root(parent, i)] = 1;
+  });
   std::uint64_t pillows = 0;
-  for (u32 i = 0; i < D.size(); ++i) {
-    const u32 r = find_root(parent, i);
-    if (!keep_root[r]) {
-      drop[D[i]] = 1;
-      if (r == i) ++pillows;
+  for (u32 i = 0; i < pairs.size(); ++i)
+    if (!kept[i]) {
+      drop[pairs[i]] = drop[twin[pairs[i]]] = 1;
+      ++pillows;
     }
-  }
   return pillows;
+}
+
+/// Exclusive prefix sums of counts[0, n) into first[0, n], returns the total.
+std::size_t prefix_sums(const std::vector<u32>& counts, std::vector<std::size_t>& first) {
+  first.assign(counts.size() + 1, 0);
+  for (std::size_t i = 0; i < counts.size(); ++i) first[i + 1] = first[i] + counts[i];
+  return first.back();
 }
 
 /// The mesh without the dropped triangles, compacted in place, order kept. Points no triangle
 /// used in the input stay (they are the caller's business); points only the pillows used go.
+/// Counts per block, prefix sums, then writes.
 void compact(SurfaceMesh& mesh, const std::vector<std::uint8_t>& used_before, const std::vector<u32>& twin,
              const std::vector<std::uint8_t>& drop, PillowRemoval& res) {
   auto& T = mesh.triangles;
-  const std::size_t np = mesh.points.size();
+  const std::size_t nt = T.size(), np = mesh.points.size();
+  constexpr std::size_t kBlock = 1 << 15;
+  const auto blocks = [](std::size_t n) { return (n + kBlock - 1) / kBlock; };
+  const auto each_block = [&](std::size_t n, auto&& fn) {
+    tbb::parallel_for(std::size_t{0}, blocks(n), [&](std::size_t k) { fn(k, k * kBlock, std::min(n, (k + 1) * kBlock)); });
+  };
+  // triangles kept; the points they use
   std::vector<std::uint8_t> used(np, 0);
-  res.kept_triangles.reserve(T.size());
-  res.kept_points.reserve(np);
-  for (u32 t = 0; t < T.size(); ++t) {
-    if (drop[t]) {
-      ++res.triangles_removed;
-      continue;
-    }
-    res.kept_triangles.push_back(t);
-    for (u32 v : T[t]) used[v] = 1;
-  }
-  std::vector<u32> new_index(np, kNone);
-  for (u32 v = 0; v < np; ++v)
-    if (used[v] || !used_before[v]) {
-      new_index[v] = static_cast<u32>(res.kept_points.size());
-      res.kept_points.push_back(v);
-    }
+  std::vector<u32> count(blocks(nt), 0);
+  each_block(nt, [&](std::size_t k, std::size_t b, std::size_t e) {
+    for (std::size_t t = b; t < e; ++t)
+      if (!drop[t]) {
+        ++count[k];
+        for (u32 v : T[t]) std::atomic_ref<std::uint8_t>(used[v]).store(1, std::memory_order_relaxed);
+      }
+  });
+  std::vector<std::size_t> tfirst, pfirst;
+  res.kept_triangles.resize(prefix_sums(count, tfirst));
+  res.triangles_removed = nt - res.kept_triangles.size();
+  const auto keep_point = [&](std::size_t v) { return used[v] || !used_before[v]; };
+  count.assign(blocks(np), 0);
+  each_block(np, [&](std::size_t k, std::size_t b, std::size_t e) {
+    for (std::size_t v = b; v < e; ++v) count[k] += keep_point(v);
+  });
+  res.kept_points.resize(prefix_sums(count, pfirst));
   res.points_removed = np - res.kept_points.size();
+  std::vector<u32> new_index(np, kNone);
+  each_block(np, [&](std::size_t k, std::size_t b, std::size_t e) {
+    std::size_t i = pfirst[k];
+    for (std::size_t v = b; v < e; ++v)
+      if (keep_point(v)) {
+        new_index[v] = static_cast<u32>(i);
+        res.kept_points[i++] = static_cast<u32>(v);
+      }
+  });
+  each_block(nt, [&](std::size_t k, std::size_t b, std::size_t e) {
+    std::size_t i = tfirst[k];
+    for (std::size_t t = b; t < e; ++t)
+      if (!drop[t]) res.kept_triangles[i++] = static_cast<u32>(t);
+  });
+  // The moves, in place, stay sequential (a block's items can land where an earlier block's are
+  // still to be read); the lists above and the renumbering below are parallel.
   const bool normals = mesh.normals.size() == np;
   for (std::size_t i = 0; i < res.kept_points.size(); ++i) {  // forward: i <= kept_points[i]
     mesh.points[i] = mesh.points[res.kept_points[i]];
@@ -230,14 +256,20 @@ void compact(SurfaceMesh& mesh, const std::vector<std::uint8_t>& used_before, co
   }
   mesh.points.resize(res.kept_points.size());
   if (normals) mesh.normals.resize(res.kept_points.size());
-  for (std::size_t i = 0; i < res.kept_triangles.size(); ++i) {  // forward as well
-    const u32 t = res.kept_triangles[i];
-    res.duplicate_triangles_left += twin[t] != kNone;
-    const Tri x = T[t];
-    assert(new_index[x[0]] != kNone && new_index[x[1]] != kNone && new_index[x[2]] != kNone);
-    T[i] = {new_index[x[0]], new_index[x[1]], new_index[x[2]]};
-  }
+  std::vector<std::uint64_t> left(blocks(res.kept_triangles.size()), 0);
+  each_block(res.kept_triangles.size(), [&](std::size_t k, std::size_t b, std::size_t e) {
+    for (std::size_t i = b; i < e; ++i) left[k] += twin[res.kept_triangles[i]] != kNone;
+  });
+  for (auto n : left) res.duplicate_triangles_left += n;
+  for (std::size_t i = 0; i < res.kept_triangles.size(); ++i) T[i] = T[res.kept_triangles[i]];  // forward as well
   T.resize(res.kept_triangles.size());
+  par(T.size(), [&](std::size_t b, std::size_t e) {
+    for (std::size_t i = b; i < e; ++i) {
+      Tri& x = T[i];
+      assert(new_index[x[0]] != kNone && new_index[x[1]] != kNone && new_index[x[2]] != kNone);
+      x = {new_index[x[0]], new_index[x[1]], new_index[x[2]]};
+    }
+  });
 }
 
 }  // namespace
@@ -247,21 +279,23 @@ PillowRemoval remove_pillows(SurfaceMesh mesh) {
   const auto& T = mesh.triangles;
   const std::size_t nt = T.size(), np = mesh.points.size();
   const std::vector<u32> twin = reverse_twins(T, np);
-  std::vector<u32> D;  // triangles with a reverse twin
+  std::vector<u32> pairs;  // the smaller triangle of each reverse-twin pair
+  std::uint64_t twins = 0;
   for (u32 t = 0; t < nt; ++t)
     if (twin[t] != kNone) {
       assert(twin[twin[t]] == t);
-      D.push_back(t);
+      ++twins;
+      if (t < twin[t]) pairs.push_back(t);
     }
   PillowRemoval res;
   std::vector<std::uint8_t> drop(nt, 0);
-  if (!D.empty()) res.pillows = mark_pillows(T, np, twin, D, drop);
+  if (!pairs.empty()) res.pillows = mark_pillows(T, np, twin, pairs, drop);
   if (res.pillows == 0) {  // nothing to remove
     res.kept_triangles.resize(nt);
     std::iota(res.kept_triangles.begin(), res.kept_triangles.end(), u32{0});
     res.kept_points.resize(np);
     std::iota(res.kept_points.begin(), res.kept_points.end(), u32{0});
-    res.duplicate_triangles_left = D.size();
+    res.duplicate_triangles_left = twins;
     res.mesh = std::move(mesh);
     return res;
   }
