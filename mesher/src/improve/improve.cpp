@@ -4,6 +4,7 @@
 #include "local_mesh.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <functional>
@@ -38,6 +39,20 @@ bool is_bad(const Context& ctx, std::uint32_t t) {
   const Tri& q = ctx.m.tri[t];
   if (!ctx.m.alive[t] || q[0] == q[1] || q[1] == q[2] || q[2] == q[0]) return false;
   return shape(ctx.m.pos[q[0]], ctx.m.pos[q[1]], ctx.m.pos[q[2]]).max_cos > ctx.cos_target;
+}
+
+/// The region's triangles below the target, ascending (measured in parallel blocks).
+std::vector<std::uint32_t> bad_local(const Context& ctx, const LocalMesh& m) {
+  constexpr std::size_t kB = 4096;
+  const std::size_t n = m.tri.size(), nb = (n + kB - 1) / kB;
+  std::vector<std::vector<std::uint32_t>> lists(nb);
+  tbb::parallel_for(std::size_t{0}, nb, [&](std::size_t b) {
+    for (std::size_t t = b * kB; t < std::min(n, (b + 1) * kB); ++t)
+      if (is_bad(ctx, static_cast<std::uint32_t>(t))) lists[b].push_back(static_cast<std::uint32_t>(t));
+  });
+  std::vector<std::uint32_t> out;
+  for (const auto& l : lists) out.insert(out.end(), l.begin(), l.end());
+  return out;
 }
 
 /// One sweep over the work list (bad local triangles, in slot order); returns whether anything
@@ -202,6 +217,30 @@ void refresh_normals(SurfaceMesh& out, const IsoField& field, const Memory& mem)
   });
 }
 
+/// The new index of every point a live triangle uses (kNone: none does), in point order.
+std::vector<std::uint32_t> renumber_used_points(const SurfaceMesh& out) {
+  const std::size_t np = out.points.size();
+  std::vector<std::uint32_t> remap(np, kNone);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, out.triangles.size(), 1 << 14), [&](const auto& r) {
+    for (std::size_t t = r.begin(); t != r.end(); ++t)
+      if (out.triangles[t][0] != kNone)
+        for (const auto x : out.triangles[t]) std::atomic_ref<std::uint32_t>(remap[x]).store(0, std::memory_order_relaxed);
+  });
+  constexpr std::size_t kB = 1 << 15;
+  const std::size_t nb = (np + kB - 1) / kB;
+  std::vector<std::uint32_t> first(nb + 1, 0);
+  tbb::parallel_for(std::size_t{0}, nb, [&](std::size_t b) {
+    for (std::size_t i = b * kB; i < std::min(np, (b + 1) * kB); ++i) first[b + 1] += remap[i] == 0;
+  });
+  for (std::size_t b = 0; b < nb; ++b) first[b + 1] += first[b];
+  tbb::parallel_for(std::size_t{0}, nb, [&](std::size_t b) {
+    std::uint32_t next = first[b];
+    for (std::size_t i = b * kB; i < std::min(np, (b + 1) * kB); ++i)
+      if (remap[i] == 0) remap[i] = next++;
+  });
+  return remap;
+}
+
 /// Drops dead slots and unreferenced removed points (keeping the order of the rest); fills the
 /// source maps.
 void finish(SurfaceMesh& out, const Memory& mem, const ImproveOptions& opt) {
@@ -209,16 +248,11 @@ void finish(SurfaceMesh& out, const Memory& mem, const ImproveOptions& opt) {
   if (opt.source_triangle) opt.source_triangle->clear();
   if (opt.reference_normal) opt.reference_normal->clear();
   if (opt.source_point) opt.source_point->clear();
-  std::vector<std::uint32_t> remap;
   if (mem.removed) {
-    remap.assign(np, kNone);
-    for (const auto& q : out.triangles)
-      if (q[0] != kNone)
-        for (const auto x : q) remap[x] = 0;
+    const std::vector<std::uint32_t> remap = renumber_used_points(out);
     std::uint32_t next = 0;
     for (std::uint32_t i = 0; i < np; ++i) {
-      if (remap[i] == kNone) continue;  // removed by a collapse (or unreferenced in the input: kept)
-      remap[i] = next;
+      if (remap[i] == kNone) continue;  // removed by a collapse (or unreferenced in the input)
       out.points[next] = out.points[i];
       if (!out.normals.empty()) out.normals[next] = out.normals[i];
       if (opt.source_point) opt.source_point->push_back(i);
@@ -226,15 +260,18 @@ void finish(SurfaceMesh& out, const Memory& mem, const ImproveOptions& opt) {
     }
     out.points.resize(next);
     if (!out.normals.empty()) out.normals.resize(next);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n_in, 1 << 14), [&](const auto& r) {
+      for (std::size_t t = r.begin(); t != r.end(); ++t)
+        if (out.triangles[t][0] != kNone)
+          for (auto& x : out.triangles[t]) x = remap[x];
+    });
   } else if (opt.source_point) {
     for (std::uint32_t i = 0; i < np; ++i) opt.source_point->push_back(i);
   }
   std::size_t k = 0;
   for (std::uint32_t t = 0; t < n_in; ++t) {
-    auto q = out.triangles[t];
+    const auto q = out.triangles[t];
     if (q[0] == kNone) continue;
-    if (mem.removed)
-      for (auto& x : q) x = remap[x];
     out.triangles[k++] = q;
     if (opt.source_triangle) opt.source_triangle->push_back(t);
     if (opt.reference_normal) {
@@ -279,12 +316,7 @@ bool round(SurfaceMesh& mesh, const IsoField& field, const ImproveOptions& opt, 
     st.active_vertices += (m.flags[v] & kActive) != 0;
     st.fixed_vertices += (m.flags[v] & kActive) && (m.flags[v] & kFixed);
   }
-  std::vector<std::uint32_t> work;
-  {
-    const Context probe = context();
-    for (std::uint32_t lt = 0; lt < m.tri.size(); ++lt)
-      if (is_bad(probe, lt)) work.push_back(lt);
-  }
+  std::vector<std::uint32_t> work = bad_local(context(), m);
   // Sweeps per cluster, clusters in parallel (independent: see split_by_cluster).
   const auto lists = split_by_cluster(m, work);
   struct Result {
@@ -317,13 +349,8 @@ bool round(SurfaceMesh& mesh, const IsoField& field, const ImproveOptions& opt, 
     st.reference_refusals += r.counts.reference_refusals;
   }
   st.sweeps += sweeps;
-  bad.clear();
-  {
-    const Context probe = context();
-    for (std::uint32_t lt = 0; lt < m.tri.size(); ++lt)
-      if (is_bad(probe, lt)) bad.push_back(m.slot[lt]);
-  }
-  std::sort(bad.begin(), bad.end());
+  bad = bad_local(context(), m);
+  for (auto& lt : bad) lt = m.slot[lt];  // (slots ascend with local ids)
   st.work_s += since(t);
   write_round(mesh, m, touched, mem);
   st.write_s += since(t);

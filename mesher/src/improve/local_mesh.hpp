@@ -17,6 +17,7 @@
 #include <snapmc/mesher/iso_field.hpp>
 
 #include "cell_index.hpp"
+#include "measure.hpp"
 #include "vec.hpp"
 
 namespace snapmc::mesher::improve_detail {
@@ -138,21 +139,6 @@ struct Change {
   }
 };
 
-/// The cosines of a triangle's smallest and largest angles; {1, -1} for a degenerate or
-/// non-finite one (a repeated corner).
-struct Cosines {
-  double max_cos = 1, min_cos = -1;
-};
-/// The one formula for a triangle's angles: shape() and the whole-mesh figures both use it.
-[[nodiscard]] Cosines angle_cosines(const Point3& a, const Point3& b, const Point3& c);
-
-struct Shape {
-  double max_cos = 1;  ///< cosine of the smallest angle (1 for a degenerate or non-finite triangle)
-  double min_cos = 1;  ///< cosine of the largest angle
-  Point3 normal{};     ///< unit normal (zero when degenerate)
-};
-/// The one measure of a triangle every decision and statistic uses.
-Shape shape(const Point3& a, const Point3& b, const Point3& c);
 inline double cos_deg(double deg) { return std::cos(deg * 3.14159265358979323846 / 180.0); }
 inline double deg_of_cos(double c) { return std::acos(std::max(-1.0, std::min(1.0, c))) * 180.0 / 3.14159265358979323846; }
 

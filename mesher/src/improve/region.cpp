@@ -35,43 +35,14 @@ std::vector<std::uint32_t> triangles_touching(const SurfaceMesh& in, const std::
   return out;
 }
 
-std::uint64_t mix(std::uint64_t x) {  // splitmix64's finaliser
-  x ^= x >> 30;
-  x *= 0xbf58476d1ce4e5b9ull;
-  x ^= x >> 27;
-  x *= 0x94d049bb133111ebull;
-  return x ^ (x >> 31);
+/// The slot of position p in a table of 2^bits slots (-0 and +0 alike): three independent
+/// products folded by a fourth, its top bits (every point of the input is looked up, so this
+/// is kept short; the low mantissa bits of grid positions are mostly zero, so the top bits).
+std::size_t position_slot(const Point3& p, int bits) {
+  const auto b = [&](int k) { return std::bit_cast<std::uint64_t>(p[k] + 0.0); };
+  const std::uint64_t h = (b(0) * 0x9e3779b97f4a7c15ull) ^ (b(1) * 0xc2b2ae3d27d4eb4full) ^ (b(2) * 0x165667b19e3779f9ull);
+  return static_cast<std::size_t>(((h ^ (h >> 31)) * 0xbf58476d1ce4e5b9ull) >> (64 - bits));
 }
-
-std::uint64_t position_hash(const Point3& p) {
-  std::uint64_t h = 0;
-  for (const double x : p) h = mix(h ^ std::bit_cast<std::uint64_t>(x + 0.0));  // -0 == +0
-  return h;
-}
-
-/// Open-addressing map from input point ids to local ids (keys distinct, inserted once).
-class IdMap {
- public:
-  explicit IdMap(std::size_t n) {
-    while (cap_ < 2 * n) cap_ *= 2;
-    keys_.assign(cap_, kNone);
-    vals_.resize(cap_);
-  }
-  void insert(std::uint32_t k, std::uint32_t v) {
-    std::size_t h = mix(k) & (cap_ - 1);
-    while (keys_[h] != kNone) h = (h + 1) & (cap_ - 1);
-    keys_[h] = k, vals_[h] = v;
-  }
-  [[nodiscard]] std::uint32_t at(std::uint32_t k) const {
-    std::size_t h = mix(k) & (cap_ - 1);
-    while (keys_[h] != k) h = (h + 1) & (cap_ - 1);
-    return vals_[h];
-  }
-
- private:
-  std::size_t cap_ = 64;
-  std::vector<std::uint32_t> keys_, vals_;
-};
 
 /// Gives every input point that shares its position with a point of level 1..top (a copy
 /// `repair::make_manifold` made) that level too, the smallest if several, so a group of copies
@@ -80,11 +51,12 @@ void add_copies(const SurfaceMesh& in, std::vector<std::uint8_t>& level, int top
   std::vector<std::uint32_t> seeds;
   for (std::uint32_t i = 0; i < level.size(); ++i)
     if (level[i] >= 1 && level[i] <= top) seeds.push_back(i);
-  std::size_t cap = 64;
-  while (cap < 2 * seeds.size()) cap *= 2;
+  int bits = 6;
+  while ((std::size_t{1} << bits) < 2 * seeds.size()) ++bits;
+  const std::size_t cap = std::size_t{1} << bits;
   std::vector<std::uint32_t> table(cap, kNone);  // input ids of the seeds, open addressing by position
   for (const auto i : seeds) {
-    std::size_t h = position_hash(in.points[i]) & (cap - 1);
+    std::size_t h = position_slot(in.points[i], bits);
     while (table[h] != kNone) h = (h + 1) & (cap - 1);
     table[h] = i;
   }
@@ -94,7 +66,7 @@ void add_copies(const SurfaceMesh& in, std::vector<std::uint8_t>& level, int top
     for (std::size_t i = b * kBlock; i < std::min(n, (b + 1) * kBlock); ++i) {
       const Point3& p = in.points[i];
       std::uint8_t best = 0;
-      for (std::size_t h = position_hash(p) & (cap - 1); table[h] != kNone; h = (h + 1) & (cap - 1)) {
+      for (std::size_t h = position_slot(p, bits); table[h] != kNone; h = (h + 1) & (cap - 1)) {
         const auto j = table[h];
         if (j != i && in.points[j] == p && (best == 0 || level[j] < best)) best = level[j];
       }
@@ -109,19 +81,28 @@ void add_copies(const SurfaceMesh& in, std::vector<std::uint8_t>& level, int top
 void link_twins(LocalMesh& m) {
   const auto nv = static_cast<std::uint32_t>(m.pos.size());
   m.twin.resize(nv);
-  std::vector<std::uint32_t> order;
+  std::uint32_t active = 0;
   for (std::uint32_t v = 0; v < nv; ++v) {
     m.twin[v] = v;
-    if (m.flags[v] & kActive) order.push_back(v);
+    active += (m.flags[v] & kActive) != 0;
   }
-  std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
-    return m.pos[a] != m.pos[b] ? m.pos[a] < m.pos[b] : a < b;
-  });
-  for (std::size_t i = 0; i < order.size();) {
-    std::size_t j = i + 1;
-    while (j < order.size() && m.pos[order[j]] == m.pos[order[i]]) ++j;
-    for (std::size_t k = i; k < j; ++k) m.twin[order[k]] = order[k + 1 < j ? k + 1 : i];
-    i = j;
+  // By position (open addressing): each group's first vertex and its last so far; vertices come
+  // in ascending order, so each cycle ascends (and closes back to the first).
+  int bits = 6;
+  while ((std::size_t{1} << bits) < 2 * std::size_t{active}) ++bits;
+  const std::size_t cap = std::size_t{1} << bits;
+  std::vector<std::uint32_t> first(cap, kNone), last(cap);
+  for (std::uint32_t v = 0; v < nv; ++v) {
+    if (!(m.flags[v] & kActive)) continue;
+    std::size_t h = position_slot(m.pos[v], bits);
+    while (first[h] != kNone && m.pos[first[h]] != m.pos[v]) h = (h + 1) & (cap - 1);
+    if (first[h] == kNone) {
+      first[h] = last[h] = v;
+      continue;
+    }
+    m.twin[last[h]] = v;
+    m.twin[v] = first[h];
+    last[h] = v;
   }
 }
 
@@ -144,13 +125,13 @@ Point3 slide_plane(const Point3& p, const Point3& a, const Point3& b) {
 /// for a whole group of copies if one of them cannot move freely (kSlides: allow_slides).
 void classify_vertices(LocalMesh& m) {
   const auto nv = static_cast<std::uint32_t>(m.pos.size());
-  for (std::uint32_t v = 0; v < nv; ++v) {
-    if (!(m.flags[v] & kActive)) continue;
-    std::uint32_t ends[2];
-    const Fan f = fan_of(m, v, ends);
-    if (f == Fan::kClosed) continue;
-    m.flags[v] |= kBoundary | kFixed;
-  }
+  tbb::parallel_for(tbb::blocked_range<std::uint32_t>(0, nv, 1024), [&](const auto& r) {
+    for (std::uint32_t v = r.begin(); v != r.end(); ++v) {  // (each writes its own flags)
+      if (!(m.flags[v] & kActive)) continue;
+      std::uint32_t ends[2];
+      if (fan_of(m, v, ends) != Fan::kClosed) m.flags[v] |= kBoundary | kFixed;
+    }
+  });
   link_twins(m);
   for (std::uint32_t v = 0; v < nv; ++v) {
     if (m.twin[v] == v) continue;
@@ -218,12 +199,12 @@ LocalMesh build_region(const SurfaceMesh& in, const std::vector<std::uint32_t>& 
   for (std::uint32_t v = 0; v < level.size(); ++v)  // local ids in input order
     if (level[v] != 0) m.global.push_back(v);
   const std::size_t nv = m.global.size();
-  IdMap map(nv);
+  std::vector<std::uint32_t> local(in.points.size());  // input -> local id, for the points in the region
   m.pos.resize(nv);
   m.flags.assign(nv, 0);
   m.cell.assign(nv, -1);
   for (std::uint32_t i = 0; i < nv; ++i) {
-    map.insert(m.global[i], i);
+    local[m.global[i]] = i;
     m.pos[i] = in.points[m.global[i]];
     if (level[m.global[i]] <= top) m.flags[i] = kActive;
   }
@@ -231,15 +212,18 @@ LocalMesh build_region(const SurfaceMesh& in, const std::vector<std::uint32_t>& 
   m.slot = region;
   m.ref_normal.resize(region.size());
   m.alive.assign(region.size(), 1);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, region.size(), 1024), [&](const auto& r) {
+    for (std::size_t t = r.begin(); t != r.end(); ++t) {
+      const auto& g = in.triangles[region[t]];
+      const Tri q{local[g[0]], local[g[1]], local[g[2]]};
+      m.tri[t] = q;
+      m.ref_normal[t] = shape(m.pos[q[0]], m.pos[q[1]], m.pos[q[2]]).normal;
+    }
+  });
   std::vector<std::uint32_t> degree(nv, 0);
-  for (std::size_t t = 0; t < region.size(); ++t) {
-    const auto& g = in.triangles[region[t]];
-    const Tri q{map.at(g[0]), map.at(g[1]), map.at(g[2])};
-    m.tri[t] = q;
-    m.ref_normal[t] = shape(m.pos[q[0]], m.pos[q[1]], m.pos[q[2]]).normal;
+  for (const Tri& q : m.tri)
     for (int k = 0; k < 3; ++k)
       if (k == 0 || (q[k] != q[0] && (k == 1 || q[k] != q[1]))) ++degree[q[k]];
-  }
   m.star.reset(degree, 4);
   for (std::uint32_t t = 0; t < m.tri.size(); ++t) {
     const Tri& q = m.tri[t];
