@@ -35,18 +35,16 @@ std::vector<std::uint32_t> triangles_touching(const SurfaceMesh& in, const std::
   return out;
 }
 
-/// The slot of position p in a table of 2^bits slots (-0 and +0 alike): three independent
-/// products folded by a fourth, its top bits (every point of the input is looked up, so this
-/// is kept short; the low mantissa bits of grid positions are mostly zero, so the top bits).
-std::size_t position_slot(const Point3& p, int bits) {
+/// A hash of position p (-0 and +0 alike): three independent products folded by a fourth (every
+/// point of the input is hashed, so this is kept short). Tables index by its top `bits` bits:
+/// the low mantissa bits of grid positions are mostly zero.
+std::uint64_t position_key(const Point3& p) {
   const auto b = [&](int k) { return std::bit_cast<std::uint64_t>(p[k] + 0.0); };
   const std::uint64_t h = (b(0) * 0x9e3779b97f4a7c15ull) ^ (b(1) * 0xc2b2ae3d27d4eb4full) ^ (b(2) * 0x165667b19e3779f9ull);
-  return static_cast<std::size_t>(((h ^ (h >> 31)) * 0xbf58476d1ce4e5b9ull) >> (64 - bits));
+  return (h ^ (h >> 31)) * 0xbf58476d1ce4e5b9ull;
 }
+std::size_t slot_of(std::uint64_t key, int bits) { return static_cast<std::size_t>(key >> (64 - bits)); }
 
-/// Gives every input point that shares its position with a point of level 1..top (a copy
-/// `repair::make_manifold` made) that level too, the smallest if several, so a group of copies
-/// is in the region whole and can move as one (LocalMesh::twin).
 void add_copies(const SurfaceMesh& in, std::vector<std::uint8_t>& level, int top) {
   std::vector<std::uint32_t> seeds;
   for (std::uint32_t i = 0; i < level.size(); ++i)
@@ -54,11 +52,14 @@ void add_copies(const SurfaceMesh& in, std::vector<std::uint8_t>& level, int top
   int bits = 6;
   while ((std::size_t{1} << bits) < 2 * seeds.size()) ++bits;
   const std::size_t cap = std::size_t{1} << bits;
-  std::vector<std::uint32_t> table(cap, kNone);  // input ids of the seeds, open addressing by position
+  // the seeds by position, open addressing; a slot's key is compared before its point is read
+  std::vector<std::uint32_t> table(cap, kNone);
+  std::vector<std::uint64_t> keys(cap);
   for (const auto i : seeds) {
-    std::size_t h = position_slot(in.points[i], bits);
+    const std::uint64_t key = position_key(in.points[i]);
+    std::size_t h = slot_of(key, bits);
     while (table[h] != kNone) h = (h + 1) & (cap - 1);
-    table[h] = i;
+    table[h] = i, keys[h] = key;
   }
   const std::size_t n = in.points.size(), blocks = (n + kBlock - 1) / kBlock;
   std::vector<std::vector<std::pair<std::uint32_t, std::uint8_t>>> hits(blocks);
@@ -66,9 +67,10 @@ void add_copies(const SurfaceMesh& in, std::vector<std::uint8_t>& level, int top
     for (std::size_t i = b * kBlock; i < std::min(n, (b + 1) * kBlock); ++i) {
       const Point3& p = in.points[i];
       std::uint8_t best = 0;
-      for (std::size_t h = position_slot(p, bits); table[h] != kNone; h = (h + 1) & (cap - 1)) {
+      const std::uint64_t key = position_key(p);
+      for (std::size_t h = slot_of(key, bits); table[h] != kNone; h = (h + 1) & (cap - 1)) {
         const auto j = table[h];
-        if (j != i && in.points[j] == p && (best == 0 || level[j] < best)) best = level[j];
+        if (keys[h] == key && j != i && in.points[j] == p && (best == 0 || level[j] < best)) best = level[j];
       }
       if (best != 0 && (level[i] == 0 || level[i] > top)) hits[b].emplace_back(static_cast<std::uint32_t>(i), best);
     }
@@ -94,7 +96,7 @@ void link_twins(LocalMesh& m) {
   std::vector<std::uint32_t> first(cap, kNone), last(cap);
   for (std::uint32_t v = 0; v < nv; ++v) {
     if (!(m.flags[v] & kActive)) continue;
-    std::size_t h = position_slot(m.pos[v], bits);
+    std::size_t h = slot_of(position_key(m.pos[v]), bits);
     while (first[h] != kNone && m.pos[first[h]] != m.pos[v]) h = (h + 1) & (cap - 1);
     if (first[h] == kNone) {
       first[h] = last[h] = v;
