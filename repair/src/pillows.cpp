@@ -85,21 +85,17 @@ struct Lists {
   [[nodiscard]] const u32* end(u32 k) const { return items.data() + first[k + 1]; }
 };
 
-/// Checks the indices; marks the points some triangle uses.
-std::vector<std::uint8_t> validate(const SurfaceMesh& mesh) {
+/// Checks the indices.
+void validate(const SurfaceMesh& mesh) {
   const auto& T = mesh.triangles;
   const std::size_t nt = T.size(), np = mesh.points.size();
   if (nt > std::numeric_limits<u32>::max() / 3 || np > std::numeric_limits<u32>::max())
     throw std::invalid_argument("remove_pillows: mesh too large (32-bit indices)");
-  std::vector<std::uint8_t> used(np, 0);
   const std::size_t bad = tbb::parallel_reduce(
       tbb::blocked_range<std::size_t>(0, nt, 8192), nt,
       [&](const tbb::blocked_range<std::size_t>& r, std::size_t first_bad) {
         for (std::size_t t = r.begin(); t < r.end() && t < first_bad; ++t)
-          for (u32 v : T[t]) {
-            if (v >= np) return std::min(first_bad, t);
-            std::atomic_ref<std::uint8_t>(used[v]).store(1, std::memory_order_relaxed);
-          }
+          if (T[t][0] >= np || T[t][1] >= np || T[t][2] >= np) return std::min(first_bad, t);
         return first_bad;
       },
       [](std::size_t a, std::size_t b) { return std::min(a, b); });
@@ -108,7 +104,6 @@ std::vector<std::uint8_t> validate(const SurfaceMesh& mesh) {
     throw std::invalid_argument("remove_pillows: triangle " + std::to_string(bad) + " uses vertex " + std::to_string(v) +
                                 " but the mesh has " + std::to_string(np) + " points");
   }
-  return used;
 }
 
 /// t's two other vertices in its cyclic order from its smallest one, packed: the triangles on the
@@ -150,16 +145,16 @@ std::vector<u32> reverse_twins(const Tris& T, std::size_t np) {
   return twin;
 }
 
-/// Marks the triangles of the pillows (drop[t] = 1) and counts them. pairs: each triangle with a
-/// reverse twin, the smaller of the two, ascending. A pair is kept if a triangle other than the
-/// two uses two of its vertices (one of its edges, the pair's edges then having three or more
-/// triangles, or a degenerate one).
+/// Marks the triangles of the pillows (drop[t] = 1) and the points only they use (gone[v] = 1),
+/// and counts the pillows. pairs: each triangle with a reverse twin, the smaller of the two,
+/// ascending. A pair is kept if a triangle other than the two uses two of its vertices (one of
+/// its edges, the pair's edges then having three or more triangles, or a degenerate one).
 std::uint64_t mark_pillows(const Tris& T, std::size_t np, const std::vector<u32>& twin, const std::vector<u32>& pairs,
-                           std::vector<std::uint8_t>& drop) {
+                           std::vector<std::uint8_t>& drop, std::vector<std::uint8_t>& gone) {
   // (vertex, pair) for the three vertices of every pair, by vertex
   std::vector<std::pair<u32, u32>> at;
   at.reserve(3 * pairs.size());
-  std::vector<std::uint8_t> near(np, 0);
+  std::vector<std::uint8_t> near(np, 0), elsewhere(np, 0);  // elsewhere: used by a triangle of no pair
   for (u32 i = 0; i < pairs.size(); ++i)
     for (u32 v : T[pairs[i]]) {
       at.emplace_back(v, i);
@@ -167,18 +162,24 @@ std::uint64_t mark_pillows(const Tris& T, std::size_t np, const std::vector<u32>
     }
   std::sort(at.begin(), at.end());
   std::vector<std::uint8_t> kept(pairs.size(), 0);
+  const auto set = [](std::uint8_t& flag) { std::atomic_ref<std::uint8_t>(flag).store(1, std::memory_order_relaxed); };
   // q attaches every pair with both ends of its edge a-b, unless q is one of its two triangles
   const auto attach = [&](u32 q, u32 a, u32 b) {
     auto it = std::lower_bound(at.begin(), at.end(), std::pair<u32, u32>{a, 0});
     for (; it != at.end() && it->first == a; ++it) {
       const u32 t = pairs[it->second];
-      if (q != t && q != twin[t] && has(T[t], b)) std::atomic_ref<std::uint8_t>(kept[it->second]).store(1, std::memory_order_relaxed);
+      if (q != t && q != twin[t] && has(T[t], b)) set(kept[it->second]);
     }
   };
   par(T.size(), [&](std::size_t b, std::size_t e) {
     for (std::size_t q = b; q < e; ++q) {
       const Tri& x = T[q];
-      if (near[x[0]] + near[x[1]] + near[x[2]] < 2) continue;
+      const int n = near[x[0]] + near[x[1]] + near[x[2]];
+      if (n == 0) continue;
+      if (twin[q] == kNone)
+        for (u32 v : x)
+          if (near[v]) set(elsewhere[v]);
+      if (n < 2) continue;
       for (int k = 0; k < 3; ++k) {
         const u32 a = x[k], c = x[(k + 1) % 3];
         if (a != c && near[a] && near[c]) attach(static_cast<u32>(q), a, c);
@@ -187,10 +188,15 @@ std::uint64_t mark_pillows(const Tris& T, std::size_t np, const std::vector<u32>
   });
   std::uint64_t pillows = 0;
   for (u32 i = 0; i < pairs.size(); ++i)
-    if (!kept[i]) {
+    if (kept[i]) {
+      for (u32 v : T[pairs[i]]) elsewhere[v] = 1;
+    } else {
       drop[pairs[i]] = drop[twin[pairs[i]]] = 1;
       ++pillows;
     }
+  for (u32 i = 0; i < pairs.size(); ++i)
+    if (!kept[i])
+      for (u32 v : T[pairs[i]]) gone[v] = !elsewhere[v];
   return pillows;
 }
 
@@ -201,10 +207,9 @@ std::size_t prefix_sums(const std::vector<u32>& counts, std::vector<std::size_t>
   return first.back();
 }
 
-/// The mesh without the dropped triangles, compacted in place, order kept. Points no triangle
-/// used in the input stay (they are the caller's business); points only the pillows used go.
-/// Counts per block, prefix sums, then writes.
-void compact(SurfaceMesh& mesh, const std::vector<std::uint8_t>& used_before, const std::vector<u32>& twin,
+/// The mesh without the dropped triangles and the points gone with them, compacted in place,
+/// order kept. Counts per block, prefix sums, then writes.
+void compact(SurfaceMesh& mesh, const std::vector<std::uint8_t>& gone, const std::vector<u32>& twin,
              const std::vector<std::uint8_t>& drop, PillowRemoval& res) {
   auto& T = mesh.triangles;
   const std::size_t nt = T.size(), np = mesh.points.size();
@@ -213,20 +218,14 @@ void compact(SurfaceMesh& mesh, const std::vector<std::uint8_t>& used_before, co
   const auto each_block = [&](std::size_t n, auto&& fn) {
     tbb::parallel_for(std::size_t{0}, blocks(n), [&](std::size_t k) { fn(k, k * kBlock, std::min(n, (k + 1) * kBlock)); });
   };
-  // triangles kept; the points they use
-  std::vector<std::uint8_t> used(np, 0);
   std::vector<u32> count(blocks(nt), 0);
   each_block(nt, [&](std::size_t k, std::size_t b, std::size_t e) {
-    for (std::size_t t = b; t < e; ++t)
-      if (!drop[t]) {
-        ++count[k];
-        for (u32 v : T[t]) std::atomic_ref<std::uint8_t>(used[v]).store(1, std::memory_order_relaxed);
-      }
+    for (std::size_t t = b; t < e; ++t) count[k] += !drop[t];
   });
   std::vector<std::size_t> tfirst, pfirst;
   res.kept_triangles.resize(prefix_sums(count, tfirst));
   res.triangles_removed = nt - res.kept_triangles.size();
-  const auto keep_point = [&](std::size_t v) { return used[v] || !used_before[v]; };
+  const auto keep_point = [&](std::size_t v) { return !gone[v]; };
   count.assign(blocks(np), 0);
   each_block(np, [&](std::size_t k, std::size_t b, std::size_t e) {
     for (std::size_t v = b; v < e; ++v) count[k] += keep_point(v);
@@ -275,7 +274,7 @@ void compact(SurfaceMesh& mesh, const std::vector<std::uint8_t>& used_before, co
 }  // namespace
 
 PillowRemoval remove_pillows(SurfaceMesh mesh) {
-  const std::vector<std::uint8_t> used = validate(mesh);
+  validate(mesh);
   const auto& T = mesh.triangles;
   const std::size_t nt = T.size(), np = mesh.points.size();
   const std::vector<u32> twin = reverse_twins(T, np);
@@ -288,8 +287,8 @@ PillowRemoval remove_pillows(SurfaceMesh mesh) {
       if (t < twin[t]) pairs.push_back(t);
     }
   PillowRemoval res;
-  std::vector<std::uint8_t> drop(nt, 0);
-  if (!pairs.empty()) res.pillows = mark_pillows(T, np, twin, pairs, drop);
+  std::vector<std::uint8_t> drop(nt, 0), gone(np, 0);
+  if (!pairs.empty()) res.pillows = mark_pillows(T, np, twin, pairs, drop, gone);
   if (res.pillows == 0) {  // nothing to remove
     res.kept_triangles.resize(nt);
     std::iota(res.kept_triangles.begin(), res.kept_triangles.end(), u32{0});
@@ -299,7 +298,7 @@ PillowRemoval remove_pillows(SurfaceMesh mesh) {
     res.mesh = std::move(mesh);
     return res;
   }
-  compact(mesh, used, twin, drop, res);
+  compact(mesh, gone, twin, drop, res);
   res.mesh = std::move(mesh);
   return res;
 }
