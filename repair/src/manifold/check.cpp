@@ -101,18 +101,15 @@ void redo_fans(State& st, Check& ck) {
 // later only those that were bad or touch a vertex whose fans were redone.
 void find_bad(const State& st, Check& ck, int round) {
   const std::size_t ns = st.specials.size();
-  if (round == 0) {
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, ns, 256), [&](const tbb::blocked_range<std::size_t>& r) {
-      auto& kd = scratch().keyed;
-      for (std::size_t e = r.begin(); e != r.end(); ++e)
-        ck.check_flag[e] = check_special(st, static_cast<std::uint32_t>(e), kd, nullptr) ? 1 : 0;
-    });
-  } else {
-    for (std::size_t e = 0; e < ns; ++e)
-      if (std::binary_search(ck.redone.begin(), ck.redone.end(), st.specials[e].u) ||
-          std::binary_search(ck.redone.begin(), ck.redone.end(), st.specials[e].v))
-        ck.check_flag[e] = 1;
-  }
+  const auto looked_at = [&](std::size_t e) {
+    return round == 0 || ck.check_flag[e] || std::binary_search(ck.redone.begin(), ck.redone.end(), st.specials[e].u) ||
+           std::binary_search(ck.redone.begin(), ck.redone.end(), st.specials[e].v);
+  };
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, ns, 256), [&](const tbb::blocked_range<std::size_t>& r) {
+    auto& kd = scratch().keyed;
+    for (std::size_t e = r.begin(); e != r.end(); ++e)
+      if (looked_at(e)) ck.check_flag[e] = check_special(st, static_cast<std::uint32_t>(e), kd, nullptr) ? 1 : 0;
+  });
   ck.bad.clear();
   ck.bad_h.clear();
   auto& kd = scratch().keyed;
