@@ -6,8 +6,10 @@
 # usage: bench/identity/hash_outputs.sh SNAPMC_BINARY [DATA_DIR] > hashes.txt
 #   DATA_DIR defaults to ../shared/data beside the checkout.
 # Cases per volume (at the paper's isovalue, or a bar value for volumes the paper does not use):
-# extended MC (γ 0), SnapMC γ 0.3, classic MC, SnapMC 0.3 --manifold, SnapMC 0.3 --normals;
-# per unstructured mesh: γ 0 and 0.3 on each point field the case names, and --manifold.
+# extended MC (γ 0), SnapMC γ 0.3, classic MC, SnapMC 0.3 --manifold, SnapMC 0.3 --normals,
+# --manifold --improve (with and without --keep-components, and at 1 thread);
+# per unstructured mesh: γ 0 and 0.3 on each point field the case names, --manifold, and
+# --manifold --improve.
 set -euo pipefail
 bin=${1:?usage: $0 SNAPMC_BINARY [DATA_DIR]}
 here=$(cd "$(dirname "$0")" && pwd)
@@ -15,9 +17,9 @@ data=${2:-$here/../../../shared/data}
 [ -d "$data/volumes" ] || { echo "hash_outputs: no shared data at $data" >&2; exit 2; }
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 
-run() {  # run NAME ARGS...: mesh, then print the output's hash
+run() {  # run NAME ARGS...: mesh (2 threads unless THREADS says), then print the output's hash
   local name=$1; shift
-  "$bin" mesh "$@" -o "$tmp/out.ply" --threads 2 >/dev/null 2>"$tmp/err" || { echo "FAILED  $name: $(cat "$tmp/err")"; return; }
+  "$bin" mesh "$@" -o "$tmp/out.ply" --threads "${THREADS:-2}" >/dev/null 2>"$tmp/err" || { echo "FAILED  $name: $(cat "$tmp/err")"; return; }
   echo "$(sha256sum < "$tmp/out.ply" | cut -d' ' -f1)  $name"
 }
 
@@ -33,6 +35,9 @@ for v in $volumes; do
   run "$n iso=$iso classic" "$f" --iso "$iso" --classic
   run "$n iso=$iso snap=0.3 manifold" "$f" --iso "$iso" --snap 0.3 --manifold
   run "$n iso=$iso snap=0.3 normals" "$f" --iso "$iso" --snap 0.3 --normals
+  run "$n iso=$iso snap=0.3 manifold improve" "$f" --iso "$iso" --snap 0.3 --manifold --improve
+  THREADS=1 run "$n iso=$iso snap=0.3 manifold improve (1 thread)" "$f" --iso "$iso" --snap 0.3 --manifold --improve
+  run "$n iso=$iso snap=0.3 manifold keep-components improve" "$f" --iso "$iso" --snap 0.3 --manifold --keep-components --improve
 done
 
 meshes="gmsh/sphere.vtu:radius:0.3 gmsh/sphere.vtu:gyroid:0 gmsh/box.vtu:tangle:0 gmsh/hex_pyr_tet.vtu:radius:0.4
@@ -46,4 +51,5 @@ for m in $meshes; do
   run "$path ${field:-default} iso=$iso extended" "$f" "${fa[@]}" --iso "$iso"
   run "$path ${field:-default} iso=$iso snap=0.3" "$f" "${fa[@]}" --iso "$iso" --snap 0.3
   run "$path ${field:-default} iso=$iso snap=0.3 manifold" "$f" "${fa[@]}" --iso "$iso" --snap 0.3 --manifold
+  run "$path ${field:-default} iso=$iso snap=0.3 manifold improve" "$f" "${fa[@]}" --iso "$iso" --snap 0.3 --manifold --improve
 done

@@ -216,3 +216,33 @@ TEST(Pillows, EqualsTheReference) {
     expect_same(repair::remove_pillows(m), repair::reference::remove_pillows(m), "soup " + std::to_string(s));
   }
 }
+
+// Large enough that the buckets are filled by several chunks and the compaction runs over several
+// blocks: isolated pillows, pillows touching the rest at a vertex or along an edge, degenerate
+// triangles, unused points, normals.
+TEST(Pillows, LargeMeshesEqualTheReference) {
+  for (std::uint32_t s = 0; s < 2; ++s) {
+    std::mt19937 rng(900 + s);
+    SurfaceMesh m;
+    const std::uint32_t np = 60000;
+    for (std::uint32_t i = 0; i < np; ++i) {
+      m.points.push_back({double(i % 97), double(i / 97 % 89), double(i / 8633)});
+      m.normals.push_back({0.f, 0.f, float(i % 5)});
+    }
+    while (m.triangles.size() < 200000) {
+      const std::uint32_t a = static_cast<std::uint32_t>(rng() % (np - 400));
+      std::array<std::uint32_t, 3> tri{a, a + 1 + static_cast<std::uint32_t>(rng() % 300), a + 1 + static_cast<std::uint32_t>(rng() % 300)};
+      if (rng() % 50 == 0) tri[2] = tri[1];  // degenerate
+      m.triangles.push_back(tri);
+      if (rng() % 3 == 0) m.triangles.push_back({tri[0], tri[2], tri[1]});  // a reverse twin
+    }
+    const auto ref = repair::reference::remove_pillows(m);
+    EXPECT_GT(ref.pillows, 100u);
+    EXPECT_GT(ref.points_removed, 0u);
+    for (int threads : {1, 2, 3}) {
+      tbb::task_arena arena(threads);
+      const auto got = arena.execute([&] { return repair::remove_pillows(m); });
+      expect_same(got, ref, "large " + std::to_string(s) + ", " + std::to_string(threads) + " threads");
+    }
+  }
+}

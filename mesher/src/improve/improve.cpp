@@ -42,9 +42,9 @@ bool is_bad(const Context& ctx, std::uint32_t t) {
 }
 
 /// The region's triangles below the target, ascending (measured in parallel blocks).
-std::vector<std::uint32_t> bad_local(const Context& ctx, const LocalMesh& m) {
+std::vector<std::uint32_t> bad_local(const Context& ctx) {
   constexpr std::size_t kB = 4096;
-  const std::size_t n = m.tri.size(), nb = (n + kB - 1) / kB;
+  const std::size_t n = ctx.m.tri.size(), nb = (n + kB - 1) / kB;
   std::vector<std::vector<std::uint32_t>> lists(nb);
   tbb::parallel_for(std::size_t{0}, nb, [&](std::size_t b) {
     for (std::size_t t = b * kB; t < std::min(n, (b + 1) * kB); ++t)
@@ -241,8 +241,8 @@ std::vector<std::uint32_t> renumber_used_points(const SurfaceMesh& out) {
   return remap;
 }
 
-/// Drops dead slots and unreferenced removed points (keeping the order of the rest); fills the
-/// source maps.
+/// Drops dead slots and, once a collapse removed some point, every point no live triangle uses
+/// (keeping the order of the rest); fills the source maps.
 void finish(SurfaceMesh& out, const Memory& mem, const ImproveOptions& opt) {
   const std::size_t n_in = out.triangles.size(), np = out.points.size();
   if (opt.source_triangle) opt.source_triangle->clear();
@@ -316,7 +316,7 @@ bool round(SurfaceMesh& mesh, const IsoField& field, const ImproveOptions& opt, 
     st.active_vertices += (m.flags[v] & kActive) != 0;
     st.fixed_vertices += (m.flags[v] & kActive) && (m.flags[v] & kFixed);
   }
-  std::vector<std::uint32_t> work = bad_local(context(), m);
+  std::vector<std::uint32_t> work = bad_local(context());
   // Sweeps per cluster, clusters in parallel (independent: see split_by_cluster).
   const auto lists = split_by_cluster(m, work);
   struct Result {
@@ -349,7 +349,7 @@ bool round(SurfaceMesh& mesh, const IsoField& field, const ImproveOptions& opt, 
     st.reference_refusals += r.counts.reference_refusals;
   }
   st.sweeps += sweeps;
-  bad = bad_local(context(), m);
+  bad = bad_local(context());
   for (auto& lt : bad) lt = m.slot[lt];  // (slots ascend with local ids)
   st.work_s += since(t);
   write_round(mesh, m, touched, mem);

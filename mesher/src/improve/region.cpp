@@ -4,7 +4,7 @@
 
 #include <algorithm>
 #include <bit>
-#include <cstring>
+#include <memory>
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -45,6 +45,9 @@ std::uint64_t position_key(const Point3& p) {
 }
 std::size_t slot_of(std::uint64_t key, int bits) { return static_cast<std::size_t>(key >> (64 - bits)); }
 
+/// Gives every input point that shares its position with a point of level 1..top (a copy
+/// `repair::make_manifold` made) that level too, the smallest if several, so a group of copies
+/// is in the region whole and can move as one (LocalMesh::twin).
 void add_copies(const SurfaceMesh& in, std::vector<std::uint8_t>& level, int top) {
   std::vector<std::uint32_t> seeds;
   for (std::uint32_t i = 0; i < level.size(); ++i)
@@ -201,7 +204,8 @@ LocalMesh build_region(const SurfaceMesh& in, const std::vector<std::uint32_t>& 
   for (std::uint32_t v = 0; v < level.size(); ++v)  // local ids in input order
     if (level[v] != 0) m.global.push_back(v);
   const std::size_t nv = m.global.size();
-  std::vector<std::uint32_t> local(in.points.size());  // input -> local id, for the points in the region
+  // input -> local id, written (and read) only for the region's points: left uninitialised
+  const std::unique_ptr<std::uint32_t[]> local(new std::uint32_t[in.points.size()]);
   m.pos.resize(nv);
   m.flags.assign(nv, 0);
   m.cell.assign(nv, -1);
