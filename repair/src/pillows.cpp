@@ -20,10 +20,13 @@
 #include <array>
 #include <atomic>
 #include <cassert>
+#include <functional>
 #include <limits>
 #include <numeric>
 #include <stdexcept>
 #include <string>
+
+#include <snapmc/core/threads.hpp>
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -200,51 +203,19 @@ std::uint64_t mark_pillows(const Tris& T, std::size_t np, const std::vector<u32>
   return pillows;
 }
 
-/// Exclusive prefix sums of counts[0, n) into first[0, n], returns the total.
-std::size_t prefix_sums(const std::vector<u32>& counts, std::vector<std::size_t>& first) {
-  first.assign(counts.size() + 1, 0);
-  for (std::size_t i = 0; i < counts.size(); ++i) first[i + 1] = first[i] + counts[i];
-  return first.back();
-}
-
 /// The mesh without the dropped triangles and the points gone with them, compacted in place,
-/// order kept. Counts per block, prefix sums, then writes.
+/// order kept (the kept lists by parallel_select).
 void compact(SurfaceMesh& mesh, const std::vector<std::uint8_t>& gone, const std::vector<u32>& twin,
              const std::vector<std::uint8_t>& drop, PillowRemoval& res) {
   auto& T = mesh.triangles;
   const std::size_t nt = T.size(), np = mesh.points.size();
-  constexpr std::size_t kBlock = 1 << 15;
-  const auto blocks = [](std::size_t n) { return (n + kBlock - 1) / kBlock; };
-  const auto each_block = [&](std::size_t n, auto&& fn) {
-    tbb::parallel_for(std::size_t{0}, blocks(n), [&](std::size_t k) { fn(k, k * kBlock, std::min(n, (k + 1) * kBlock)); });
-  };
-  std::vector<u32> count(blocks(nt), 0);
-  each_block(nt, [&](std::size_t k, std::size_t b, std::size_t e) {
-    for (std::size_t t = b; t < e; ++t) count[k] += !drop[t];
-  });
-  std::vector<std::size_t> tfirst, pfirst;
-  res.kept_triangles.resize(prefix_sums(count, tfirst));
+  res.kept_triangles = parallel_select(nt, [&](std::size_t t) { return !drop[t]; });
   res.triangles_removed = nt - res.kept_triangles.size();
-  const auto keep_point = [&](std::size_t v) { return !gone[v]; };
-  count.assign(blocks(np), 0);
-  each_block(np, [&](std::size_t k, std::size_t b, std::size_t e) {
-    for (std::size_t v = b; v < e; ++v) count[k] += keep_point(v);
-  });
-  res.kept_points.resize(prefix_sums(count, pfirst));
+  res.kept_points = parallel_select(np, [&](std::size_t v) { return !gone[v]; });
   res.points_removed = np - res.kept_points.size();
   std::vector<u32> new_index(np, kNone);
-  each_block(np, [&](std::size_t k, std::size_t b, std::size_t e) {
-    std::size_t i = pfirst[k];
-    for (std::size_t v = b; v < e; ++v)
-      if (keep_point(v)) {
-        new_index[v] = static_cast<u32>(i);
-        res.kept_points[i++] = static_cast<u32>(v);
-      }
-  });
-  each_block(nt, [&](std::size_t k, std::size_t b, std::size_t e) {
-    std::size_t i = tfirst[k];
-    for (std::size_t t = b; t < e; ++t)
-      if (!drop[t]) res.kept_triangles[i++] = static_cast<u32>(t);
+  par(res.kept_points.size(), [&](std::size_t b, std::size_t e) {
+    for (std::size_t i = b; i < e; ++i) new_index[res.kept_points[i]] = static_cast<u32>(i);
   });
   // The moves, in place, stay sequential (a block's items can land where an earlier block's are
   // still to be read); the lists above and the renumbering below are parallel.
@@ -255,11 +226,13 @@ void compact(SurfaceMesh& mesh, const std::vector<std::uint8_t>& gone, const std
   }
   mesh.points.resize(res.kept_points.size());
   if (normals) mesh.normals.resize(res.kept_points.size());
-  std::vector<std::uint64_t> left(blocks(res.kept_triangles.size()), 0);
-  each_block(res.kept_triangles.size(), [&](std::size_t k, std::size_t b, std::size_t e) {
-    for (std::size_t i = b; i < e; ++i) left[k] += twin[res.kept_triangles[i]] != kNone;
-  });
-  for (auto n : left) res.duplicate_triangles_left += n;
+  res.duplicate_triangles_left = tbb::parallel_reduce(
+      tbb::blocked_range<std::size_t>(0, res.kept_triangles.size(), 8192), std::uint64_t{0},
+      [&](const tbb::blocked_range<std::size_t>& r, std::uint64_t n) {
+        for (std::size_t i = r.begin(); i != r.end(); ++i) n += twin[res.kept_triangles[i]] != kNone;
+        return n;
+      },
+      std::plus<>());
   for (std::size_t i = 0; i < res.kept_triangles.size(); ++i) T[i] = T[res.kept_triangles[i]];  // forward as well
   T.resize(res.kept_triangles.size());
   par(T.size(), [&](std::size_t b, std::size_t e) {

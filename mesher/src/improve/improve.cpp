@@ -217,28 +217,15 @@ void refresh_normals(SurfaceMesh& out, const IsoField& field, const Memory& mem)
   });
 }
 
-/// The new index of every point a live triangle uses (kNone: none does), in point order.
-std::vector<std::uint32_t> renumber_used_points(const SurfaceMesh& out) {
-  const std::size_t np = out.points.size();
-  std::vector<std::uint32_t> remap(np, kNone);
+/// The points a live triangle uses, ascending.
+std::vector<std::uint32_t> used_points(const SurfaceMesh& out) {
+  std::vector<std::uint8_t> used(out.points.size(), 0);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, out.triangles.size(), 1 << 14), [&](const auto& r) {
     for (std::size_t t = r.begin(); t != r.end(); ++t)
       if (out.triangles[t][0] != kNone)
-        for (const auto x : out.triangles[t]) std::atomic_ref<std::uint32_t>(remap[x]).store(0, std::memory_order_relaxed);
+        for (const auto x : out.triangles[t]) std::atomic_ref<std::uint8_t>(used[x]).store(1, std::memory_order_relaxed);
   });
-  constexpr std::size_t kB = 1 << 15;
-  const std::size_t nb = (np + kB - 1) / kB;
-  std::vector<std::uint32_t> first(nb + 1, 0);
-  tbb::parallel_for(std::size_t{0}, nb, [&](std::size_t b) {
-    for (std::size_t i = b * kB; i < std::min(np, (b + 1) * kB); ++i) first[b + 1] += remap[i] == 0;
-  });
-  for (std::size_t b = 0; b < nb; ++b) first[b + 1] += first[b];
-  tbb::parallel_for(std::size_t{0}, nb, [&](std::size_t b) {
-    std::uint32_t next = first[b];
-    for (std::size_t i = b * kB; i < std::min(np, (b + 1) * kB); ++i)
-      if (remap[i] == 0) remap[i] = next++;
-  });
-  return remap;
+  return parallel_select(used.size(), [&](std::size_t i) { return used[i] != 0; });
 }
 
 /// Drops dead slots and, once a collapse removed some point, every point no live triangle uses
@@ -249,17 +236,16 @@ void finish(SurfaceMesh& out, const Memory& mem, const ImproveOptions& opt) {
   if (opt.reference_normal) opt.reference_normal->clear();
   if (opt.source_point) opt.source_point->clear();
   if (mem.removed) {
-    const std::vector<std::uint32_t> remap = renumber_used_points(out);
-    std::uint32_t next = 0;
-    for (std::uint32_t i = 0; i < np; ++i) {
-      if (remap[i] == kNone) continue;  // removed by a collapse (or unreferenced in the input)
-      out.points[next] = out.points[i];
-      if (!out.normals.empty()) out.normals[next] = out.normals[i];
-      if (opt.source_point) opt.source_point->push_back(i);
-      ++next;
+    const std::vector<std::uint32_t> kept = used_points(out);  // (not: removed by a collapse, or unused in the input)
+    std::vector<std::uint32_t> remap(np, kNone);
+    for (std::uint32_t k = 0; k < kept.size(); ++k) {  // forward: k <= kept[k]
+      remap[kept[k]] = k;
+      out.points[k] = out.points[kept[k]];
+      if (!out.normals.empty()) out.normals[k] = out.normals[kept[k]];
     }
-    out.points.resize(next);
-    if (!out.normals.empty()) out.normals.resize(next);
+    if (opt.source_point) *opt.source_point = kept;
+    out.points.resize(kept.size());
+    if (!out.normals.empty()) out.normals.resize(kept.size());
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n_in, 1 << 14), [&](const auto& r) {
       for (std::size_t t = r.begin(); t != r.end(); ++t)
         if (out.triangles[t][0] != kNone)
