@@ -30,6 +30,7 @@ namespace {
 struct ImproveArgs {
   std::string in, out, volume, mesh, field, stats_json, reference;
   double iso = 0, target_angle = 20, reference_distance = 0;
+  std::optional<double> surface_distance;  ///< unset: the pass's default for the field
   bool reference_distance_given = false;
   int threads = 0;
   bool stats = false, ascii = false;
@@ -39,6 +40,7 @@ void run_improve(const ImproveArgs& a) {
   if (!std::isfinite(a.iso)) throw std::invalid_argument(fmt::format("--iso must be a finite number, got {}", a.iso));
   if (!(a.target_angle > 0 && a.target_angle < 60))
     throw std::invalid_argument(fmt::format("--target-angle must be in (0, 60) degrees, got {}", a.target_angle));
+  check_surface_distance(a.surface_distance);
   if (a.volume.empty() == a.mesh.empty())
     throw std::invalid_argument("give the field's source: --volume VOL or --mesh GRID (one of them)");
   if (a.reference.empty() && a.reference_distance_given)
@@ -82,6 +84,7 @@ void run_improve(const ImproveArgs& a) {
     o.reference_distance = a.reference_distance;
   }
   o.target_angle_deg = a.target_angle;
+  o.surface_distance = a.surface_distance;
   o.threads = a.threads;
   mesher::ImproveStats st;
   const SurfaceMesh out = mesher::improve_mesh(std::move(in), *field, o, &st);
@@ -126,6 +129,7 @@ void add_improve_command(CLI::App& app) {
   auto* distance = cmd->add_option("--reference-distance", a->reference_distance,
                   "With --reference: the distance to keep it within, in world units (e.g. one grid spacing)");
   cmd->add_option("--target-angle", a->target_angle, "Smallest angle to reach, degrees (default 20)");
+  cmd->add_option("--surface-distance", a->surface_distance, surface_distance_help);
   cmd->add_option("--threads", a->threads, "Worker threads (0 = all)")->check(CLI::Range(0, 1 << 20));
   cmd->add_flag("--stats", a->stats, "Print the pass's figures");
   cmd->add_option("--stats-json", a->stats_json, "Write the figures as JSON to FILE");

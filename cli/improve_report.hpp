@@ -1,5 +1,8 @@
 #pragma once
 // The quality pass's figures, as the CLI prints them (--stats) and writes them (--stats-json).
+#include <cmath>
+#include <optional>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -12,6 +15,17 @@
 #include "json.hpp"
 
 namespace snapmc::cli {
+
+inline constexpr const char* surface_distance_help =
+    "With the quality pass: how far from the isosurface the surface between vertices may get, in cell sizes "
+    "(the tet's mean edge length, or the grid spacing): no change writes a triangle whose centroid or edge middle "
+    "is farther than this and than every such point of what it replaces (default: 0.4 on tetrahedra, none on "
+    "a grid; 0 = no bound)";
+
+inline void check_surface_distance(const std::optional<double>& d) {
+  if (d && (!(*d >= 0) || !std::isfinite(*d)))
+    throw std::invalid_argument(fmt::format("--surface-distance must be a finite number of cell sizes >= 0, got {}", *d));
+}
 
 /// (key, JSON value) pairs in a fixed order; keys are only ever added.
 inline std::vector<std::pair<std::string, std::string>> improve_figures(const mesher::ImproveStats& s) {
@@ -31,6 +45,7 @@ inline std::vector<std::pair<std::string, std::string>> improve_figures(const me
           {"improve_sweeps", fmt::format("{}", s.sweeps)},
           {"improve_remaining_below_target", fmt::format("{}", s.remaining_below_target)},
           {"improve_reference_refusals", fmt::format("{}", s.reference_refusals)},
+          {"improve_surface_refusals", fmt::format("{}", s.surface_refusals)},
           {"improve_s", json_number(s.improve_s)},
           {"improve_figures_s", json_number(s.figures_s)},
           {"improve_region_s", json_number(s.region_s)},

@@ -15,6 +15,7 @@
 #include <snapmc/core/surface_mesh.hpp>
 #include <snapmc/formats/volume_io.hpp>
 #include <snapmc/mesher/grid_mesher.hpp>
+#include <snapmc/mesher/improve.hpp>
 #include <snapmc/mesher/unstructured_mesher.hpp>
 #include <snapmc/quality/analyze.hpp>
 
@@ -31,6 +32,7 @@ struct MeshArgs {
   bool manifold = false, drop_pillows = false, keep_pillows = false, keep_components = false, distances = false,
        improve = false;
   double separate = 0, target_angle = 20;
+  std::optional<double> surface_distance;  ///< unset: the pass's default for the field
   std::vector<std::int64_t> dims;
   std::vector<double> spacing, origin;
   std::string memory_limit;  ///< --memory-limit SIZE (empty: the default)

@@ -183,6 +183,7 @@ void check_mesh_args(const MeshArgs& a) {
     throw std::invalid_argument("--improve keeps vertices on the isosurface; it cannot follow --separate");
   if (!(a.target_angle > 0 && a.target_angle < 60))
     throw std::invalid_argument(fmt::format("--target-angle must be in (0, 60) degrees, got {}", a.target_angle));
+  check_surface_distance(a.surface_distance);
   if (!a.type.empty() && !formats::parse_scalar_type(a.type))
     throw std::invalid_argument("--type: unknown scalar type '" + a.type + "'");
   for (const auto d : a.dims)
@@ -207,6 +208,7 @@ void check_mesh_args(const MeshArgs& a) {
 void improve_surface(const MeshArgs& a, const mesher::IsoField& field, SurfaceMesh& mesh, Report& r) {
   mesher::ImproveOptions io;
   io.target_angle_deg = a.target_angle;
+  io.surface_distance = a.surface_distance;
   io.threads = a.threads;
   if (a.keep_components && r.unsnapped) {  // what --keep-components promises, the pass keeps
     io.reference = &*r.unsnapped;
@@ -450,6 +452,7 @@ void add_mesh_command(CLI::App& app) {
                 "collapses until every triangle's smallest angle reaches --target-angle (volumes; tetrahedra of unstructured input)");
   cmd->add_option("--target-angle", a->target_angle, "With --improve: the smallest angle to reach, degrees (default 20)")
       ->needs(improve);
+  cmd->add_option("--surface-distance", a->surface_distance, surface_distance_help)->needs(improve);
   cmd->add_option("--table-cache", a->table_cache, "Unstructured input: directory caching generated tables as .xit");
   cmd->add_flag("--normals", a->normals, "Per-vertex normals (gradient), pointing to the '-' side");
   cmd->add_flag("--ascii", a->ascii, "ASCII output (PLY, STL, VTP)");

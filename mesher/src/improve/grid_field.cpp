@@ -19,6 +19,7 @@ class GridIsoField final : public IsoField {
     for (int a = 0; a < 3; ++a) n_[a] = v.dims[a];
   }
 
+  [[nodiscard]] FieldCells cells() const override { return FieldCells::kGrid; }
   [[nodiscard]] double isovalue() const override { return iso_; }
 
   [[nodiscard]] std::int64_t locate(const Point3& p, std::int64_t hint) const override {

@@ -31,8 +31,16 @@ void check_options(const ImproveOptions& o) {
     throw std::invalid_argument("improve: angle bounds must be in [0, 180] degrees");
   if (o.rings < 0 || o.max_sweeps < 0 || !(o.iso_tolerance > 0))
     throw std::invalid_argument("improve: rings and max_sweeps must be >= 0, iso_tolerance > 0");
+  if (o.surface_distance && (!(*o.surface_distance >= 0) || !std::isfinite(*o.surface_distance)))
+    throw std::invalid_argument("improve: surface_distance must be a finite distance >= 0 (0: no bound)");
   if (o.reference && (!(o.reference_distance > 0) || !std::isfinite(o.reference_distance)))
     throw std::invalid_argument("improve: reference_distance must be a finite distance > 0");
+}
+
+/// ImproveOptions::surface_distance, its default resolved for the field's cells.
+double surface_bound(const ImproveOptions& o, const IsoField& field) {
+  if (o.surface_distance) return *o.surface_distance;
+  return field.cells() == FieldCells::kTetrahedra ? kTetSurfaceDistance : 0.0;
 }
 
 bool is_bad(const Context& ctx, std::uint32_t t) {
@@ -296,7 +304,7 @@ bool round(SurfaceMesh& mesh, const IsoField& field, const ImproveOptions& opt, 
   st.region_s += since(t);
   const auto context = [&] {
     return Context{field, opt, m, cos_deg(opt.target_angle_deg), cos_deg(opt.flip_max_dihedral_deg),
-                   cos_deg(opt.max_normal_change_deg), {}, {}, {}, 1, {}, guard, {}};
+                   cos_deg(opt.max_normal_change_deg), surface_bound(opt, field), {}, {}, {}, 1, {}, guard, {}};
   };
   for (std::uint32_t v = 0; v < m.pos.size(); ++v) {
     st.active_vertices += (m.flags[v] & kActive) != 0;
@@ -333,6 +341,7 @@ bool round(SurfaceMesh& mesh, const IsoField& field, const ImproveOptions& opt, 
     touched.insert(touched.end(), r.touched.begin(), r.touched.end());
     st.flips += r.counts.flips, st.relocations += r.counts.relocations, st.collapses += r.counts.collapses;
     st.reference_refusals += r.counts.reference_refusals;
+    st.surface_refusals += r.counts.surface_refusals;
   }
   st.sweeps += sweeps;
   bad = bad_local(context());

@@ -127,6 +127,9 @@ struct Change {
   /// accept_move's cache of the worst cosine before the change (NaN: not computed yet); the
   /// proposals that only move new_pos (relocation candidates) keep it.
   double old_worst = std::numeric_limits<double>::quiet_NaN();
+  /// accept_move's cache of the largest surface_gap of the replaced triangles' samples (NaN: not
+  /// computed yet), kept like old_worst.
+  double old_gap = std::numeric_limits<double>::quiet_NaN();
   [[nodiscard]] bool moves(std::uint32_t v) const { return std::find(moved.begin(), moved.end(), v) != moved.end(); }
   void clear() {
     slots.clear();
@@ -135,7 +138,7 @@ struct Change {
     moved.clear();
     removed_vertex = kNone;
     reference_slots = 0;
-    old_worst = std::numeric_limits<double>::quiet_NaN();
+    old_worst = old_gap = std::numeric_limits<double>::quiet_NaN();
   }
 };
 
@@ -210,6 +213,7 @@ struct Context {
   const ImproveOptions& opt;
   LocalMesh& m;
   double cos_target, cos_dihedral, cos_normal;
+  double surface_bound;                 ///< ImproveOptions::surface_distance as resolved for the field (0: none)
   Change change;                        ///< scratch, reused
   std::vector<std::int64_t> cells;      ///< scratch for neighbours()
   ImproveStats counts;                  ///< flips / relocations / collapses
@@ -235,6 +239,11 @@ struct Context {
 /// Whether p lies in the slide plane of kSlides vertex v (bit for bit for an axis plane).
 [[nodiscard]] bool in_slide_plane(const LocalMesh& m, std::uint32_t v, const Point3& p);
 [[nodiscard]] bool on_surface(const IsoField& field, double tolerance, const Point3& p);
+/// How far p is from the isosurface, in IsoField::local_size at p, up to `cap` (farther is
+/// `cap`): IsoField::distance_within where the field has it (exact), else the distance to where
+/// project_to_surface takes p (an upper bound); 0 (not known to be far) outside the domain or
+/// where the projection fails. `hint`: a cell near p, or -1.
+[[nodiscard]] double surface_gap(const IsoField& field, double tolerance, const Point3& p, double cap, std::int64_t hint);
 // accept.cpp
 /// Checks every invariant of `c` and returns the cosine of the smallest angle of its new
 /// triangles, or NaN when it must be refused (including: not strictly better than before) or

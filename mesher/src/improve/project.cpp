@@ -47,6 +47,18 @@ bool project_to_surface(const IsoField& field, double tolerance, Point3& p, cons
   return false;
 }
 
+double surface_gap(const IsoField& field, double tolerance, const Point3& p, double cap, std::int64_t hint) {
+  const std::int64_t cell = field.locate(p, hint);
+  if (cell < 0) return 0;  // outside the domain: not known to be far
+  const double h = field.local_size(cell, p);
+  if (!(h > 0)) return 0;
+  if (const auto d = field.distance_within(p, cell, cap * h)) return *d / h;
+  Point3 q = p;  // no exact distance: where the projection lands bounds it
+  if (!project_to_surface(field, tolerance, q)) return 0;
+  const Point3 d = sub(q, p);
+  return std::min(cap, std::sqrt(dot(d, d)) / h);
+}
+
 bool in_slide_plane(const LocalMesh& m, std::uint32_t v, const Point3& p) {
   const Point3 &n = m.slide_normal[v], &o = m.pos[v];
   for (int a = 0; a < 3; ++a)

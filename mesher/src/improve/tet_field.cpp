@@ -17,10 +17,18 @@
 //  3. face neighbours (parallel): the tets across the three faces at corner 0 are among corner
 //     0's tets, the one across the fourth among corner 1's: two list scans per tet;
 //  4. a uniform bucket grid over the tets' (slightly inflated) bounding boxes, ~1 bucket per tet,
-//     CSR filled in slot order — the global fallback of locate().
+//     CSR filled in slot order — the global fallback of locate();
+//  5. local_size (parallel): per point the mean length of the tet edges at it (each edge once per
+//     tet holding it), interpolated linearly in each tet — the length "near the isosurface" is
+//     measured in, continuous across faces (a sliver's own edges can be twice its
+//     neighbourhood's, so cell_size, its mean edge, is not).
+// distance_within(p, r) searches from p's tet across faces (see there); its list of tets seen
+// is the one per-thread scratch a query keeps.
 // locate(p, hint) walks from the hint through the face with the most negative barycentric
 // coordinate, at most walk_limit steps; on a boundary face, a missing neighbour or the step
 // limit it scans p's bucket (lowest slot first). Results never depend on the thread count.
+#include "local_mesh.hpp"
+
 #include <snapmc/core/huge_pages.hpp>
 #include <snapmc/core/vtk_order.hpp>
 #include <snapmc/mesher/iso_field.hpp>
@@ -182,22 +190,30 @@ class TetField final : public IsoField {
   void evaluate(std::int64_t cell, const Point3& p, double& value, Point3& gradient) const override;
   [[nodiscard]] bool contains(std::int64_t cell, const Point3& p) const override;
   void neighbours(std::int64_t cell, std::vector<std::int64_t>& out) const override;
+  [[nodiscard]] FieldCells cells() const override { return FieldCells::kTetrahedra; }
   [[nodiscard]] double cell_size(std::int64_t cell) const override;
+  [[nodiscard]] std::optional<double> distance_within(const Point3& p, std::int64_t cell, double radius) const override;
+  [[nodiscard]] double local_size(std::int64_t cell, const Point3& p) const override;
 
  private:
   void build_tets(const std::vector<double>& f);
   void build_point_tets();
   void build_face_neighbours();
   void build_buckets();
+  void build_point_sizes();
   [[nodiscard]] std::array<Point3, 2> bucket_box(std::size_t s) const;
   [[nodiscard]] i64 slot(i64 cell) const {
     return cell >= 0 && static_cast<std::size_t>(cell) < slot_of_cell_.size() ? slot_of_cell_[cell] : -1;
   }
   [[nodiscard]] const std::uint32_t* corners(i64 s) const { return tv_[s].data(); }
   [[nodiscard]] i64 walk(const Point3& p, i64 s) const;
+  [[nodiscard]] double tet_distance2(i64 s, const Point3& p) const;
+  [[nodiscard]] double iso_distance2(i64 s, const Point3& p) const;
   [[nodiscard]] i64 bucket_search(const Point3& p) const;
 
   const UnstructuredGrid& g_;
+  const std::vector<double>& f_;  // the point field's values (in g_)
+  std::vector<double> point_size_;  // per point: the mean length of the tet edges at it
   double iso_;
   std::vector<i64> slot_of_cell_;  // per input cell, its slot or -1
   std::vector<i64> cell_of_slot_;
@@ -214,11 +230,12 @@ class TetField final : public IsoField {
   i64 walk_limit_ = 0;
 };
 
-TetField::TetField(const UnstructuredGrid& g, const std::vector<double>& f, double iso) : g_(g), iso_(iso) {
+TetField::TetField(const UnstructuredGrid& g, const std::vector<double>& f, double iso) : g_(g), f_(f), iso_(iso) {
   build_tets(f);
   build_point_tets();
   build_face_neighbours();
   build_buckets();
+  build_point_sizes();
   walk_limit_ = 64 + 16 * static_cast<i64>(std::cbrt(static_cast<double>(num_tets_)));
 }
 
@@ -415,6 +432,100 @@ void TetField::neighbours(std::int64_t cell, std::vector<std::int64_t>& out) con
 double TetField::cell_size(std::int64_t cell) const {
   const i64 s = slot(cell);
   return s < 0 ? 0.0 : tets_[s].size;
+}
+
+void TetField::build_point_sizes() {
+  point_size_.assign(g_.num_points(), 0.0);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, g_.num_points(), 1024), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t v = r.begin(); v != r.end(); ++v) {
+      double sum = 0;
+      i64 n = 0;
+      for (i64 j = pt_start_[v]; j < pt_start_[v + 1]; ++j) {
+        const std::uint32_t* c = corners(pt_tets_[j]);
+        for (int k = 0; k < 4; ++k)
+          if (c[k] != v) sum += norm(sub(g_.points[c[k]], g_.points[v])), ++n;
+      }
+      point_size_[v] = n ? sum / static_cast<double>(n) : 0.0;
+    }
+  });
+}
+
+/// A lower bound of the squared distance from p to tet s: to the farthest face plane p is
+/// outside of (0 inside).
+double TetField::tet_distance2(i64 s, const Point3& p) const {
+  const Tet& t = tets_[s];
+  const auto l = barycentric(t, p);
+  double d = 0;
+  for (int i = 0; i < 4; ++i)
+    if (l[i] < 0) {
+      const Point3 gi = i == 0 ? Point3{-t.m[0][0] - t.m[1][0] - t.m[2][0], -t.m[0][1] - t.m[1][1] - t.m[2][1],
+                                        -t.m[0][2] - t.m[1][2] - t.m[2][2]}
+                               : Point3{t.m[i - 1][0], t.m[i - 1][1], t.m[i - 1][2]};
+      d = std::max(d, -l[i] / norm(gi));  // λᵢ / |∇λᵢ|: the signed distance to face i's plane
+    }
+  return d * d;
+}
+
+/// Squared distance from p to the isosurface piece in tet s: the polygon of the corners at the
+/// isovalue and the crossings of its edges, the crossings placed as the mesher places them
+/// (linear in the corner values); +inf if the tet has none. The polygon is convex with at most 4
+/// points, so it is the union of the triangles of its point triples.
+double TetField::iso_distance2(i64 s, const Point3& p) const {
+  const std::uint32_t* v = corners(s);
+  std::array<double, 4> d{};
+  for (int k = 0; k < 4; ++k) d[k] = f_[v[k]] - iso_;
+  std::array<Point3, 6> q{};
+  int n = 0;
+  for (int i = 0; i < 4; ++i) {
+    if (d[i] == 0) q[n++] = g_.points[v[i]];
+    for (int j = i + 1; j < 4; ++j) {
+      if (!((d[i] < 0 && d[j] > 0) || (d[i] > 0 && d[j] < 0))) continue;
+      const Point3 &a = g_.points[v[i]], &b = g_.points[v[j]];
+      const double t = d[i] / (d[i] - d[j]);
+      q[n++] = {a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]), a[2] + t * (b[2] - a[2])};
+    }
+  }
+  double best = std::numeric_limits<double>::infinity();
+  if (n == 0) return best;
+  if (n == 1) return dot(sub(p, q[0]), sub(p, q[0]));
+  if (n == 2) return improve_detail::point_triangle_distance2(p, q[0], q[1], q[1]);
+  for (int a = 0; a < n; ++a)
+    for (int b = a + 1; b < n; ++b)
+      for (int c = b + 1; c < n; ++c) best = std::min(best, improve_detail::point_triangle_distance2(p, q[a], q[b], q[c]));
+  return best;
+}
+
+/// From the tet holding p across faces to every tet nearer than the best piece so far (the
+/// segment from p to its closest point crosses only such tets; where it leaves the domain, a
+/// notch or a hole, the distance found may be larger: an upper bound). A tet whose piece's plane
+/// is no nearer is crossed without measuring its piece.
+std::optional<double> TetField::distance_within(const Point3& p, std::int64_t cell, double radius) const {
+  const i64 s0 = slot(cell);
+  if (s0 < 0) return std::nullopt;
+  thread_local std::vector<slot_t> seen;  // also the queue: [next, size) is still to visit
+  seen.assign(1, static_cast<slot_t>(s0));
+  double best2 = radius * radius;
+  for (std::size_t next = 0; next < seen.size(); ++next) {
+    const i64 s = seen[next];
+    if (tet_distance2(s, p) >= best2) continue;
+    const Tet& t = tets_[s];
+    const double r = t.f0 + dot(t.grad, sub(p, t.o)) - iso_;
+    if (r * r < best2 * dot(t.grad, t.grad)) best2 = std::min(best2, iso_distance2(s, p));
+    for (const slot_t u : across_[s])
+      if (u >= 0 && std::find(seen.begin(), seen.end(), u) == seen.end()) seen.push_back(u);
+  }
+  return std::sqrt(best2);
+}
+
+double TetField::local_size(std::int64_t cell, const Point3& p) const {
+  const i64 s = slot(cell);
+  if (s < 0) return 0.0;
+  const auto l = barycentric(tets_[s], p);
+  const std::uint32_t* c = corners(s);
+  double h = 0;
+  for (int k = 0; k < 4; ++k) h += std::clamp(l[k], 0.0, 1.0) * point_size_[c[k]];
+  const double w = std::clamp(l[0], 0.0, 1.0) + std::clamp(l[1], 0.0, 1.0) + std::clamp(l[2], 0.0, 1.0) + std::clamp(l[3], 0.0, 1.0);
+  return h / w;
 }
 
 }  // namespace

@@ -422,6 +422,83 @@ TEST(Improve, SliverTetMeshesOfCurvedDomainsReachFifteenDegrees) {
   std::printf("  largest travel of a vertex: %.3f cell sizes\n", totals.max_travel);
 }
 
+/// The largest distance from a sample of `m` (each triangle's centroid and edge middles) to the
+/// surface `iso`, over the local size there (IsoField::local_size, tested in tet_field_test); samples outside the domain
+/// are not counted (the pass cannot judge them either). Brute force over iso's triangles, with a
+/// bounding-box cut.
+double farthest_sample(const SurfaceMesh& m, const SurfaceMesh& iso, const mesher::IsoField& field) {
+  using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+  struct Box {
+    Point3 lo, hi;
+  };
+  std::vector<Box> boxes;
+  for (const auto& t : iso.triangles) {
+    Box b{iso.points[t[0]], iso.points[t[0]]};
+    for (const auto v : t)
+      for (int k = 0; k < 3; ++k) b.lo[k] = std::min(b.lo[k], iso.points[v][k]), b.hi[k] = std::max(b.hi[k], iso.points[v][k]);
+    boxes.push_back(b);
+  }
+  double worst = 0;
+  for (const auto& t : m.triangles) {
+    const Point3 &a = m.points[t[0]], &b = m.points[t[1]], &c = m.points[t[2]];
+    const auto mid = [](const Point3& p, const Point3& q) { return Point3{(p[0] + q[0]) / 2, (p[1] + q[1]) / 2, (p[2] + q[2]) / 2}; };
+    for (const Point3& p : {Point3{(a[0] + b[0] + c[0]) / 3, (a[1] + b[1] + c[1]) / 3, (a[2] + b[2] + c[2]) / 3}, mid(a, b),
+                            mid(b, c), mid(c, a)}) {
+      const auto cell = field.locate(p, -1);
+      if (cell < 0) continue;
+      double best2 = std::numeric_limits<double>::infinity();
+      for (std::size_t i = 0; i < iso.triangles.size(); ++i) {
+        double box2 = 0;
+        for (int k = 0; k < 3; ++k) {
+          const double d = std::max({boxes[i].lo[k] - p[k], 0.0, p[k] - boxes[i].hi[k]});
+          box2 += d * d;
+        }
+        if (box2 >= best2) continue;
+        const auto& q = iso.triangles[i];
+        const auto P = [&](const Point3& x) { return K::Point_3(x[0], x[1], x[2]); };
+        best2 = std::min(best2, CGAL::to_double(CGAL::squared_distance(
+                                    P(p), K::Triangle_3(P(iso.points[q[0]]), P(iso.points[q[1]]), P(iso.points[q[2]])))));
+      }
+      worst = std::max(worst, std::sqrt(best2) / field.local_size(cell, p));
+    }
+  }
+  return worst;
+}
+
+TEST(Improve, TetSurfaceStaysNearTheIsosurface) {
+  // On tetrahedra the pass keeps the surface between its vertices near the isosurface
+  // (ImproveOptions::surface_distance, 0.4 tet sizes by default): the farthest sample of the
+  // output (centroids, edge middles) from the unsnapped surface is at most the bound or as far
+  // as SnapMC's own farthest. Without the bound (0), vertices moved across a few tets of the
+  // curved gyroid surface span chords that cut across it, beyond both in some of these cases.
+  using test_meshes::Domain;
+  int beyond_without = 0;
+  for (const auto dom : {Domain::Box, Domain::LShape, Domain::Hollow})
+    for (const unsigned seed : {1u, 2u, 3u})
+      for (const bool curved : {false, true}) {
+        test_meshes::SliverOptions so;
+        so.domain = dom, so.n = 8, so.seed = seed, so.curved = curved;
+        const UnstructuredGrid g = test_meshes::sliver_mesh(so);
+        mesher::UnstructuredMeshOptions mo;
+        mo.field = "gyroid", mo.isovalue = 0.2;
+        const SurfaceMesh iso = mesher::mesh_unstructured(g, mo);
+        mo.snap = 0.3;
+        const SurfaceMesh in = repair::remove_pillows(repair::make_manifold(mesher::mesh_unstructured(g, mo)).mesh).mesh;
+        const auto f = mesher::unstructured_iso_field(g, "gyroid", mo.isovalue);
+        const std::string what = "domain " + std::to_string(static_cast<int>(dom)) + " seed " + std::to_string(seed) +
+                                 (curved ? " curved" : "");
+        const double before = farthest_sample(in, iso, *f);
+        mesher::ImproveOptions o;
+        const auto st = check_pass(in, *f, o, what);
+        EXPECT_LE(farthest_sample(mesher::improve_mesh(in, *f, o), iso, *f), std::max(mesher::kTetSurfaceDistance, before) + 1e-9)
+            << what << " (SnapMC's own: " << before << ")";
+        o.surface_distance = 0;
+        beyond_without += farthest_sample(mesher::improve_mesh(in, *f, o), iso, *f) > std::max(mesher::kTetSurfaceDistance, before) + 1e-9;
+        (void)st;
+      }
+  EXPECT_GT(beyond_without, 0) << "expected cases the bound decides";
+}
+
 /// A strip of triangles in the plane x + y + z = 10.5 (the isosurface of f = x + y + z), drawn
 /// in plane coordinates (u, w): bottom P0..P4 at w = 1, top Q0, Q1, Q3, Q4 and an ear
 /// (Q1, Q3, b) over the chord Q1 Q3 = (2, 2) (4, 2) (b = (bu, 2 + h), the last point). Q0, Q1, b and

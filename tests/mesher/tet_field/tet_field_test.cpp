@@ -289,6 +289,46 @@ TEST(TetField, NeighboursAndCellSize) {
   }
 }
 
+TEST(TetField, LocalSizeIsThePointsMeanEdgeInterpolated) {
+  // local_size(c, p): per mesh point the mean length of the tet edges at it (an edge once per
+  // tet holding it), interpolated linearly in the tet; the same from every tet holding p.
+  SliverOptions o;
+  o.n = 5;
+  o.domain = Domain::LShape;
+  const UnstructuredGrid g = test_meshes::sliver_mesh(o);
+  const auto F = mesher::unstructured_iso_field(g, "radius", 1.0);
+  std::vector<double> sum(g.num_points(), 0.0), count(g.num_points(), 0.0);
+  for (std::size_t c = 0; c < g.num_cells(); ++c) {
+    const auto* a = &g.connectivity[g.offsets[c]];
+    for (int i = 0; i < 4; ++i)
+      for (int j = 0; j < 4; ++j) {
+        if (i == j) continue;
+        const auto &p = g.points[a[i]], &q = g.points[a[j]];
+        sum[a[i]] += std::sqrt((p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) + (p[2] - q[2]) * (p[2] - q[2]));
+        count[a[i]] += 1;
+      }
+  }
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(0, 1);
+  for (std::size_t c = 0; c < g.num_cells(); ++c) {
+    const auto* a = &g.connectivity[g.offsets[c]];
+    std::array<double, 4> w{};
+    double total = 0;
+    for (auto& x : w) total += x = u(rng);
+    if (c % 7 == 0) w[c % 4] = 0, total = w[0] + w[1] + w[2] + w[3];  // on a face: shared with the tet across
+    Point3 p{0, 0, 0};
+    double want = 0;
+    for (int k = 0; k < 4; ++k) {
+      for (int d = 0; d < 3; ++d) p[d] += w[k] / total * g.points[a[k]][d];
+      want += w[k] / total * sum[a[k]] / count[a[k]];
+    }
+    EXPECT_NEAR(F->local_size(static_cast<std::int64_t>(c), p), want, 1e-9 * want) << "cell " << c;
+    const auto other = F->locate(p, -1);
+    ASSERT_GE(other, 0);
+    EXPECT_NEAR(F->local_size(other, p), want, 1e-9 * want) << "cell " << c << " from cell " << other;
+  }
+}
+
 TEST(TetField, FlatTetsAndNonFiniteValuesAreNotCells) {
   UnstructuredGrid g;
   g.points = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {1, 1, 0}, {-1, -1, -1}};

@@ -63,6 +63,11 @@
 ///    in the README.) A sliding vertex stays in the plane of its two input boundary edges, bit for
 ///    bit in the coordinate they share when they share one;
 ///  - the overall minimum angle never decreases (each operation raises its own local minimum);
+///  - with `surface_distance` (by default on tetrahedra): no triangle an operation writes has its
+///    centroid or an edge middle farther from the isosurface than that many local sizes
+///    (IsoField::local_size) unless the triangles it replaced had one as far; so the surface's
+///    farthest such point from the isosurface ends no farther than max(bound, where SnapMC's
+///    own was), up to 2·bound (tested against the unsnapped surface on sliver-rich meshes);
 ///  - with `reference` (the fidelity guard): no sample of the reference surface within
 ///    reference_distance of a change that lay within 0.85·reference_distance of the surface ends
 ///    farther, and none beyond that gets farther (tested: the unsnapped surface of
@@ -84,12 +89,18 @@
 /// gradient where they were); the others are kept.
 
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include <snapmc/core/surface_mesh.hpp>
 #include <snapmc/mesher/iso_field.hpp>
 
 namespace snapmc::mesher {
+
+/// The default ImproveOptions::surface_distance on tetrahedra: 0.4 of the local mean edge length,
+/// under the 0.5 tetrahedral meshes are judged by (README), for the difference between one tet's
+/// mean edge and that of the tets around a point.
+inline constexpr double kTetSurfaceDistance = 0.4;
 
 struct ImproveOptions {
   double target_angle_deg = 20.0;       ///< triangles below this smallest angle are worked on
@@ -100,6 +111,17 @@ struct ImproveOptions {
   int rounds = 3;                       ///< regions rebuilt around what is left (each stops early when idle)
   bool flips = true, relocations = true, collapses = true;
   double iso_tolerance = 1e-9;          ///< on-surface tolerance, in cells (see the file comment)
+  /// How far from the isosurface the surface between the vertices may get, in cell sizes
+  /// (IsoField::cell_size: a tetrahedron's mean edge length, a grid's spacing); 0: no bound. A
+  /// change is refused if a sample of a triangle it writes (its centroid, its edge middles) is
+  /// farther from the isosurface than this and than every sample of the triangles it replaces,
+  /// so no change moves the surface's farthest point from the isosurface beyond max(bound, where
+  /// it was). Unset: kTetSurfaceDistance on a field of tetrahedra, where vertices the pass moves
+  /// across a few coarse tets of a curved surface would otherwise span chords that cut across
+  /// it; none on a grid, whose cells are small next to the surface's curvature: there the
+  /// measured distances do not change with it, and it costs time and, on anisotropic volumes,
+  /// angle (README).
+  std::optional<double> surface_distance;
   int threads = 0;                      ///< for the linear passes; 0 = TBB's default
   /// Optional outputs: for each output triangle the input slot it occupies, for each output point
   /// the input point it is (collapses remove points; the rest keep their order).
@@ -135,6 +157,7 @@ struct ImproveStats {
   std::uint64_t rounds = 0, sweeps = 0;
   std::uint64_t remaining_below_target = 0;  ///< triangles still below target_angle_deg
   std::uint64_t reference_refusals = 0;   ///< proposals refused by the fidelity guard (ImproveOptions::reference)
+  std::uint64_t surface_refusals = 0;     ///< proposals refused by ImproveOptions::surface_distance
   double improve_s = 0;                   ///< wall time of the whole pass, of which:
   double figures_s = 0, region_s = 0, work_s = 0, write_s = 0;  ///< angle passes, region, sweeps, write-back
 };

@@ -27,9 +27,14 @@ struct IsoPoint {
   std::int64_t cell = -1;
 };
 
+/// What a field's cells are (the quality pass picks some defaults by it: ImproveOptions).
+enum class FieldCells { kGrid, kTetrahedra };
+
 class IsoField {
  public:
   virtual ~IsoField() = default;
+
+  [[nodiscard]] virtual FieldCells cells() const = 0;
 
   [[nodiscard]] virtual double isovalue() const = 0;
 
@@ -48,8 +53,25 @@ class IsoField {
   /// cell or a neighbour" rule.
   virtual void neighbours(std::int64_t cell, std::vector<std::int64_t>& out) const = 0;
 
-  /// A length that makes "near" meaningful: the local cell size around cell c.
+  /// A length that makes "near" meaningful: the local cell size around cell c (a grid's
+  /// largest spacing, a tetrahedron's mean edge length).
   [[nodiscard]] virtual double cell_size(std::int64_t cell) const = 0;
+
+  /// The local length at p in cell c (which contains p) that distances from the isosurface are
+  /// measured in (ImproveOptions::surface_distance): for tetrahedra the mean length of the tet
+  /// edges at each mesh point, interpolated linearly (so it does not depend on which of the
+  /// cells holding p is asked); cell_size by default.
+  [[nodiscard]] virtual double local_size(std::int64_t cell, const Point3& /*p*/) const { return cell_size(cell); }
+
+  /// The distance from p to the isosurface, exact (to rounding) where it is under `radius`, and
+  /// `radius` where it is not — for fields whose isosurface is planar per cell (linear
+  /// tetrahedra: the closest piece is found by a search over the cells within `radius`); `cell`:
+  /// one containing p (locate). Empty where the field cannot say (an isosurface without a
+  /// closed form: a grid's trilinear one).
+  [[nodiscard]] virtual std::optional<double> distance_within(const Point3& /*p*/, std::int64_t /*cell*/,
+                                                              double /*radius*/) const {
+    return std::nullopt;
+  }
 };
 
 /// The trilinear interpolant of a volume (any scalar type; NaN/Inf cells are not cells of the
