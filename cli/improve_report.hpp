@@ -40,6 +40,7 @@ inline std::vector<std::pair<std::string, std::string>> improve_figures(const me
           {"improve_flips", fmt::format("{}", s.flips)},
           {"improve_relocations", fmt::format("{}", s.relocations)},
           {"improve_collapses", fmt::format("{}", s.collapses)},
+          {"improve_fidelity_flips", fmt::format("{}", s.fidelity_flips)},
           {"improve_active_vertices", fmt::format("{}", s.active_vertices)},
           {"improve_fixed_vertices", fmt::format("{}", s.fixed_vertices)},
           {"improve_sweeps", fmt::format("{}", s.sweeps)},

@@ -32,19 +32,6 @@ bool whole_group(const LocalMesh& m, const std::vector<std::uint32_t>& moved) {
   return n == moved.size();
 }
 
-/// The samples of triangle (a, b, c) the distance to the isosurface is judged at: its centroid
-/// and the middles of its edges (its corners lie on the isosurface or are the input's).
-std::array<Point3, 4> gap_samples(const Point3& a, const Point3& b, const Point3& c) {
-  const auto mid = [](const Point3& p, const Point3& q) { return Point3{(p[0] + q[0]) / 2, (p[1] + q[1]) / 2, (p[2] + q[2]) / 2}; };
-  return {Point3{(a[0] + b[0] + c[0]) / 3, (a[1] + b[1] + c[1]) / 3, (a[2] + b[2] + c[2]) / 3}, mid(a, b), mid(b, c),
-          mid(c, a)};
-}
-
-/// Sample distances are told apart up to kGapCap times the bound: a sample farther than that
-/// counts as that far (where SnapMC's own surface is already that far off, a change may move it
-/// anywhere beyond).
-constexpr double kGapCap = 2.0;
-
 /// A cell near triangle t (for the field's searches): the one a movable corner lies in, or -1.
 std::int64_t cell_near(const LocalMesh& m, const Tri& t) {
   for (const auto v : t)
@@ -52,34 +39,44 @@ std::int64_t cell_near(const LocalMesh& m, const Tri& t) {
   return -1;
 }
 
-/// The largest surface_gap (up to kGapCap · bound) over the samples of the live triangles
-/// `tris` as they are now.
+/// The largest triangle_gap (up to kGapCap · bound) of the live triangles `tris` as they are now.
 double worst_gap(const Context& ctx, std::span<const std::uint32_t> tris) {
   double worst = 0;
   for (const auto t : tris) {
     const Tri& q = ctx.m.tri[t];
-    for (const auto& p : gap_samples(ctx.m.pos[q[0]], ctx.m.pos[q[1]], ctx.m.pos[q[2]]))
-      worst = std::max(worst, surface_gap(ctx.field, ctx.opt.iso_tolerance, p, kGapCap * ctx.surface_bound, cell_near(ctx.m, q)));
+    worst = std::max(worst, triangle_gap(ctx.field, ctx.opt.iso_tolerance, kGapCap * ctx.surface_bound, ctx.m.pos[q[0]],
+                                         ctx.m.pos[q[1]], ctx.m.pos[q[2]], cell_near(ctx.m, q)));
   }
+  return worst;
+}
+
+/// The largest surface_gap (up to kGapCap · bound) over the samples of the triangles change c
+/// writes.
+double worst_new_gap(const Context& ctx, const Change& c) {
+  const LocalMesh& m = ctx.m;
+  const auto at = [&](std::uint32_t v) -> const Point3& { return c.moves(v) ? c.new_pos : m.pos[v]; };
+  double worst = 0;
+  for (const auto& t : c.tris)
+    worst = std::max(worst, triangle_gap(ctx.field, ctx.opt.iso_tolerance, kGapCap * ctx.surface_bound, at(t[0]), at(t[1]),
+                                         at(t[2]), cell_near(m, t)));
   return worst;
 }
 
 /// The surface stays as near the isosurface as it was (ImproveOptions::surface_distance): no
 /// sample of a new triangle farther than that bound and than the farthest sample of the
-/// triangles the change replaces. Each sample is first searched only within the bound (most are
-/// within it: a small search), and only one beyond it up to the cap.
+/// triangles the change replaces. Each triangle is first searched only within the bound (most
+/// are within it: a small search), and only one beyond it up to the cap.
 bool stays_near_surface(Context& ctx, Change& c) {
   const double bound = ctx.surface_bound;
   const LocalMesh& m = ctx.m;
   const auto at = [&](std::uint32_t v) -> const Point3& { return c.moves(v) ? c.new_pos : m.pos[v]; };
   for (const auto& t : c.tris) {
     const std::int64_t hint = cell_near(m, t);
-    for (const auto& p : gap_samples(at(t[0]), at(t[1]), at(t[2]))) {
-      if (surface_gap(ctx.field, ctx.opt.iso_tolerance, p, bound, hint) < bound) continue;
-      const double g = surface_gap(ctx.field, ctx.opt.iso_tolerance, p, kGapCap * bound, hint);
-      if (std::isnan(c.old_gap)) c.old_gap = std::max(worst_gap(ctx, c.slots), worst_gap(ctx, c.removed_tris));
-      if (!(g <= c.old_gap)) return false;
-    }
+    const auto& a = at(t[0]), &b = at(t[1]), &d = at(t[2]);
+    if (triangle_gap(ctx.field, ctx.opt.iso_tolerance, bound, a, b, d, hint) < bound) continue;
+    const double g = triangle_gap(ctx.field, ctx.opt.iso_tolerance, kGapCap * bound, a, b, d, hint);
+    if (std::isnan(c.old_gap)) c.old_gap = std::max(worst_gap(ctx, c.slots), worst_gap(ctx, c.removed_tris));
+    if (!(g <= c.old_gap)) return false;
   }
   return true;
 }
@@ -89,6 +86,7 @@ bool stays_near_surface(Context& ctx, Change& c) {
 double accept_move(Context& ctx, Change& c, double must_beat) {
   constexpr double kRefused = std::numeric_limits<double>::quiet_NaN();
   const LocalMesh& m = ctx.m;
+  const bool angle = c.goal == Goal::kAngle;
   // Cheapest checks first: topology, then the shapes (most proposals stop there), then the
   // moved vertices' field queries.
   if (!c.moved.empty() && !whole_group(m, c.moved)) return kRefused;
@@ -98,9 +96,10 @@ double accept_move(Context& ctx, Change& c, double must_beat) {
                                     ((m.flags[c.removed_vertex] & kBoundary) && !m.has_plane(c.removed_vertex))))
     return kRefused;
   if (std::isnan(c.old_worst)) c.old_worst = std::max(ring_max_cos(m, c.slots), ring_max_cos(m, c.removed_tris));
-  // Strictly better smallest angle than before, by more than rounding: so sweeps terminate and
-  // the overall minimum never decreases.
-  const double bar = std::min(c.old_worst - 1e-12, must_beat);
+  // kAngle: a strictly better smallest angle than before, by more than rounding, so sweeps
+  // terminate and the overall minimum never decreases. kFidelity: no angle below the target, or
+  // below what was there if that was lower.
+  const double bar = angle ? std::min(c.old_worst - 1e-12, must_beat) : std::max(ctx.cos_target, c.old_worst);
   double new_worst = -1;
   for (std::size_t i = 0; i < c.slots.size(); ++i) {
     const Tri& t = c.tris[i];
@@ -110,15 +109,21 @@ double accept_move(Context& ctx, Change& c, double must_beat) {
     const auto at = [&](std::uint32_t v) -> const Point3& { return c.moves(v) ? c.new_pos : m.pos[v]; };
     const Shape s = shape(at(t[0]), at(t[1]), at(t[2]));
     const Point3& r = i < c.reference_slots ? c.reference : m.ref_normal[c.slots[i]];
-    if (!(s.max_cos < bar)) return kRefused;
+    if (!(angle ? s.max_cos < bar : s.max_cos <= bar)) return kRefused;
     if (!(s.normal[0] * r[0] + s.normal[1] * r[1] + s.normal[2] * r[2] >= ctx.cos_normal)) return kRefused;  // fold-over
     new_worst = std::max(new_worst, s.max_cos);
   }
   for (const auto v : c.moved)
     if (!vertex_move_ok(ctx, v, c.new_pos)) return kRefused;
-  if (ctx.surface_bound > 0 && !stays_near_surface(ctx, c)) {
+  if (angle && ctx.surface_bound > 0 && !stays_near_surface(ctx, c)) {
     ++ctx.counts.surface_refusals;
     return kRefused;
+  }
+  double figure = new_worst;
+  if (!angle) {  // strictly nearer, by more than rounding; the figure is the new farthest sample
+    if (std::isnan(c.old_gap)) c.old_gap = std::max(worst_gap(ctx, c.slots), worst_gap(ctx, c.removed_tris));
+    figure = worst_new_gap(ctx, c);
+    if (!(figure < std::min(c.old_gap - 1e-9, must_beat))) return kRefused;
   }
   // Last (the dearest): the reference surface stays as close as it was (ImproveOptions::reference).
   if (ctx.guard && !ctx.guard->allows(m, c, ctx.clock, ctx.guard_scratch)) {
@@ -126,7 +131,7 @@ double accept_move(Context& ctx, Change& c, double must_beat) {
     if (ctx.guard_budget > 0) --ctx.guard_budget;
     return kRefused;
   }
-  return new_worst;
+  return figure;
 }
 
 namespace {

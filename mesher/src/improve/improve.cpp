@@ -49,18 +49,45 @@ bool is_bad(const Context& ctx, std::uint32_t t) {
   return shape(ctx.m.pos[q[0]], ctx.m.pos[q[1]], ctx.m.pos[q[2]]).max_cos > ctx.cos_target;
 }
 
-/// The region's triangles below the target, ascending (measured in parallel blocks).
-std::vector<std::uint32_t> bad_local(const Context& ctx) {
+/// Fidelity flips are tried on triangles with a sample this share of the surface bound or more
+/// from the isosurface: a local size at a sample is not the same as the mean edge at the mesh
+/// points around it, so what is under the bound by one can be over it by the other.
+constexpr double kFidelityFrom = 0.5;
+
+/// Whether live triangle t has a sample kFidelityFrom · the surface bound or more from the
+/// isosurface.
+bool is_far(const Context& ctx, std::uint32_t t) {
+  const Tri& q = ctx.m.tri[t];
+  if (!ctx.m.alive[t] || q[0] == q[1] || q[1] == q[2] || q[2] == q[0]) return false;
+  const double b = kFidelityFrom * ctx.surface_bound;
+  return triangle_gap(ctx.field, ctx.opt.iso_tolerance, b, ctx.m.pos[q[0]], ctx.m.pos[q[1]], ctx.m.pos[q[2]], -1) >= b;
+}
+
+/// What a round works on: the region's triangles below the target (Goal::kAngle) or beyond the
+/// surface bound (Goal::kFidelity), ascending (measured in parallel blocks).
+std::vector<std::uint32_t> work_local(const Context& ctx, Goal goal) {
   constexpr std::size_t kB = 4096;
   const std::size_t n = ctx.m.tri.size(), nb = (n + kB - 1) / kB;
   std::vector<std::vector<std::uint32_t>> lists(nb);
   tbb::parallel_for(std::size_t{0}, nb, [&](std::size_t b) {
-    for (std::size_t t = b * kB; t < std::min(n, (b + 1) * kB); ++t)
-      if (is_bad(ctx, static_cast<std::uint32_t>(t))) lists[b].push_back(static_cast<std::uint32_t>(t));
+    for (std::size_t t = b * kB; t < std::min(n, (b + 1) * kB); ++t) {
+      const auto u = static_cast<std::uint32_t>(t);
+      if (goal == Goal::kAngle ? is_bad(ctx, u) : is_far(ctx, u)) lists[b].push_back(u);
+    }
   });
   std::vector<std::uint32_t> out;
   for (const auto& l : lists) out.insert(out.end(), l.begin(), l.end());
   return out;
+}
+
+/// The next sweep's list: `work` with what the sweep rewrote (ctx.touched from `before` on), still
+/// to be worked on by `keep`.
+template <class Keep>
+void next_work(Context& ctx, std::size_t before, std::vector<std::uint32_t>& work, Keep&& keep) {
+  work.insert(work.end(), ctx.touched.begin() + static_cast<std::ptrdiff_t>(before), ctx.touched.end());
+  std::sort(work.begin(), work.end());
+  work.erase(std::unique(work.begin(), work.end()), work.end());
+  std::erase_if(work, [&](std::uint32_t t) { return !keep(t); });
 }
 
 /// One sweep over the work list (bad local triangles, in slot order); returns whether anything
@@ -81,10 +108,18 @@ bool sweep(Context& ctx, std::vector<std::uint32_t>& work) {
     }
     if (ctx.opt.collapses && try_collapse(ctx, t)) changed = true;
   }
-  work.insert(work.end(), ctx.touched.begin() + static_cast<std::ptrdiff_t>(before), ctx.touched.end());
-  std::sort(work.begin(), work.end());
-  work.erase(std::unique(work.begin(), work.end()), work.end());
-  std::erase_if(work, [&](std::uint32_t t) { return !is_bad(ctx, t); });
+  next_work(ctx, before, work, [&](std::uint32_t t) { return is_bad(ctx, t); });
+  return changed;
+}
+
+/// One sweep of fidelity flips over the triangles beyond the surface bound (slot order); as
+/// sweep().
+bool fidelity_sweep(Context& ctx, std::vector<std::uint32_t>& work) {
+  bool changed = false;
+  const std::size_t before = ctx.touched.size();
+  for (const auto t : work)
+    if (is_far(ctx, t) && try_fidelity_flip(ctx, t)) changed = true;
+  next_work(ctx, before, work, [&](std::uint32_t t) { return is_far(ctx, t); });
   return changed;
 }
 
@@ -292,11 +327,12 @@ double since(Clock::time_point& t) {
   return s;
 }
 
-/// One round: the region around the slots in `bad`, sweeps until nothing changes, the changes
-/// written back; `bad` then holds the slots still below the target (all in the region: the rest
-/// of the surface did not change). Returns whether anything changed.
-bool round(SurfaceMesh& mesh, const IsoField& field, const ImproveOptions& opt, int rings, ReferenceGuard* guard,
-           std::vector<std::uint32_t>& bad, Memory& mem, ImproveStats& st) {
+/// One round for `goal`: the region around the slots in `bad`, sweeps until nothing changes, the
+/// changes written back; `bad` then holds the slots still to work on (below the target, or
+/// beyond the surface bound; all in the region: the rest of the surface did not change).
+/// Returns whether anything changed.
+bool round(SurfaceMesh& mesh, const IsoField& field, const ImproveOptions& opt, Goal goal, int rings,
+           ReferenceGuard* guard, std::vector<std::uint32_t>& bad, Memory& mem, ImproveStats& st) {
   auto t = Clock::now();
   LocalMesh m = build_region(mesh, bad, rings);
   restore(field, mem, m);
@@ -310,7 +346,7 @@ bool round(SurfaceMesh& mesh, const IsoField& field, const ImproveOptions& opt, 
     st.active_vertices += (m.flags[v] & kActive) != 0;
     st.fixed_vertices += (m.flags[v] & kActive) && (m.flags[v] & kFixed);
   }
-  std::vector<std::uint32_t> work = bad_local(context());
+  std::vector<std::uint32_t> work = work_local(context(), goal);
   // Sweeps per cluster, clusters in parallel (independent: see split_by_cluster).
   const auto lists = split_by_cluster(m, work);
   struct Result {
@@ -326,7 +362,7 @@ bool round(SurfaceMesh& mesh, const IsoField& field, const ImproveOptions& opt, 
     Result& r = results[c];
     for (int s = 0; s < opt.max_sweeps && !w.empty(); ++s) {
       ++r.sweeps;
-      if (!sweep(ctx, w)) break;
+      if (!(goal == Goal::kAngle ? sweep(ctx, w) : fidelity_sweep(ctx, w))) break;
       r.changed = true;
     }
     r.touched = std::move(ctx.touched);
@@ -340,16 +376,28 @@ bool round(SurfaceMesh& mesh, const IsoField& field, const ImproveOptions& opt, 
     sweeps = std::max(sweeps, r.sweeps);
     touched.insert(touched.end(), r.touched.begin(), r.touched.end());
     st.flips += r.counts.flips, st.relocations += r.counts.relocations, st.collapses += r.counts.collapses;
+    st.fidelity_flips += r.counts.fidelity_flips;
     st.reference_refusals += r.counts.reference_refusals;
     st.surface_refusals += r.counts.surface_refusals;
   }
   st.sweeps += sweeps;
-  bad = bad_local(context());
+  bad = work_local(context(), goal);
   for (auto& lt : bad) lt = m.slot[lt];  // (slots ascend with local ids)
   st.work_s += since(t);
   write_round(mesh, m, touched, mem);
   st.write_s += since(t);
   return changed;
+}
+
+/// The live slots of `mesh` with a sample beyond `bound` from the isosurface, ascending.
+std::vector<std::uint32_t> far_slots(const SurfaceMesh& mesh, const IsoField& field, double tolerance, double bound) {
+  std::vector<std::uint8_t> far(mesh.triangles.size(), 0);  // (measured once: parallel_select asks twice)
+  tbb::parallel_for(std::size_t{0}, far.size(), [&](std::size_t t) {
+    const auto& q = mesh.triangles[t];
+    if (q[0] == kNone || q[0] == q[1] || q[1] == q[2] || q[2] == q[0]) return;
+    far[t] = triangle_gap(field, tolerance, bound, mesh.points[q[0]], mesh.points[q[1]], mesh.points[q[2]], -1) >= bound;
+  });
+  return parallel_select(far.size(), [&](std::size_t t) { return far[t] != 0; });
 }
 
 void run(SurfaceMesh& mesh, const IsoField& field, const ImproveOptions& opt, ImproveStats& st) {
@@ -371,7 +419,13 @@ void run(SurfaceMesh& mesh, const IsoField& field, const ImproveOptions& opt, Im
   bool changed = false;
   for (int r = 0; r < opt.rounds && !bad.empty(); ++r) {
     ++st.rounds;
-    changed = round(mesh, field, opt, opt.rings + r, guard ? &*guard : nullptr, bad, mem, st) || changed;
+    changed = round(mesh, field, opt, Goal::kAngle, opt.rings + r, guard ? &*guard : nullptr, bad, mem, st) || changed;
+  }
+  if (const double bound = surface_bound(opt, field); bound > 0 && opt.fidelity_flips) {
+    // Then flips that bring the surface nearer the isosurface where it is beyond the bound (one
+    // ring: a flip changes the stars of the far triangle's neighbours' third corners too).
+    std::vector<std::uint32_t> far = far_slots(mesh, field, opt.iso_tolerance, kFidelityFrom * bound);
+    if (!far.empty()) changed = round(mesh, field, opt, Goal::kFidelity, 1, guard ? &*guard : nullptr, far, mem, st) || changed;
   }
   t = Clock::now();
   if (changed) {

@@ -110,9 +110,15 @@ struct LocalMesh {
   std::vector<std::uint32_t> changed_at, failed_at;
 };
 
+/// What a proposal is for: kAngle raises the smallest angle of what it changes (the pass's
+/// sweeps); kFidelity brings the surface between the vertices nearer the isosurface (its farthest
+/// sample, see surface_gap) without taking any angle below min(target, what it replaces had).
+enum class Goal : std::uint8_t { kAngle, kFidelity };
+
 /// A proposal: triangles rewritten (same slot), triangles removed, at most one group of
 /// coincident vertices moved (to one position) and one vertex removed.
 struct Change {
+  Goal goal = Goal::kAngle;
   std::vector<std::uint32_t> slots;  ///< local triangles whose corners change (they stay alive)
   std::vector<Tri> tris;             ///< their new corners
   std::vector<std::uint32_t> removed_tris;
@@ -138,6 +144,7 @@ struct Change {
     moved.clear();
     removed_vertex = kNone;
     reference_slots = 0;
+    goal = Goal::kAngle;
     old_worst = old_gap = std::numeric_limits<double>::quiet_NaN();
   }
 };
@@ -244,10 +251,20 @@ struct Context {
 /// project_to_surface takes p (an upper bound); 0 (not known to be far) outside the domain or
 /// where the projection fails. `hint`: a cell near p, or -1.
 [[nodiscard]] double surface_gap(const IsoField& field, double tolerance, const Point3& p, double cap, std::int64_t hint);
+/// The farthest from the isosurface of triangle abc's samples, the points the distance of the
+/// surface between vertices is judged at: its centroid and its edge middles (its corners lie on
+/// the isosurface or are the input's). surface_gap of each, up to `cap`.
+[[nodiscard]] double triangle_gap(const IsoField& field, double tolerance, double cap, const Point3& a, const Point3& b,
+                                  const Point3& c, std::int64_t hint);
+/// Sample distances are told apart up to kGapCap times the bound (ImproveOptions::surface_distance):
+/// a sample farther counts as that far (where SnapMC's own surface is already that far off, a
+/// change may move it anywhere beyond).
+inline constexpr double kGapCap = 2.0;
 // accept.cpp
-/// Checks every invariant of `c` and returns the cosine of the smallest angle of its new
-/// triangles, or NaN when it must be refused (including: not strictly better than before) or
-/// when it does not beat `must_beat` (a caller's best proposal so far: a shortcut only).
+/// Checks every invariant of `c` and returns its figure (lower is better): for Goal::kAngle the
+/// cosine of the smallest angle of its new triangles, for Goal::kFidelity their farthest sample
+/// from the isosurface; NaN when it must be refused (including: not strictly better than before)
+/// or when it does not beat `must_beat` (a caller's best proposal so far: a shortcut only).
 [[nodiscard]] double accept_move(Context& ctx, Change& c,
                                  double must_beat = std::numeric_limits<double>::infinity());
 void apply_change(Context& ctx, const Change& c);
@@ -267,6 +284,11 @@ enum class Fan { kClosed, kOpen, kOther };
 [[nodiscard]] Fan fan_of(const LocalMesh& m, std::uint32_t v, std::uint32_t (&ends)[2]);
 // operations
 [[nodiscard]] bool try_flip(Context& ctx, std::uint32_t t);
+/// The flip of one of t's edges that brings the two triangles' farthest sample from the
+/// isosurface nearest (Goal::kFidelity; any dihedral: the flip may follow a fold of the surface
+/// the present diagonal cuts across); false if none is accepted.
+[[nodiscard]] bool try_fidelity_flip(Context& ctx, std::uint32_t t);
+
 [[nodiscard]] bool try_relocate(Context& ctx, std::uint32_t t);
 [[nodiscard]] bool try_collapse(Context& ctx, std::uint32_t t);
 // region.cpp: the local mesh around the bad triangles of `in`: their vertices and `rings` rings

@@ -104,7 +104,8 @@ mesher::ImproveStats check_pass(const SurfaceMesh& in, const mesher::IsoField& f
     const Point3 a = unit_normal(out, out.triangles[t]), b = unit_normal(in, in.triangles[src_tri[t]]), r = ref[t];
     EXPECT_NEAR(r[0] * r[0] + r[1] * r[1] + r[2] * r[2], 1.0, 1e-9) << what;
     if (std::abs(r[0] - b[0]) + std::abs(r[1] - b[1]) + std::abs(r[2] - b[2]) > 1e-12) {
-      EXPECT_GT(st.collapses, 0u) << what << " triangle " << t << ": a reference other than the input's without a collapse";
+      EXPECT_GT(st.collapses + st.fidelity_flips, 0u)
+          << what << " triangle " << t << ": a reference other than the input's without a collapse or fidelity flip";
     }
     if (out.triangles[t] == in.triangles[src_tri[t]] && a == b) continue;
     EXPECT_GE(a[0] * r[0] + a[1] * r[1] + a[2] * r[2], cos_bound) << what << " triangle " << t;
@@ -471,8 +472,10 @@ TEST(Improve, TetSurfaceStaysNearTheIsosurface) {
   // output (centroids, edge middles) from the unsnapped surface is at most the bound or as far
   // as SnapMC's own farthest. Without the bound (0), vertices moved across a few tets of the
   // curved gyroid surface span chords that cut across it, beyond both in some of these cases.
+  // The fidelity flips then bring the farthest sample nearer where they can.
   using test_meshes::Domain;
-  int beyond_without = 0;
+  int beyond_without = 0, nearer = 0;
+  std::uint64_t fidelity_flips = 0;
   for (const auto dom : {Domain::Box, Domain::LShape, Domain::Hollow})
     for (const unsigned seed : {1u, 2u, 3u})
       for (const bool curved : {false, true}) {
@@ -490,13 +493,21 @@ TEST(Improve, TetSurfaceStaysNearTheIsosurface) {
         const double before = farthest_sample(in, iso, *f);
         mesher::ImproveOptions o;
         const auto st = check_pass(in, *f, o, what);
-        EXPECT_LE(farthest_sample(mesher::improve_mesh(in, *f, o), iso, *f), std::max(mesher::kTetSurfaceDistance, before) + 1e-9)
-            << what << " (SnapMC's own: " << before << ")";
+        fidelity_flips += st.fidelity_flips;
+        const double with = farthest_sample(mesher::improve_mesh(in, *f, o), iso, *f);
+        EXPECT_LE(with, std::max(mesher::kTetSurfaceDistance, before) + 1e-9) << what << " (SnapMC's own: " << before << ")";
+        // the fidelity flips (last) only bring the farthest sample nearer (up to the cap, 2 bounds)
+        o.fidelity_flips = false;
+        const double no_flips = farthest_sample(mesher::improve_mesh(in, *f, o), iso, *f);
+        EXPECT_LE(std::min(with, 2 * mesher::kTetSurfaceDistance), std::min(no_flips, 2 * mesher::kTetSurfaceDistance) + 1e-9) << what;
+        nearer += with < no_flips - 1e-9;
+        o.fidelity_flips = true;
         o.surface_distance = 0;
         beyond_without += farthest_sample(mesher::improve_mesh(in, *f, o), iso, *f) > std::max(mesher::kTetSurfaceDistance, before) + 1e-9;
-        (void)st;
       }
   EXPECT_GT(beyond_without, 0) << "expected cases the bound decides";
+  EXPECT_GT(fidelity_flips, 0u);
+  EXPECT_GT(nearer, 0) << "expected cases the fidelity flips bring nearer";
 }
 
 /// A strip of triangles in the plane x + y + z = 10.5 (the isosurface of f = x + y + z), drawn

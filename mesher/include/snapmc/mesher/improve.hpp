@@ -110,6 +110,11 @@ struct ImproveOptions {
   int max_sweeps = 10;                  ///< sweeps per round (a round stops early when idle)
   int rounds = 3;                       ///< regions rebuilt around what is left (each stops early when idle)
   bool flips = true, relocations = true, collapses = true;
+  /// With a surface bound (surface_distance): after the angle rounds, flips that bring the surface
+  /// nearer the isosurface where a triangle has a sample half the bound or more from it (any
+  /// dihedral; the new pair's min angle at least min(target, what the old pair had), its
+  /// fold-over reference the patch it replaces, as a collapse's).
+  bool fidelity_flips = true;
   double iso_tolerance = 1e-9;          ///< on-surface tolerance, in cells (see the file comment)
   /// How far from the isosurface the surface between the vertices may get, in cell sizes
   /// (IsoField::cell_size: a tetrahedron's mean edge length, a grid's spacing); 0: no bound. A
@@ -152,6 +157,7 @@ struct ImproveStats {
   std::uint64_t below20_before = 0, below30_before = 0;  ///< triangles with smallest angle < 20°, < 30°
   std::uint64_t below20_after = 0, below30_after = 0;
   std::uint64_t flips = 0, relocations = 0, collapses = 0;
+  std::uint64_t fidelity_flips = 0;       ///< flips that brought the surface nearer the isosurface (surface_distance)
   std::uint64_t active_vertices = 0;      ///< vertices the pass was allowed to touch
   std::uint64_t fixed_vertices = 0;       ///< of those, fixed (copies, boundary, non-manifold)
   std::uint64_t rounds = 0, sweeps = 0;
