@@ -45,6 +45,14 @@
 /// Each proposal is checked by one function (accept_move in src/improve) against every invariant
 /// below, and taken only if it strictly raises the smallest angle of the triangles it changes.
 ///
+/// Then, with a surface bound (`surface_distance`, by default on tetrahedra) and
+/// `fidelity_flips`, one more round: *fidelity flips* of the edges of triangles with a sample
+/// (centroid, edge middle) half the bound or more from the isosurface, taken if the pair's
+/// farthest sample gets strictly nearer and its smallest angle stays at least min(target, what
+/// the pair had). On a coarse tet mesh of a curved surface the diagonal SnapMC's cell gave can
+/// cut across a fold the other diagonal follows; such a flip may cross any dihedral, so the new
+/// pair's fold-over reference is the normal of the pair it replaces (as a collapse's is).
+///
 /// Invariants (each tested):
 ///  - no degenerate triangle is created and no index repeats; orientation is kept (flips and
 ///    collapses rewrite triangles with their input's orientation);
@@ -53,8 +61,9 @@
 ///    they cut);
 ///  - no fold-over: every output triangle's normal is within `max_normal_change_deg` of its
 ///    reference normal (`reference_normal`): the normal its triangle slot had in the input
-///    (`source_triangle`), or, for a triangle a collapse rewrote, the area-weighted normal of the
-///    patch the collapse replaced (the two stars of the collapsed edge);
+///    (`source_triangle`), or, for a triangle a collapse or a fidelity flip rewrote, the
+///    area-weighted normal of the patch it replaced (the two stars of the collapsed edge, the
+///    two triangles of the flipped one);
 ///  - every moved vertex lies on the isosurface, |f − iso| ≤ iso_tolerance·|∇f|·cell_size (a
 ///    distance of iso_tolerance cells: rounding level), evaluated with the interpolant of the cell
 ///    it lies in; each move keeps it in the cell it is moved in (the one it lay in before the
