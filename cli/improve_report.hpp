@@ -17,10 +17,11 @@
 namespace snapmc::cli {
 
 inline constexpr const char* surface_distance_help =
-    "With the quality pass: how far from the isosurface the surface between vertices may get, in cell sizes "
-    "(the tet's mean edge length, or the grid spacing): no change writes a triangle whose centroid or edge middle "
-    "is farther than this and than every such point of what it replaces (default: 0.4 on tetrahedra, none on "
-    "a grid; 0 = no bound)";
+    "With the quality pass: how far from the isosurface the surface between vertices may get, in local sizes "
+    "(the mean tet-edge length at the mesh points, interpolated; a grid's largest spacing): no change writes a "
+    "triangle whose centroid or edge middle is farther than this and than every such point of what it replaces, "
+    "and flips bring triangles half that far or more nearer (default: 0.4 on tetrahedra, none on a grid, where the "
+    "distance is only the Newton projection's upper bound; 0 = no bound, no such flips)";
 
 inline void check_surface_distance(const std::optional<double>& d) {
   if (d && (!(*d >= 0) || !std::isfinite(*d)))

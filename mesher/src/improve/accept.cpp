@@ -50,6 +50,12 @@ double worst_gap(const Context& ctx, std::span<const std::uint32_t> tris) {
   return worst;
 }
 
+/// c.old_gap: the farthest sample of the triangles c replaces, once per proposal (a relocation's
+/// candidates share it).
+void cache_old_gap(const Context& ctx, Change& c) {
+  if (std::isnan(c.old_gap)) c.old_gap = std::max(worst_gap(ctx, c.slots), worst_gap(ctx, c.removed_tris));
+}
+
 /// The largest surface_gap (up to kGapCap · bound) over the samples of the triangles change c
 /// writes.
 double worst_new_gap(const Context& ctx, const Change& c) {
@@ -75,7 +81,7 @@ bool stays_near_surface(Context& ctx, Change& c) {
     const auto& a = at(t[0]), &b = at(t[1]), &d = at(t[2]);
     if (triangle_gap(ctx.field, ctx.opt.iso_tolerance, bound, a, b, d, hint) < bound) continue;
     const double g = triangle_gap(ctx.field, ctx.opt.iso_tolerance, kGapCap * bound, a, b, d, hint);
-    if (std::isnan(c.old_gap)) c.old_gap = std::max(worst_gap(ctx, c.slots), worst_gap(ctx, c.removed_tris));
+    cache_old_gap(ctx, c);
     if (!(g <= c.old_gap)) return false;
   }
   return true;
@@ -121,7 +127,7 @@ double accept_move(Context& ctx, Change& c, double must_beat) {
   }
   double figure = new_worst;
   if (!angle) {  // strictly nearer, by more than rounding; the figure is the new farthest sample
-    if (std::isnan(c.old_gap)) c.old_gap = std::max(worst_gap(ctx, c.slots), worst_gap(ctx, c.removed_tris));
+    cache_old_gap(ctx, c);
     figure = worst_new_gap(ctx, c);
     if (!(figure < std::min(c.old_gap - 1e-9, must_beat))) return kRefused;
   }

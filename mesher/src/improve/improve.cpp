@@ -54,13 +54,17 @@ bool is_bad(const Context& ctx, std::uint32_t t) {
 /// points around it, so what is under the bound by one can be over it by the other.
 constexpr double kFidelityFrom = 0.5;
 
-/// Whether live triangle t has a sample kFidelityFrom · the surface bound or more from the
-/// isosurface.
+/// Whether triangle abc is one fidelity flips work on (kFidelityFrom · bound or more off).
+bool far_triangle(const IsoField& field, double tolerance, double bound, const Point3& a, const Point3& b, const Point3& c) {
+  const double from = kFidelityFrom * bound;
+  return triangle_gap(field, tolerance, from, a, b, c, -1) >= from;
+}
+
+/// far_triangle for live triangle t of the region.
 bool is_far(const Context& ctx, std::uint32_t t) {
   const Tri& q = ctx.m.tri[t];
   if (!ctx.m.alive[t] || q[0] == q[1] || q[1] == q[2] || q[2] == q[0]) return false;
-  const double b = kFidelityFrom * ctx.surface_bound;
-  return triangle_gap(ctx.field, ctx.opt.iso_tolerance, b, ctx.m.pos[q[0]], ctx.m.pos[q[1]], ctx.m.pos[q[2]], -1) >= b;
+  return far_triangle(ctx.field, ctx.opt.iso_tolerance, ctx.surface_bound, ctx.m.pos[q[0]], ctx.m.pos[q[1]], ctx.m.pos[q[2]]);
 }
 
 /// What a round works on: the region's triangles below the target (Goal::kAngle) or beyond the
@@ -328,8 +332,8 @@ double since(Clock::time_point& t) {
 }
 
 /// One round for `goal`: the region around the slots in `bad`, sweeps until nothing changes, the
-/// changes written back; `bad` then holds the slots still to work on (below the target, or
-/// beyond the surface bound; all in the region: the rest of the surface did not change).
+/// changes written back; for kAngle `bad` then holds the slots still below the target (all in
+/// the region: the rest of the surface did not change), for kFidelity nothing.
 /// Returns whether anything changed.
 bool round(SurfaceMesh& mesh, const IsoField& field, const ImproveOptions& opt, Goal goal, int rings,
            ReferenceGuard* guard, std::vector<std::uint32_t>& bad, Memory& mem, ImproveStats& st) {
@@ -381,21 +385,24 @@ bool round(SurfaceMesh& mesh, const IsoField& field, const ImproveOptions& opt, 
     st.surface_refusals += r.counts.surface_refusals;
   }
   st.sweeps += sweeps;
-  bad = work_local(context(), goal);
-  for (auto& lt : bad) lt = m.slot[lt];  // (slots ascend with local ids)
+  bad.clear();
+  if (goal == Goal::kAngle) {  // (what the fidelity round leaves is not asked for)
+    bad = work_local(context(), goal);
+    for (auto& lt : bad) lt = m.slot[lt];  // (slots ascend with local ids)
+  }
   st.work_s += since(t);
   write_round(mesh, m, touched, mem);
   st.write_s += since(t);
   return changed;
 }
 
-/// The live slots of `mesh` with a sample beyond `bound` from the isosurface, ascending.
+/// The live slots of `mesh` fidelity flips work on (far_triangle), ascending.
 std::vector<std::uint32_t> far_slots(const SurfaceMesh& mesh, const IsoField& field, double tolerance, double bound) {
   std::vector<std::uint8_t> far(mesh.triangles.size(), 0);  // (measured once: parallel_select asks twice)
   tbb::parallel_for(std::size_t{0}, far.size(), [&](std::size_t t) {
     const auto& q = mesh.triangles[t];
     if (q[0] == kNone || q[0] == q[1] || q[1] == q[2] || q[2] == q[0]) return;
-    far[t] = triangle_gap(field, tolerance, bound, mesh.points[q[0]], mesh.points[q[1]], mesh.points[q[2]], -1) >= bound;
+    far[t] = far_triangle(field, tolerance, bound, mesh.points[q[0]], mesh.points[q[1]], mesh.points[q[2]]);
   });
   return parallel_select(far.size(), [&](std::size_t t) { return far[t] != 0; });
 }
@@ -421,11 +428,14 @@ void run(SurfaceMesh& mesh, const IsoField& field, const ImproveOptions& opt, Im
     ++st.rounds;
     changed = round(mesh, field, opt, Goal::kAngle, opt.rings + r, guard ? &*guard : nullptr, bad, mem, st) || changed;
   }
-  if (const double bound = surface_bound(opt, field); bound > 0 && opt.fidelity_flips) {
+  if (const double bound = surface_bound(opt, field); bound > 0 && opt.flips && opt.fidelity_flips) {
     // Then flips that bring the surface nearer the isosurface where it is beyond the bound (one
     // ring: a flip changes the stars of the far triangle's neighbours' third corners too).
-    std::vector<std::uint32_t> far = far_slots(mesh, field, opt.iso_tolerance, kFidelityFrom * bound);
-    if (!far.empty()) changed = round(mesh, field, opt, Goal::kFidelity, 1, guard ? &*guard : nullptr, far, mem, st) || changed;
+    std::vector<std::uint32_t> far = far_slots(mesh, field, opt.iso_tolerance, bound);
+    if (!far.empty()) {
+      ++st.rounds;
+      changed = round(mesh, field, opt, Goal::kFidelity, 1, guard ? &*guard : nullptr, far, mem, st) || changed;
+    }
   }
   t = Clock::now();
   if (changed) {

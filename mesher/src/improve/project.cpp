@@ -52,7 +52,8 @@ double surface_gap(const IsoField& field, double tolerance, const Point3& p, dou
   if (cell < 0) return 0;  // outside the domain: not known to be far
   const double h = field.local_size(cell, p);
   if (!(h > 0)) return 0;
-  if (const auto d = field.distance_within(p, cell, cap * h)) return *d / h;
+  const double r = cap * h;
+  if (const auto d = field.distance_within(p, cell, r)) return *d >= r ? cap : *d / h;  // (r / h may round below cap)
   Point3 q = p;  // no exact distance: where the projection lands bounds it
   if (!project_to_surface(field, tolerance, q)) return 0;
   const Point3 d = sub(q, p);

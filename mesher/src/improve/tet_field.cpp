@@ -23,7 +23,8 @@
 //     measured in, continuous across faces (a sliver's own edges can be twice its
 //     neighbourhood's, so cell_size, its mean edge, is not).
 // distance_within(p, r) searches from p's tet across faces (see there); its list of tets seen
-// is the one per-thread scratch a query keeps.
+// and a mark per tet are the one per-thread scratch a query keeps (re-made when a thread asks
+// another field).
 // locate(p, hint) walks from the hint through the face with the most negative barycentric
 // coordinate, at most walk_limit steps; on a boundary face, a missing neighbour or the step
 // limit it scans p's bucket (lowest slot first). Results never depend on the thread count.
@@ -502,17 +503,38 @@ double TetField::iso_distance2(i64 s, const Point3& p) const {
 std::optional<double> TetField::distance_within(const Point3& p, std::int64_t cell, double radius) const {
   const i64 s0 = slot(cell);
   if (s0 < 0) return std::nullopt;
-  thread_local std::vector<slot_t> seen;  // also the queue: [next, size) is still to visit
-  seen.assign(1, static_cast<slot_t>(s0));
+  // Per thread: the tets seen (also the queue: [next, size) is still to visit) and a mark per tet
+  // (this query's stamp), so a query costs what it visits.
+  thread_local struct {
+    const TetField* field = nullptr;
+    std::vector<std::uint32_t> mark;
+    std::uint32_t stamp = 0;
+    std::vector<slot_t> seen;
+  } scratch;
+  auto& q = scratch;
+  if (q.field != this || q.mark.size() != num_tets_ || ++q.stamp == 0) {
+    q.field = this;
+    q.mark.assign(num_tets_, 0);
+    q.stamp = 1;
+  }
+  const auto visit = [&](slot_t s) {
+    if (q.mark[s] == q.stamp) return;
+    q.mark[s] = q.stamp;
+    q.seen.push_back(s);
+  };
+  q.seen.clear();
+  visit(static_cast<slot_t>(s0));
   double best2 = radius * radius;
-  for (std::size_t next = 0; next < seen.size(); ++next) {
-    const i64 s = seen[next];
-    if (tet_distance2(s, p) >= best2) continue;
+  for (std::size_t next = 0; next < q.seen.size(); ++next) {
+    const i64 s = q.seen[next];
+    const double lower2 = tet_distance2(s, p);
+    if (lower2 >= best2) continue;
     const Tet& t = tets_[s];
-    const double r = t.f0 + dot(t.grad, sub(p, t.o)) - iso_;
-    if (r * r < best2 * dot(t.grad, t.grad)) best2 = std::min(best2, iso_distance2(s, p));
+    const double r = t.f0 + dot(t.grad, sub(p, t.o)) - iso_, g2 = dot(t.grad, t.grad);
+    if (g2 == 0 && r == 0) best2 = lower2;  // the whole tet is at the isovalue (its bound is the distance to it)
+    else if (r * r < best2 * g2) best2 = std::min(best2, iso_distance2(s, p));
     for (const slot_t u : across_[s])
-      if (u >= 0 && std::find(seen.begin(), seen.end(), u) == seen.end()) seen.push_back(u);
+      if (u >= 0) visit(u);
   }
   return std::sqrt(best2);
 }

@@ -89,8 +89,8 @@ mesher::ImproveStats check_pass(const SurfaceMesh& in, const mesher::IsoField& f
   EXPECT_LE(qo.non_manifold_vertices, qi.non_manifold_vertices) << what;
   EXPECT_LE(qo.inconsistent_edges, qi.inconsistent_edges) << what;
   EXPECT_LE(qo.duplicate_triangles, qi.duplicate_triangles) << what;
-  // the overall minimum angle never decreases; the figures agree with quality::analyze
-  EXPECT_GE(qo.min_angle_deg, qi.min_angle_deg - 1e-9) << what;
+  // the overall minimum angle never decreases (below the target); the figures agree with quality::analyze
+  EXPECT_GE(qo.min_angle_deg, std::min(qi.min_angle_deg, o.target_angle_deg) - 1e-9) << what;  // (fidelity flips: min(target, ...))
   if (!in.triangles.empty()) {
     EXPECT_NEAR(st.min_angle_before_deg, qi.min_angle_deg, 1e-6) << what;
     EXPECT_NEAR(st.min_angle_after_deg, qo.min_angle_deg, 1e-6) << what;
@@ -464,6 +464,51 @@ double farthest_sample(const SurfaceMesh& m, const SurfaceMesh& iso, const meshe
     }
   }
   return worst;
+}
+
+TEST(Improve, TetDistanceWithinIsTheDistanceToTheUnsnappedSurface) {
+  // IsoField::distance_within on tetrahedra against the simple way (CGAL's distance to every
+  // triangle of the unsnapped surface): equal on a convex domain, never less on a non-convex
+  // one, and exactly the radius where nothing is nearer (what surface_gap caps at).
+  using test_meshes::Domain;
+  using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+  for (const auto dom : {Domain::Box, Domain::LShape}) {
+    test_meshes::SliverOptions so;
+    so.domain = dom, so.n = 6, so.seed = 4;
+    const UnstructuredGrid g = test_meshes::sliver_mesh(so);
+    mesher::UnstructuredMeshOptions mo;
+    mo.field = "gyroid", mo.isovalue = 0.2;
+    const SurfaceMesh iso = mesher::mesh_unstructured(g, mo);
+    ASSERT_GT(iso.num_triangles(), 100u);
+    const auto f = mesher::unstructured_iso_field(g, "gyroid", 0.2);
+    std::mt19937_64 rng(11);
+    std::uniform_real_distribution<double> u(0.0, so.n * so.h);
+    int measured = 0, capped = 0;
+    for (int i = 0; i < 400; ++i) {
+      const Point3 p{u(rng), u(rng), u(rng)};
+      const auto cell = f->locate(p, -1);
+      if (cell < 0) continue;
+      const double radius = 0.3 * so.h;
+      const auto d = f->distance_within(p, cell, radius);
+      ASSERT_TRUE(d.has_value());
+      double best2 = std::numeric_limits<double>::infinity();
+      const auto P = [](const Point3& x) { return K::Point_3(x[0], x[1], x[2]); };
+      for (const auto& t : iso.triangles)
+        best2 = std::min(best2, CGAL::to_double(CGAL::squared_distance(
+                                    P(p), K::Triangle_3(P(iso.points[t[0]]), P(iso.points[t[1]]), P(iso.points[t[2]])))));
+      const double want = std::min(std::sqrt(best2), radius);
+      if (want == radius) {
+        EXPECT_EQ(*d, radius) << "point " << i;  // bit for bit: nothing nearer
+        ++capped;
+        continue;
+      }
+      ++measured;
+      if (dom == Domain::Box) EXPECT_NEAR(*d, want, 1e-9 * so.h) << "point " << i;
+      else EXPECT_GE(*d, want - 1e-9 * so.h) << "point " << i;
+    }
+    EXPECT_GT(measured, 50);
+    EXPECT_GT(capped, 50);
+  }
 }
 
 TEST(Improve, TetSurfaceStaysNearTheIsosurface) {

@@ -71,7 +71,8 @@
 ///    vertex may travel along the surface; the measured distances to the unsnapped surface are
 ///    in the README.) A sliding vertex stays in the plane of its two input boundary edges, bit for
 ///    bit in the coordinate they share when they share one;
-///  - the overall minimum angle never decreases (each operation raises its own local minimum);
+///  - the overall minimum angle never decreases below min(target, the input's) (each angle
+///    operation raises its own local minimum; a fidelity flip keeps min(target, its pair's));
 ///  - with `surface_distance` (by default on tetrahedra): no triangle an operation writes has its
 ///    centroid or an edge middle farther from the isosurface than that many local sizes
 ///    (IsoField::local_size) unless the triangles it replaced had one as far; so the surface's
@@ -125,12 +126,16 @@ struct ImproveOptions {
   /// fold-over reference the patch it replaces, as a collapse's).
   bool fidelity_flips = true;
   double iso_tolerance = 1e-9;          ///< on-surface tolerance, in cells (see the file comment)
-  /// How far from the isosurface the surface between the vertices may get, in cell sizes
-  /// (IsoField::cell_size: a tetrahedron's mean edge length, a grid's spacing); 0: no bound. A
+  /// How far from the isosurface the surface between the vertices may get, in local sizes
+  /// (IsoField::local_size: for tetrahedra each mesh point's mean tet-edge length, interpolated;
+  /// a grid's largest spacing); 0: no bound, and no fidelity flips. A
   /// change is refused if a sample of a triangle it writes (its centroid, its edge middles) is
   /// farther from the isosurface than this and than every sample of the triangles it replaces,
   /// so no change moves the surface's farthest point from the isosurface beyond max(bound, where
-  /// it was). Unset: kTetSurfaceDistance on a field of tetrahedra, where vertices the pass moves
+  /// it was; samples outside the domain are not counted, and distances are told apart up to twice
+  /// the bound). On a grid the distance is where the Newton projection lands, an upper bound
+  /// that can be several times the true one, so a bound there refuses more than it must.
+  /// Unset: kTetSurfaceDistance on a field of tetrahedra, where vertices the pass moves
   /// across a few coarse tets of a curved surface would otherwise span chords that cut across
   /// it; none on a grid, whose cells are small next to the surface's curvature: there the
   /// measured distances do not change with it, and it costs time and, on anisotropic volumes,

@@ -63,11 +63,13 @@ class IsoField {
   /// cells holding p is asked); cell_size by default.
   [[nodiscard]] virtual double local_size(std::int64_t cell, const Point3& /*p*/) const { return cell_size(cell); }
 
-  /// The distance from p to the isosurface, exact (to rounding) where it is under `radius`, and
-  /// `radius` where it is not — for fields whose isosurface is planar per cell (linear
-  /// tetrahedra: the closest piece is found by a search over the cells within `radius`); `cell`:
-  /// one containing p (locate). Empty where the field cannot say (an isosurface without a
-  /// closed form: a grid's trilinear one).
+  /// The distance from p to the isosurface where it is under `radius`, and `radius` where it is
+  /// not — for fields whose isosurface is planar per cell (linear tetrahedra: a search from p's
+  /// cell across faces over the cells nearer than the best piece so far; exact to rounding where
+  /// the domain between p and the closest point is crossed through faces, an upper bound where
+  /// that point lies across a notch or hole of the domain); `cell`: one containing p (locate).
+  /// Empty where the field cannot say (an isosurface without a closed form: a grid's trilinear
+  /// one).
   [[nodiscard]] virtual std::optional<double> distance_within(const Point3& /*p*/, std::int64_t /*cell*/,
                                                               double /*radius*/) const {
     return std::nullopt;
