@@ -47,6 +47,8 @@ inline void add_improve_stats(py::dict& stats, const mesher::ImproveStats& is) {
   stats["improve_flips"] = is.flips;
   stats["improve_relocations"] = is.relocations;
   stats["improve_collapses"] = is.collapses;
+  stats["improve_fidelity_flips"] = is.fidelity_flips;
+  stats["improve_surface_refusals"] = is.surface_refusals;
   stats["improve_remaining_below_target"] = is.remaining_below_target;
   stats["improve_s"] = is.improve_s;
 }
