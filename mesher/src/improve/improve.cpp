@@ -433,6 +433,9 @@ void run(SurfaceMesh& mesh, const IsoField& field, const ImproveOptions& opt, Im
     // ring: a flip changes the stars of the far triangle's neighbours' third corners too).
     std::vector<std::uint32_t> far = far_slots(mesh, field, opt.iso_tolerance, bound);
     if (!far.empty()) {
+      // (with no triangle below the target the angle rounds made neither of these)
+      if (mem.changed.empty()) mem.changed.assign(mesh.triangles.size(), 0);
+      if (opt.reference && !guard) guard.emplace(*opt.reference, opt.reference_distance);
       ++st.rounds;
       changed = round(mesh, field, opt, Goal::kFidelity, 1, guard ? &*guard : nullptr, far, mem, st) || changed;
     }

@@ -520,7 +520,7 @@ TEST(Improve, TetSurfaceStaysNearTheIsosurface) {
   // The fidelity flips then bring the farthest sample nearer where they can.
   using test_meshes::Domain;
   int beyond_without = 0, nearer = 0;
-  std::uint64_t fidelity_flips = 0;
+  std::uint64_t fidelity_flips = 0, again_flips = 0;
   for (const auto dom : {Domain::Box, Domain::LShape, Domain::Hollow})
     for (const unsigned seed : {1u, 2u, 3u})
       for (const bool curved : {false, true}) {
@@ -543,16 +543,25 @@ TEST(Improve, TetSurfaceStaysNearTheIsosurface) {
         EXPECT_LE(with, std::max(mesher::kTetSurfaceDistance, before) + 1e-9) << what << " (SnapMC's own: " << before << ")";
         // the fidelity flips (last) only bring the farthest sample nearer (up to the cap, 2 bounds)
         o.fidelity_flips = false;
-        const double no_flips = farthest_sample(mesher::improve_mesh(in, *f, o), iso, *f);
+        const SurfaceMesh unflipped = mesher::improve_mesh(in, *f, o);
+        const double no_flips = farthest_sample(unflipped, iso, *f);
+        o.fidelity_flips = true;
+        if (st.remaining_below_target == 0) {  // that again: nothing below the target, only fidelity flips run
+          const auto again = check_pass(unflipped, *f, o, what + " again");
+          EXPECT_EQ(again.flips + again.relocations + again.collapses, 0u) << what;
+          again_flips += again.fidelity_flips;
+        }
         EXPECT_LE(std::min(with, 2 * mesher::kTetSurfaceDistance), std::min(no_flips, 2 * mesher::kTetSurfaceDistance) + 1e-9) << what;
         nearer += with < no_flips - 1e-9;
-        o.fidelity_flips = true;
         o.surface_distance = 0;
         beyond_without += farthest_sample(mesher::improve_mesh(in, *f, o), iso, *f) > std::max(mesher::kTetSurfaceDistance, before) + 1e-9;
       }
   EXPECT_GT(beyond_without, 0) << "expected cases the bound decides";
   EXPECT_GT(fidelity_flips, 0u);
   EXPECT_GT(nearer, 0) << "expected cases the fidelity flips bring nearer";
+  EXPECT_GT(again_flips, 0u) << "expected fidelity flips on surfaces with nothing below the target";
+  std::printf("  fidelity flips: %llu, on the outputs without them: %llu\n", static_cast<unsigned long long>(fidelity_flips),
+              static_cast<unsigned long long>(again_flips));
 }
 
 /// A strip of triangles in the plane x + y + z = 10.5 (the isosurface of f = x + y + z), drawn
