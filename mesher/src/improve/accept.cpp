@@ -32,6 +32,11 @@ bool whole_group(const LocalMesh& m, const std::vector<std::uint32_t>& moved) {
   return n == moved.size();
 }
 
+/// Where vertex v is once change c is made.
+const Point3& position_after(const LocalMesh& m, const Change& c, std::uint32_t v) {
+  return c.moves(v) ? c.new_pos : m.pos[v];
+}
+
 /// A cell near triangle t (for the field's searches): the one a movable corner lies in, or -1.
 std::int64_t cell_near(const LocalMesh& m, const Tri& t) {
   for (const auto v : t)
@@ -60,7 +65,7 @@ void cache_old_gap(const Context& ctx, Change& c) {
 /// writes.
 double worst_new_gap(const Context& ctx, const Change& c) {
   const LocalMesh& m = ctx.m;
-  const auto at = [&](std::uint32_t v) -> const Point3& { return c.moves(v) ? c.new_pos : m.pos[v]; };
+  const auto at = [&](std::uint32_t v) -> const Point3& { return position_after(m, c, v); };
   double worst = 0;
   for (const auto& t : c.tris)
     worst = std::max(worst, triangle_gap(ctx.field, ctx.opt.iso_tolerance, kGapCap * ctx.surface_bound, at(t[0]), at(t[1]),
@@ -75,7 +80,7 @@ double worst_new_gap(const Context& ctx, const Change& c) {
 bool stays_near_surface(Context& ctx, Change& c) {
   const double bound = ctx.surface_bound;
   const LocalMesh& m = ctx.m;
-  const auto at = [&](std::uint32_t v) -> const Point3& { return c.moves(v) ? c.new_pos : m.pos[v]; };
+  const auto at = [&](std::uint32_t v) -> const Point3& { return position_after(m, c, v); };
   for (const auto& t : c.tris) {
     const std::int64_t hint = cell_near(m, t);
     const auto& a = at(t[0]), &b = at(t[1]), &d = at(t[2]);
@@ -112,7 +117,7 @@ double accept_move(Context& ctx, Change& c, double must_beat) {
     if (t[0] == t[1] || t[1] == t[2] || t[2] == t[0]) return kRefused;
     if (c.removed_vertex != kNone && (t[0] == c.removed_vertex || t[1] == c.removed_vertex || t[2] == c.removed_vertex))
       return kRefused;
-    const auto at = [&](std::uint32_t v) -> const Point3& { return c.moves(v) ? c.new_pos : m.pos[v]; };
+    const auto at = [&](std::uint32_t v) -> const Point3& { return position_after(m, c, v); };
     const Shape s = shape(at(t[0]), at(t[1]), at(t[2]));
     const Point3& r = i < c.reference_slots ? c.reference : m.ref_normal[c.slots[i]];
     if (!(angle ? s.max_cos < bar : s.max_cos <= bar)) return kRefused;

@@ -65,8 +65,10 @@ double triangle_gap(const IsoField& field, double tolerance, double cap, const P
   const auto mid = [](const Point3& p, const Point3& q) { return Point3{(p[0] + q[0]) / 2, (p[1] + q[1]) / 2, (p[2] + q[2]) / 2}; };
   double worst = 0;
   for (const Point3& p : {Point3{(a[0] + b[0] + c[0]) / 3, (a[1] + b[1] + c[1]) / 3, (a[2] + b[2] + c[2]) / 3}, mid(a, b),
-                          mid(b, c), mid(c, a)})
+                          mid(b, c), mid(c, a)}) {
     worst = std::max(worst, surface_gap(field, tolerance, p, cap, hint));
+    if (worst >= cap) break;  // (no sample counts as farther)
+  }
   return worst;
 }
 
